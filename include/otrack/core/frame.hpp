@@ -1,0 +1,31 @@
+#pragma once
+// A frame: an image view plus when and where it was taken.
+
+#include <chrono>
+#include <cstdint>
+
+#include <otrack/core/image.hpp>
+
+namespace otrack {
+
+// Every value flowing through a pipeline carries the stamp of the frame it came from.
+struct Stamp {
+  double timestamp = 0.0;        // seconds, source time
+  std::uint64_t sequence = 0;    // frame number from the source, 0-based
+  int camera_id = 0;
+  // Steady-clock time when the source handed the frame over (for latency).
+  std::chrono::steady_clock::time_point arrival{};
+};
+
+template <PixelFormat F>
+struct Frame {
+  using format = F;
+  ImageView<F> image;
+  Stamp stamp;
+};
+
+using BgrFrame = Frame<Bgr8>;
+using GrayFrame = Frame<Gray8>;
+using MaskFrame = Frame<Mask8>;
+
+}  // namespace otrack

@@ -1,0 +1,272 @@
+#pragma once
+// A tracking pipeline is a type: Pipeline<Source, Stage...>, stages in data-flow order.
+//
+// Each frame flows through the stages by direct calls (no virtual dispatch, no type
+// erasure, no heap). Where a thresholder is followed by an extractor that can consume its
+// pixel classes (FusesWith), both run as one pass and the mask is never written.
+
+#include <atomic>
+#include <chrono>
+#include <cstddef>
+#include <cstdint>
+#include <tuple>
+#include <type_traits>
+#include <utility>
+
+#include <otrack/core/concepts.hpp>
+
+namespace otrack {
+
+struct RunLimits {
+  std::uint64_t max_frames = 0;  // 0: no limit
+  double max_seconds = 0.0;      // 0: no limit (wall clock)
+};
+
+enum class StopReason : std::uint8_t { source_exhausted, stop_requested, frame_limit, time_limit };
+
+constexpr const char* to_string(StopReason r) {
+  switch (r) {
+    case StopReason::source_exhausted: return "source exhausted";
+    case StopReason::stop_requested: return "stop requested";
+    case StopReason::frame_limit: return "frame limit";
+    case StopReason::time_limit: return "time limit";
+  }
+  return "unknown";
+}
+
+struct RunReport {
+  std::uint64_t frames = 0;
+  double seconds = 0.0;
+  StopReason reason = StopReason::source_exhausted;
+};
+
+namespace detail {
+
+// What flows on after a broken link, so one mistake gives one error, not a cascade.
+struct broken_link {};
+
+// A stage passes on what its process returns; a sink passes on its input.
+template <class Next, class In>
+struct link_output {
+  using type = broken_link;
+};
+template <class Next, class In>
+  requires StageFor<Next, In>
+struct link_output<Next, In> {
+  using type = stage_output_t<Next, In>;
+};
+template <class Next, class In>
+  requires(!StageFor<Next, In> && Sink<Next, In>)
+struct link_output<Next, In> {
+  using type = In;
+};
+
+template <class Prev, class Next, class In>
+struct link {
+  // To fix this: the stage `Next` named below needs `process(const In&)` (or, for a sink,
+  // `consume(const In&)`), where `In` is what the stage `Prev` before it returns.
+  static_assert(StageFor<Next, In> || Sink<Next, In>,
+                "otrack::Pipeline: broken link: stage Next cannot take the output of stage "
+                "Prev (type In) as its input");
+  using output = typename link_output<Next, In>::type;
+};
+template <class Prev, class Next>
+struct link<Prev, Next, broken_link> {
+  using output = broken_link;
+};
+
+template <class In, class... Stages>
+struct chain;
+template <class In, class Last>
+struct chain<In, Last> {
+  using output = In;
+};
+template <class In, class Prev, class Next, class... Rest>
+struct chain<In, Prev, Next, Rest...> {
+  using output = typename chain<typename link<Prev, Next, In>::output, Next, Rest...>::output;
+};
+
+template <class S>
+struct first_is_source {
+  // To fix this: the first stage of a pipeline is its source; give it
+  // `std::optional<otrack::Frame<F>> next()`.
+  static_assert(Source<S>, "otrack::Pipeline: the first stage S is not a Source (needs next())");
+};
+
+template <class S>
+struct not_polymorphic {
+  // To fix this: remove the virtual functions of S; otrack stages are plain value types.
+  static_assert(!std::is_polymorphic_v<S>, "otrack::Pipeline: stage S is polymorphic (virtual)");
+  static constexpr bool value = true;
+};
+
+// A stop flag that can be requested from another thread and still lets the pipeline move.
+class StopFlag {
+ public:
+  StopFlag() = default;
+  StopFlag(StopFlag&& o) noexcept : flag_(o.flag_.load()) {}
+  StopFlag& operator=(StopFlag&& o) noexcept {
+    flag_.store(o.flag_.load());
+    return *this;
+  }
+  void request() noexcept { flag_.store(true, std::memory_order_relaxed); }
+  void reset() noexcept { flag_.store(false, std::memory_order_relaxed); }
+  [[nodiscard]] bool requested() const noexcept { return flag_.load(std::memory_order_relaxed); }
+
+ private:
+  std::atomic<bool> flag_{false};
+};
+
+template <class S>
+struct source_output {
+  using type = broken_link;
+};
+template <Source S>
+struct source_output<S> {
+  using type = source_frame_t<S>;
+};
+
+struct ignore_result {
+  template <class T>
+  void operator()(const T&) const noexcept {}
+};
+
+}  // namespace detail
+
+template <class... Stages>
+class Pipeline {
+  static_assert(sizeof...(Stages) >= 1, "otrack::Pipeline: a pipeline needs at least a source");
+  static_assert((detail::not_polymorphic<Stages>::value && ...));
+
+  using source_type = std::tuple_element_t<0, std::tuple<Stages...>>;
+  static_assert(sizeof(detail::first_is_source<source_type>) > 0);
+
+ public:
+  using frame_type = typename detail::source_output<source_type>::type;
+  // The type a run hands to its callback: the output of the last stage.
+  using output_type = typename detail::chain<frame_type, Stages...>::output;
+
+  explicit Pipeline(Stages... stages) : stages_(std::move(stages)...) {}
+
+  template <std::size_t I>
+  auto& stage() { return std::get<I>(stages_); }
+  template <class S>
+  S& stage() { return std::get<S>(stages_); }
+
+  // Thread-safe: the run stops before its next frame.
+  void request_stop() noexcept { stop_.request(); }
+
+  // Runs MOTT's three phases: initialize every stage, process frames until the source is
+  // exhausted, a stop is requested or a limit passes, then finalize every stage (also
+  // when a stage throws).
+  template <class OnResult = detail::ignore_result>
+  RunReport run(OnResult&& on_result = {}, RunLimits limits = {}) {
+    using clock = std::chrono::steady_clock;
+    std::apply([](auto&... s) { (initialize_one(s), ...); }, stages_);
+    struct Finalizer {
+      Pipeline* p;
+      ~Finalizer() { std::apply([](auto&... s) { (finalize_one(s), ...); }, p->stages_); }
+    } finalizer{this};
+
+    RunReport report;
+    const auto start = clock::now();
+    auto& source = std::get<0>(stages_);
+    for (;;) {
+      const auto now = clock::now();
+      if (stop_.requested()) { report.reason = StopReason::stop_requested; break; }
+      if (limits.max_frames != 0 && report.frames >= limits.max_frames) {
+        report.reason = StopReason::frame_limit;
+        break;
+      }
+      if (limits.max_seconds > 0.0 &&
+          std::chrono::duration<double>(now - start).count() >= limits.max_seconds) {
+        report.reason = StopReason::time_limit;
+        break;
+      }
+      auto frame = source.next();
+      if (!frame) { report.reason = StopReason::source_exhausted; break; }
+      frame->stamp.arrival = clock::now();
+      step<1>(*frame, on_result);
+      ++report.frames;
+    }
+    stop_.reset();
+    report.seconds = std::chrono::duration<double>(clock::now() - start).count();
+    return report;
+  }
+
+  // One frame through every stage but the source (for tests and benchmarks).
+  template <class OnResult>
+  void process(const frame_type& frame, OnResult&& on_result) {
+    step<1>(frame, on_result);
+  }
+
+  std::tuple<Stages...>& stages() { return stages_; }
+
+ private:
+  static constexpr std::size_t kCount = sizeof...(Stages);
+  template <std::size_t I>
+  using stage_t = std::tuple_element_t<I, std::tuple<Stages...>>;
+
+  template <class S>
+  static void initialize_one(S& s) {
+    if constexpr (HasInitialize<S>) s.initialize();
+  }
+  template <class S>
+  static void finalize_one(S& s) {
+    if constexpr (HasFinalize<S>) s.finalize();
+  }
+
+  // Does stage I+1 take stage I's pixel classes directly?
+  template <std::size_t I, class In>
+  static constexpr bool fuses_at() {
+    if constexpr (I + 1 < kCount) return FusesWith<stage_t<I + 1>, stage_t<I>, In>;
+    else return false;
+  }
+
+  template <std::size_t I, class In, class OnResult>
+  void step(const In& in, OnResult& on_result) {
+    if constexpr (I == kCount) {
+      on_result(in);
+    } else {
+      auto& s = std::get<I>(stages_);
+      if constexpr (fuses_at<I, In>()) {
+        step<I + 2>(std::get<I + 1>(stages_).process_fused(in, s), on_result);
+      } else if constexpr (StageFor<stage_t<I>, In>) {
+        step<I + 1>(s.process(in), on_result);
+      } else {
+        s.consume(in);
+        step<I + 1>(in, on_result);
+      }
+    }
+  }
+
+  std::tuple<Stages...> stages_;
+  detail::StopFlag stop_;
+};
+
+template <class T>
+struct is_pipeline : std::false_type {};
+template <class... S>
+struct is_pipeline<Pipeline<S...>> : std::true_type {};
+
+// Builds a pipeline in data-flow order from stages of any namespace.
+template <class... Stages>
+auto make_pipeline(Stages... stages) {
+  return Pipeline<Stages...>(std::move(stages)...);
+}
+
+// source | stage | stage ... (found by argument-dependent lookup on otrack's types; for a
+// source and stage of your own namespace, start with otrack::make_pipeline(source)).
+template <Source S, class Next>
+  requires(!is_pipeline<S>::value)
+auto operator|(S source, Next next) {
+  return Pipeline<S, Next>(std::move(source), std::move(next));
+}
+template <class... S, class Next>
+auto operator|(Pipeline<S...>&& pipeline, Next next) {
+  return std::apply(
+      [&](S&... stages) { return Pipeline<S..., Next>(std::move(stages)..., std::move(next)); },
+      pipeline.stages());
+}
+
+}  // namespace otrack

@@ -1,0 +1,68 @@
+#pragma once
+// A tool pose with its frames in its name, and an honest status.
+//
+// Convention (ViSP's cMo): T_a_b maps points from frame b into frame a, so
+// p_camera = T_camera_tool * p_tool. Lengths in millimetres.
+
+#include <cstdint>
+#include <string_view>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include <otrack/core/frame.hpp>
+
+namespace otrack {
+
+enum class LostReason : std::uint8_t {
+  none,                  // tracked
+  no_markers,            // nothing marker-like in the frame
+  too_few_markers,       // fewer markers than the method needs (hidden, left the view)
+  no_consistent_match,   // markers seen, but no assignment fits the tool geometry
+  reprojection_error,    // a pose was found but its RMS reprojection error is out of bounds
+  implausible_pose,      // behind the camera, out of the working range, ...
+  ambiguous,             // two poses explain the image equally well
+  bad_frame,             // the frame could not be read or is empty
+};
+
+constexpr std::string_view to_string(LostReason r) {
+  switch (r) {
+    case LostReason::none: return "none";
+    case LostReason::no_markers: return "no_markers";
+    case LostReason::too_few_markers: return "too_few_markers";
+    case LostReason::no_consistent_match: return "no_consistent_match";
+    case LostReason::reprojection_error: return "reprojection_error";
+    case LostReason::implausible_pose: return "implausible_pose";
+    case LostReason::ambiguous: return "ambiguous";
+    case LostReason::bad_frame: return "bad_frame";
+  }
+  return "unknown";
+}
+inline constexpr int kLostReasonCount = 8;
+
+// 6x6 covariance of the pose, tangent order (tx, ty, tz, rx, ry, rz): mm^2 and rad^2,
+// rotation as a small rotation vector applied on the left (camera frame).
+using PoseCovariance = Eigen::Matrix<double, 6, 6>;
+
+struct ToolPose {
+  Stamp stamp;
+  Eigen::Isometry3d T_camera_tool = Eigen::Isometry3d::Identity();
+  Eigen::Vector3d tip_camera = Eigen::Vector3d::Zero();  // the tool tip, camera frame, mm
+  PoseCovariance covariance = PoseCovariance::Identity() * 1e6;
+  double rms_reprojection_px = 0.0;
+  int markers_used = 0;
+  LostReason lost_reason = LostReason::no_markers;
+
+  [[nodiscard]] bool tracked() const { return lost_reason == LostReason::none; }
+
+  // A lost pose keeps only its stamp and the reason: nothing that could be mistaken for a pose.
+  static ToolPose lost(const Stamp& stamp, LostReason why, int markers_seen = 0) {
+    ToolPose p;
+    p.stamp = stamp;
+    p.lost_reason = why;
+    p.markers_used = markers_seen;
+    return p;
+  }
+};
+
+}  // namespace otrack

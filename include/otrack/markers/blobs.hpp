@@ -1,0 +1,162 @@
+#pragma once
+// Connected components of classified pixels, with moments, from one raster pass over runs.
+//
+// The frame is read row by row as runs of classified pixels; runs that touch (8-connected)
+// are joined with a union-find, and each run adds its exact moments to its component.
+// The run buffers are kept between frames, so after the first frames there is no heap
+// allocation unless a frame has more runs than any before it.
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <numbers>
+#include <vector>
+
+#include <otrack/core/concepts.hpp>
+#include <otrack/core/observations.hpp>
+
+namespace otrack {
+
+struct BlobLimits {
+  double min_area = 4.0;          // pixels
+  double max_area = 1e12;         // pixels
+  double min_roundness = 0.0;     // minor / major axis of the moment ellipse (1: a disc)
+  double min_fill = 0.0;          // area / area of the moment ellipse (1: a filled ellipse)
+};
+
+class Blobs {
+ public:
+  Blobs() = default;
+  explicit Blobs(BlobLimits limits) : limits_(limits) {}
+
+  [[nodiscard]] const BlobLimits& limits() const { return limits_; }
+  BlobLimits& limits() { return limits_; }
+
+  // From a written mask (non-zero = classified).
+  BlobObservations process(const MaskFrame& mask) {
+    const auto& img = mask.image;
+    return extract(img.width(), img.height(), mask.stamp, [&](int y, std::uint8_t* flags) {
+      const std::uint8_t* row = img.row(y);
+      for (int x = 0; x < img.width(); ++x) flags[x] = row[x] != 0;
+    });
+  }
+
+  // Fused with a thresholder: the pixels are classified as they are scanned, a row at a
+  // time into a small row buffer that stays in cache; the mask is never written.
+  template <PixelFormat F, PixelClassifier<F> Threshold>
+  BlobObservations process_fused(const Frame<F>& frame, const Threshold& threshold) {
+    const auto& img = frame.image;
+    return extract(img.width(), img.height(), frame.stamp, [&](int y, std::uint8_t* flags) {
+      const std::uint8_t* row = img.row(y);
+      for (int x = 0; x < img.width(); ++x) flags[x] = threshold.classify(row + x * F::kChannels);
+    });
+  }
+
+ private:
+  struct Run {
+    int x0, x1, y;
+    int parent;
+  };
+  struct Moments {
+    double n = 0, sx = 0, sy = 0, sxx = 0, syy = 0, sxy = 0;
+    int x_min = 0, y_min = 0, x_max = 0, y_max = 0;
+  };
+
+  int find(int i) {
+    while (runs_[static_cast<std::size_t>(i)].parent != i) {
+      auto& r = runs_[static_cast<std::size_t>(i)];
+      r.parent = runs_[static_cast<std::size_t>(r.parent)].parent;  // path halving
+      i = r.parent;
+    }
+    return i;
+  }
+  void unite(int a, int b) {
+    a = find(a);
+    b = find(b);
+    if (a == b) return;
+    if (a < b) std::swap(a, b);
+    runs_[static_cast<std::size_t>(a)].parent = b;  // the older run stays the root
+  }
+
+  template <class ClassifyRow>
+  BlobObservations extract(int width, int height, const Stamp& stamp, ClassifyRow&& classify_row) {
+    BlobObservations out;
+    out.stamp = stamp;
+    runs_.clear();
+    flags_.resize(static_cast<std::size_t>(width) + 1);
+    std::size_t prev_begin = 0, prev_end = 0;
+    for (int y = 0; y < height; ++y) {
+      classify_row(y, flags_.data());
+      flags_[static_cast<std::size_t>(width)] = 0;  // sentinel closes a run at the border
+      const std::size_t cur_begin = runs_.size();
+      for (int x = 0; x < width;) {
+        if (!flags_[static_cast<std::size_t>(x)]) { ++x; continue; }
+        const int x0 = x;
+        while (flags_[static_cast<std::size_t>(x)]) ++x;
+        const int id = static_cast<int>(runs_.size());
+        runs_.push_back({x0, x - 1, y, id});
+      }
+      // Join with the runs of the row above that touch (8-connectivity).
+      std::size_t p = prev_begin;
+      for (std::size_t c = cur_begin; c < runs_.size(); ++c) {
+        const Run cur = runs_[c];
+        while (p < prev_end && runs_[p].x1 + 1 < cur.x0) ++p;
+        for (std::size_t q = p; q < prev_end && runs_[q].x0 <= cur.x1 + 1; ++q)
+          unite(static_cast<int>(c), static_cast<int>(q));
+      }
+      prev_begin = cur_begin;
+      prev_end = runs_.size();
+    }
+
+    // Exact moments per component (pixel centres at integer coordinates).
+    moments_.assign(runs_.size(), Moments{});
+    for (std::size_t i = 0; i < runs_.size(); ++i) {
+      const Run& r = runs_[i];
+      Moments& m = moments_[static_cast<std::size_t>(find(static_cast<int>(i)))];
+      const double n = r.x1 - r.x0 + 1, y = r.y;
+      const double sx = n * (r.x0 + r.x1) / 2.0;
+      const double sxx = sum_sq(r.x1) - sum_sq(r.x0 - 1);
+      if (m.n == 0) { m.x_min = r.x0; m.x_max = r.x1; m.y_min = r.y; m.y_max = r.y; }
+      m.n += n; m.sx += sx; m.sy += n * y; m.sxx += sxx; m.syy += n * y * y; m.sxy += y * sx;
+      m.x_min = std::min(m.x_min, r.x0); m.x_max = std::max(m.x_max, r.x1);
+      m.y_max = std::max(m.y_max, r.y);
+    }
+    for (std::size_t i = 0; i < runs_.size(); ++i) {
+      if (runs_[i].parent != static_cast<int>(i)) continue;
+      const Moments& m = moments_[i];
+      if (m.n < limits_.min_area || m.n > limits_.max_area) continue;
+      Blob b;
+      b.area = m.n;
+      b.centroid = {m.sx / m.n, m.sy / m.n};
+      b.radius = std::sqrt(m.n / std::numbers::pi);
+      const double cxx = m.sxx / m.n - b.centroid.x() * b.centroid.x();
+      const double cyy = m.syy / m.n - b.centroid.y() * b.centroid.y();
+      const double cxy = m.sxy / m.n - b.centroid.x() * b.centroid.y();
+      const double half_tr = (cxx + cyy) / 2.0, d = std::sqrt(std::max(0.0, half_tr * half_tr - (cxx * cyy - cxy * cxy)));
+      const double l_major = half_tr + d, l_minor = std::max(0.0, half_tr - d);
+      b.roundness = l_major > 0 ? std::sqrt(l_minor / l_major) : 1.0;
+      // A uniform ellipse with semi-axes a, b has variances a^2/4, b^2/4: area pi*a*b.
+      const double ellipse_area = 4.0 * std::numbers::pi * std::sqrt(l_major * l_minor);
+      b.fill = ellipse_area > 0 ? m.n / ellipse_area : 1.0;
+      b.x_min = m.x_min; b.y_min = m.y_min; b.x_max = m.x_max; b.y_max = m.y_max;
+      if (b.roundness < limits_.min_roundness || b.fill < limits_.min_fill) continue;
+      if (!out.blobs.push_back(b)) ++out.dropped;
+    }
+    return out;
+  }
+
+  static double sum_sq(int k) {  // 0^2 + 1^2 + ... + k^2 (0 for k < 0)
+    if (k < 0) return 0.0;
+    const double kk = k;
+    return kk * (kk + 1) * (2 * kk + 1) / 6.0;
+  }
+
+  BlobLimits limits_{};
+  std::vector<Run> runs_;
+  std::vector<Moments> moments_;
+  std::vector<std::uint8_t> flags_;
+};
+static_assert(MarkerExtractor<Blobs, MaskFrame>);
+static_assert(!std::is_polymorphic_v<Blobs>);
+
+}  // namespace otrack

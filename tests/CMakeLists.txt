@@ -1,0 +1,18 @@
+find_package(Catch2 2 REQUIRED)
+include(Catch)
+
+add_library(otrack_catch_main STATIC catch_main.cpp)
+target_link_libraries(otrack_catch_main PUBLIC Catch2::Catch2)
+
+# One executable per test file keeps rebuilds small on a 2-core machine.
+function(otrack_add_test name)
+  add_executable(${name} ${name}.cpp)
+  target_link_libraries(${name} PRIVATE otrack::otrack otrack_warnings otrack_catch_main ${ARGN})
+  target_compile_definitions(${name} PRIVATE OTRACK_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
+  catch_discover_tests(${name} TEST_PREFIX "${name}: ")
+endfunction()
+
+otrack_add_test(test_image)
+otrack_add_test(test_pipeline)
+otrack_add_test(test_camera)
+otrack_add_test(test_allocations)

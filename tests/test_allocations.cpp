@@ -1,0 +1,98 @@
+// After warm-up, a frame through a pipeline of real stages touches the heap zero times.
+#include <catch2/catch.hpp>
+
+#include <atomic>
+#include <cstdlib>
+#include <new>
+
+#include <opencv2/imgproc.hpp>
+
+#include <otrack/core/pipeline.hpp>
+#include <otrack/markers/blobs.hpp>
+#include <otrack/sources/memory_source.hpp>
+#include <otrack/threshold/hsv_threshold.hpp>
+
+namespace {
+std::atomic<long> g_allocations{0};
+}
+
+// Every heap allocation of the process goes through these.
+void* operator new(std::size_t n) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  if (void* p = std::malloc(n ? n : 1)) return p;
+  throw std::bad_alloc();
+}
+void* operator new[](std::size_t n) { return operator new(n); }
+void* operator new(std::size_t n, std::align_val_t a) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  const auto al = static_cast<std::size_t>(a);
+  if (void* p = std::aligned_alloc(al, (n + al - 1) / al * al)) return p;
+  throw std::bad_alloc();
+}
+void* operator new[](std::size_t n, std::align_val_t a) { return operator new(n, a); }
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete[](void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+void operator delete(void* p, std::align_val_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::align_val_t) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
+
+namespace {
+
+std::vector<cv::Mat> moving_discs(int count) {
+  std::vector<cv::Mat> frames;
+  for (int i = 0; i < count; ++i) {
+    cv::Mat bgr(480, 640, CV_8UC3, cv::Scalar(30, 30, 30));
+    for (int k = 0; k < 4; ++k)
+      cv::circle(bgr, {100 + 120 * k + 3 * i, 200 + 2 * i + 10 * k}, 15, cv::Scalar(0, 200, 230),
+                 cv::FILLED, cv::LINE_AA);
+    frames.push_back(bgr);
+  }
+  return frames;
+}
+
+template <class P>
+long allocations_in_steady_state(P& pipeline, std::size_t& blobs_seen) {
+  pipeline.run([&](const otrack::BlobObservations& o) { blobs_seen = o.blobs.size(); }, {.max_frames = 10});
+  const long before = g_allocations.load();
+  // run() itself may allocate nothing either: frames, stages and results live on the stack.
+  pipeline.run([&](const otrack::BlobObservations& o) { blobs_seen += o.blobs.size() == 4 ? 0 : 1000; },
+               {.max_frames = 100});
+  return g_allocations.load() - before;
+}
+
+}  // namespace
+
+TEST_CASE("no heap allocation per frame after warm-up: fused threshold + blobs") {
+  auto p = otrack::MemorySource<otrack::Bgr8>(moving_discs(8), 30.0, 0) |
+           otrack::HsvThreshold{{{20, 100, 100}, {35, 255, 255}}} | otrack::Blobs{{.min_area = 20}};
+  std::size_t blobs = 0;
+  const long allocations = allocations_in_steady_state(p, blobs);
+  REQUIRE(blobs == 4);  // the stages really found the four discs in every frame
+  REQUIRE(allocations == 0);
+}
+
+TEST_CASE("no heap allocation per frame after warm-up: unfused, the mask is reused") {
+  struct Mask {  // a sink between them keeps the two stages apart: the mask is written
+    void consume(const otrack::MaskFrame&) {}
+  };
+  auto p = otrack::MemorySource<otrack::Bgr8>(moving_discs(8), 30.0, 0) |
+           otrack::HsvThreshold{{{20, 100, 100}, {35, 255, 255}}} | Mask{} | otrack::Blobs{{.min_area = 20}};
+  std::size_t blobs = 0;
+  const long allocations = allocations_in_steady_state(p, blobs);
+  REQUIRE(blobs == 4);
+  REQUIRE(allocations == 0);
+}
+
+TEST_CASE("the counter does count: a vector push in the frame path shows up") {
+  const long before = g_allocations.load();
+  std::vector<int> v;
+  v.push_back(1);
+  REQUIRE(g_allocations.load() - before >= 1);
+}
+
+// Stages and pipelines are plain value types: no vtable anywhere on the frame path.
+static_assert(!std::is_polymorphic_v<otrack::Pipeline<otrack::MemorySource<otrack::Bgr8>,
+                                                      otrack::HsvThreshold, otrack::Blobs>>);

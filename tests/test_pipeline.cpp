@@ -1,0 +1,187 @@
+// The pipeline runs MOTT's three phases, stops when asked, and fuses what can be fused.
+#include <catch2/catch.hpp>
+
+#include <optional>
+#include <thread>
+#include <vector>
+
+#include <opencv2/imgproc.hpp>
+
+#include <otrack/core/pipeline.hpp>
+#include <otrack/markers/blobs.hpp>
+#include <otrack/sources/memory_source.hpp>
+#include <otrack/threshold/gray_threshold.hpp>
+#include <otrack/threshold/hsv_threshold.hpp>
+
+namespace {
+
+// A source of n blank frames (n = 0: endless), recording its lifecycle.
+struct CountingSource {
+  int n = 3;
+  int produced = 0;
+  std::vector<const char*>* log = nullptr;
+  cv::Mat image = cv::Mat(4, 4, CV_8UC1, cv::Scalar(0));
+  void initialize() { log->push_back("source.initialize"); }
+  void finalize() { log->push_back("source.finalize"); }
+  std::optional<otrack::GrayFrame> next() {
+    if (n != 0 && produced == n) return std::nullopt;
+    otrack::GrayFrame f{otrack::ImageView<otrack::Gray8>::from(image), {}};
+    f.stamp.sequence = static_cast<std::uint64_t>(produced++);
+    return f;
+  }
+};
+static_assert(otrack::Source<CountingSource>);
+
+struct Width {  // no lifecycle members at all: none are required
+  int process(const otrack::GrayFrame& f) const { return f.image.width(); }
+};
+struct Doubler {
+  std::vector<const char*>* log = nullptr;
+  void initialize() { log->push_back("doubler.initialize"); }
+  void finalize() { log->push_back("doubler.finalize"); }
+  int process(const int& x) const { return 2 * x; }
+};
+struct Recorder {  // a sink: sees the value, passes it on
+  std::vector<int>* seen = nullptr;
+  void consume(const int& x) { seen->push_back(x); }
+};
+
+cv::Mat blob_scene() {
+  cv::Mat bgr(240, 320, CV_8UC3, cv::Scalar(40, 40, 40));
+  cv::circle(bgr, {60, 60}, 12, cv::Scalar(0, 200, 230), cv::FILLED, cv::LINE_AA);   // yellow
+  cv::circle(bgr, {200, 100}, 20, cv::Scalar(0, 210, 240), cv::FILLED, cv::LINE_AA);
+  cv::rectangle(bgr, {100, 150}, {180, 160}, cv::Scalar(10, 220, 220), cv::FILLED);  // a bar
+  cv::circle(bgr, {300, 230}, 15, cv::Scalar(0, 200, 230), cv::FILLED);  // cut by the border
+  cv::circle(bgr, {250, 40}, 10, cv::Scalar(200, 50, 50), cv::FILLED);   // blue: not a marker
+  return bgr;
+}
+const otrack::HsvRange kYellow{{20, 100, 100}, {35, 255, 255}};
+
+}  // namespace
+
+TEST_CASE("a run initializes every stage, processes every frame, then finalizes") {
+  std::vector<const char*> log;
+  std::vector<int> seen;
+  auto p = otrack::make_pipeline(CountingSource{3, 0, &log}, Width{}, Doubler{&log}, Recorder{&seen});
+  static_assert(std::is_same_v<decltype(p)::output_type, int>);
+  int results = 0;
+  const auto report = p.run([&](const int& v) { results += v; });
+  REQUIRE(report.frames == 3);
+  REQUIRE(report.reason == otrack::StopReason::source_exhausted);
+  REQUIRE(seen == std::vector<int>{8, 8, 8});
+  REQUIRE(results == 24);
+  REQUIRE(log == std::vector<const char*>{"source.initialize", "doubler.initialize",
+                                          "source.finalize", "doubler.finalize"});
+}
+
+TEST_CASE("a run stops at a frame limit, a time limit, or when asked from another thread") {
+  std::vector<const char*> log;
+  auto p = otrack::make_pipeline(CountingSource{0, 0, &log}, Width{});
+  REQUIRE(p.run({}, {.max_frames = 5}).frames == 5);
+  REQUIRE(p.run({}, {.max_frames = 5}).reason == otrack::StopReason::frame_limit);
+
+  const auto timed = p.run({}, {.max_seconds = 0.05});
+  REQUIRE(timed.reason == otrack::StopReason::time_limit);
+  REQUIRE(timed.seconds >= 0.05);
+
+  std::thread stopper([&] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    p.request_stop();
+  });
+  const auto stopped = p.run();
+  stopper.join();
+  REQUIRE(stopped.reason == otrack::StopReason::stop_requested);
+  REQUIRE(stopped.frames > 0);
+}
+
+TEST_CASE("finalize runs even when a stage throws") {
+  std::vector<const char*> log;
+  struct Thrower {
+    int process(const otrack::GrayFrame&) const { throw std::runtime_error("bad frame"); }
+  };
+  auto p = otrack::make_pipeline(CountingSource{3, 0, &log}, Thrower{});
+  REQUIRE_THROWS_WITH(p.run(), "bad frame");
+  REQUIRE(log.back() == std::string("source.finalize"));
+}
+
+TEST_CASE("source | stage | stage builds the same pipeline as make_pipeline") {
+  auto p = otrack::MemorySource<otrack::Bgr8>(std::vector<cv::Mat>{blob_scene()}) | otrack::HsvThreshold{kYellow} |
+           otrack::Blobs{{.min_area = 20}};
+  static_assert(std::is_same_v<decltype(p),
+                               otrack::Pipeline<otrack::MemorySource<otrack::Bgr8>,
+                                                otrack::HsvThreshold, otrack::Blobs>>);
+  std::size_t blobs = 0;
+  p.run([&](const otrack::BlobObservations& obs) { blobs = obs.blobs.size(); });
+  REQUIRE(blobs == 4);  // three yellow discs (one cut by the border) and the bar
+}
+
+TEST_CASE("fused and unfused thresholding give the same blobs") {
+  const cv::Mat bgr = blob_scene();
+  cv::Mat img = bgr.clone();
+  const otrack::BgrFrame frame{otrack::ImageView<otrack::Bgr8>::from(img), {}};
+  otrack::HsvThreshold threshold{kYellow};
+  otrack::Blobs blobs{{.min_area = 20}};
+  const auto fused = blobs.process_fused(frame, threshold);
+  const auto unfused = blobs.process(threshold.process(frame));
+  REQUIRE(fused.blobs.size() == unfused.blobs.size());
+  for (std::size_t i = 0; i < fused.blobs.size(); ++i) {
+    REQUIRE(fused.blobs[i].area == unfused.blobs[i].area);
+    REQUIRE(fused.blobs[i].centroid == unfused.blobs[i].centroid);
+  }
+  // and the classifier is OpenCV's own HSV + inRange, pixel for pixel
+  cv::Mat hsv, ref;
+  cv::cvtColor(bgr, hsv, cv::COLOR_BGR2HSV);
+  cv::inRange(hsv, cv::Scalar(20, 100, 100), cv::Scalar(35, 255, 255), ref);
+  int disagreements = 0;
+  for (int y = 0; y < bgr.rows; ++y)
+    for (int x = 0; x < bgr.cols; ++x)
+      disagreements += threshold.classify(bgr.ptr<std::uint8_t>(y) + 3 * x) != (ref.at<std::uint8_t>(y, x) != 0);
+  REQUIRE(disagreements == 0);
+}
+
+TEST_CASE("blob moments: sub-pixel centroid, area and shape of a known disc") {
+  cv::Mat mask(200, 200, CV_8UC1, cv::Scalar(0));
+  // A disc of radius 30 centred between pixels: pixel centres inside it are set.
+  for (int y = 0; y < mask.rows; ++y)
+    for (int x = 0; x < mask.cols; ++x)
+      if ((x - 100.5) * (x - 100.5) + (y - 80.25) * (y - 80.25) <= 900.0) mask.at<std::uint8_t>(y, x) = 255;
+  cv::rectangle(mask, {10, 150}, {109, 159}, cv::Scalar(255), cv::FILLED);  // 100 x 10 bar
+  otrack::Blobs blobs{{.min_area = 10}};
+  const auto obs = blobs.process({otrack::ImageView<otrack::Mask8>::from(mask), {}});
+  REQUIRE(obs.blobs.size() == 2);
+  const auto& disc = obs.blobs[0];
+  CHECK(disc.centroid.x() == Approx(100.5).margin(0.05));
+  CHECK(disc.centroid.y() == Approx(80.25).margin(0.05));
+  CHECK(disc.area == Approx(std::numbers::pi * 30 * 30).epsilon(0.005));
+  CHECK(disc.roundness > 0.97);
+  CHECK(disc.fill == Approx(1.0).margin(0.03));
+  const auto& bar = obs.blobs[1];
+  CHECK(bar.area == 1000);
+  CHECK(bar.centroid.x() == Approx(59.5));
+  CHECK(bar.centroid.y() == Approx(154.5));
+  CHECK(bar.roundness == Approx(0.1).margin(0.01));
+  CHECK(bar.x_min == 10);
+  CHECK(bar.x_max == 109);
+  CHECK(bar.y_min == 150);
+  CHECK(bar.y_max == 159);
+
+  SECTION("limits reject what cannot be a marker") {
+    otrack::Blobs round_only{{.min_area = 10, .min_roundness = 0.8}};
+    const auto kept = round_only.process({otrack::ImageView<otrack::Mask8>::from(mask), {}});
+    REQUIRE(kept.blobs.size() == 1);
+    REQUIRE(kept.blobs[0].area == disc.area);
+  }
+}
+
+TEST_CASE("8-connected runs join: a U shape and a diagonal are one blob each") {
+  cv::Mat mask(20, 20, CV_8UC1, cv::Scalar(0));
+  cv::rectangle(mask, {2, 2}, {3, 10}, cv::Scalar(255), cv::FILLED);
+  cv::rectangle(mask, {8, 2}, {9, 10}, cv::Scalar(255), cv::FILLED);
+  cv::rectangle(mask, {2, 11}, {9, 12}, cv::Scalar(255), cv::FILLED);
+  for (int i = 0; i < 5; ++i) mask.at<std::uint8_t>(14 + i, 12 + i) = 255;
+  otrack::Blobs blobs{{.min_area = 1}};
+  const auto obs = blobs.process({otrack::ImageView<otrack::Mask8>::from(mask), {}});
+  REQUIRE(obs.blobs.size() == 2);
+  REQUIRE(obs.blobs[0].area == 2 * 18 + 16);
+  REQUIRE(obs.blobs[1].area == 5);
+}
