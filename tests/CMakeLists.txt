@@ -17,3 +17,10 @@ otrack_add_test(test_pipeline)
 otrack_add_test(test_camera)
 otrack_add_test(test_allocations)
 add_subdirectory(compile_fail)
+
+# Install into a temporary prefix and build an outside project with find_package(otrack).
+add_test(NAME "consumer: find_package(otrack) from an install"
+         COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${CMAKE_BINARY_DIR}
+                 -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/consumer
+                 -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer_work
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.cmake)

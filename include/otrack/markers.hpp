@@ -1,0 +1,4 @@
+#pragma once
+// Marker extraction stages.
+
+#include <otrack/markers/blobs.hpp>

@@ -1,0 +1,7 @@
+#pragma once
+// otrack: the umbrella header. Include this, or one family header.
+
+#include <otrack/core.hpp>
+#include <otrack/markers.hpp>
+#include <otrack/sources.hpp>
+#include <otrack/threshold.hpp>

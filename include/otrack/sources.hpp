@@ -1,0 +1,5 @@
+#pragma once
+// Frame sources: memory, recordings.
+
+#include <otrack/sources/memory_source.hpp>
+#include <otrack/sources/video_source.hpp>

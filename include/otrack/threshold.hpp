@@ -1,0 +1,5 @@
+#pragma once
+// Pixel classifiers, as mask stages and as fused classifiers.
+
+#include <otrack/threshold/gray_threshold.hpp>
+#include <otrack/threshold/hsv_threshold.hpp>

@@ -1,0 +1,18 @@
+// Uses the installed headers the way a robotics project would: a typed pipeline.
+#include <cstdio>
+#include <vector>
+
+#include <opencv2/imgproc.hpp>
+
+#include <otrack/otrack.hpp>
+
+int main() {
+  cv::Mat image(120, 160, CV_8UC3, cv::Scalar(30, 30, 30));
+  cv::circle(image, {80, 60}, 10, cv::Scalar(0, 200, 230), cv::FILLED);
+  auto tracker = otrack::MemorySource<otrack::Bgr8>(std::vector<cv::Mat>{image}) |
+                 otrack::HsvThreshold{{{20, 100, 100}, {35, 255, 255}}} | otrack::Blobs{};
+  std::size_t blobs = 0;
+  tracker.run([&](const otrack::BlobObservations& o) { blobs = o.blobs.size(); });
+  std::printf("consumer: %zu blob(s)\n", blobs);
+  return blobs == 1 ? 0 : 1;
+}
