@@ -24,3 +24,7 @@ add_test(NAME "consumer: find_package(otrack) from an install"
                  -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/consumer
                  -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer_work
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.cmake)
+otrack_add_test(test_camera_yaml)
+otrack_add_test(test_tool_yaml)
+otrack_add_test(test_logs)
+otrack_add_test(test_sphere_pose)
