@@ -40,8 +40,9 @@ constexpr std::string_view to_string(LostReason r) {
 }
 inline constexpr int kLostReasonCount = 8;
 
-// 6x6 covariance of the pose, tangent order (tx, ty, tz, rx, ry, rz): mm^2 and rad^2,
-// rotation as a small rotation vector applied on the left (camera frame).
+// 6x6 covariance of the pose, tangent order (tx, ty, tz, rx, ry, rz): mm^2 and rad^2.
+// t is the position of the tool origin in the camera frame; r is a small rotation of the
+// tool about its origin, as a rotation vector in camera axes (applied on the left of R).
 using PoseCovariance = Eigen::Matrix<double, 6, 6>;
 
 struct ToolPose {
