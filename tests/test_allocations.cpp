@@ -16,7 +16,9 @@ namespace {
 std::atomic<long> g_allocations{0};
 }
 
-// Every heap allocation of the process goes through these.
+// Every heap allocation of the process goes through these. (GCC cannot see that our
+// operator new is malloc underneath, and would warn about free.)
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
 void* operator new(std::size_t n) {
   g_allocations.fetch_add(1, std::memory_order_relaxed);
   if (void* p = std::malloc(n ? n : 1)) return p;
@@ -66,12 +68,16 @@ long allocations_in_steady_state(P& pipeline, std::size_t& blobs_seen) {
 }  // namespace
 
 TEST_CASE("no heap allocation per frame after warm-up: fused threshold + blobs") {
-  auto p = otrack::MemorySource<otrack::Bgr8>(moving_discs(8), 30.0, 0) |
-           otrack::HsvThreshold{{{20, 100, 100}, {35, 255, 255}}} | otrack::Blobs{{.min_area = 20}};
-  std::size_t blobs = 0;
-  const long allocations = allocations_in_steady_state(p, blobs);
-  REQUIRE(blobs == 4);  // the stages really found the four discs in every frame
-  REQUIRE(allocations == 0);
+  for (int k : {1, 4}) {
+    CAPTURE(k);
+    auto p = otrack::MemorySource<otrack::Bgr8>(moving_discs(8), 30.0, 0) |
+             otrack::HsvThreshold{{{20, 100, 100}, {35, 255, 255}}} |
+             otrack::Blobs{{.min_area = 20, .decimation = k}};
+    std::size_t blobs = 0;
+    const long allocations = allocations_in_steady_state(p, blobs);
+    REQUIRE(blobs == 4);  // the stages really found the four discs in every frame
+    REQUIRE(allocations == 0);
+  }
 }
 
 TEST_CASE("no heap allocation per frame after warm-up: unfused, the mask is reused") {

@@ -1,6 +1,7 @@
 // The pipeline runs MOTT's three phases, stops when asked, and fuses what can be fused.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <optional>
 #include <thread>
 #include <vector>
@@ -137,6 +138,33 @@ TEST_CASE("fused and unfused thresholding give the same blobs") {
     for (int x = 0; x < bgr.cols; ++x)
       disagreements += threshold.classify(bgr.ptr<std::uint8_t>(y) + 3 * x) != (ref.at<std::uint8_t>(y, x) != 0);
   REQUIRE(disagreements == 0);
+}
+
+TEST_CASE("the coarse-to-fine fused pass gives the full pass's blobs") {
+  cv::Mat bgr(720, 1280, CV_8UC3, cv::Scalar(40, 40, 40));
+  cv::RNG rng(5);
+  for (int i = 0; i < 25; ++i)
+    cv::circle(bgr, {rng.uniform(0, 1280), rng.uniform(0, 720)}, rng.uniform(6, 60), cv::Scalar(0, 200, 230),
+               cv::FILLED, cv::LINE_AA);
+  cv::rectangle(bgr, {600, 300}, {900, 310}, cv::Scalar(0, 200, 230), cv::FILLED);  // a long thin bar
+  const otrack::BgrFrame frame{otrack::ImageView<otrack::Bgr8>::from(bgr), {}};
+  otrack::HsvThreshold threshold{kYellow};
+  auto sorted = [](otrack::BlobObservations o) {
+    std::sort(o.blobs.begin(), o.blobs.end(), [](const otrack::Blob& a, const otrack::Blob& b) {
+      return a.centroid.y() != b.centroid.y() ? a.centroid.y() < b.centroid.y() : a.centroid.x() < b.centroid.x();
+    });
+    return o;
+  };
+  const auto full = sorted(otrack::Blobs{{.min_area = 20}}.process_fused(frame, threshold));
+  for (int k : {2, 4, 6}) {
+    CAPTURE(k);
+    const auto coarse = sorted(otrack::Blobs{{.min_area = 20, .decimation = k}}.process_fused(frame, threshold));
+    REQUIRE(coarse.blobs.size() == full.blobs.size());
+    for (std::size_t i = 0; i < full.blobs.size(); ++i) {
+      REQUIRE(coarse.blobs[i].area == full.blobs[i].area);
+      REQUIRE(coarse.blobs[i].centroid == full.blobs[i].centroid);
+    }
+  }
 }
 
 TEST_CASE("blob moments: sub-pixel centroid, area and shape of a known disc") {

@@ -1,10 +1,16 @@
 #pragma once
-// Connected components of classified pixels, with moments, from one raster pass over runs.
+// Connected components of classified pixels, with moments, from raster passes over runs.
 //
-// The frame is read row by row as runs of classified pixels; runs that touch (8-connected)
-// are joined with a union-find, and each run adds its exact moments to its component.
-// The run buffers are kept between frames, so after the first frames there is no heap
-// allocation unless a frame has more runs than any before it.
+// A region of the frame is read row by row as runs of classified pixels; runs that touch
+// (8-connected) are joined with a union-find, and each run adds its exact moments to its
+// component. The buffers are kept between frames: after the first frames there is no
+// heap allocation unless a frame has more runs than any before it.
+//
+// Fused with a thresholder, and with `decimation` k > 1, the frame is first classified
+// on a grid of every k-th pixel of every k-th row (1/k^2 of the pixels); only around the
+// components found there is the frame classified at full resolution. Spheres cover many
+// pixels at the working range, so this reads a small share of the frame and gives the
+// same blobs as the full pass for every blob at least k pixels across (tested).
 
 #include <algorithm>
 #include <cmath>
@@ -22,12 +28,15 @@ struct BlobLimits {
   double max_area = 1e12;         // pixels
   double min_roundness = 0.0;     // minor / major axis of the moment ellipse (1: a disc)
   double min_fill = 0.0;          // area / area of the moment ellipse (1: a filled ellipse)
+  int decimation = 1;             // fused form: coarse grid step (1: classify every pixel)
 };
 
 class Blobs {
  public:
   Blobs() = default;
-  explicit Blobs(BlobLimits limits) : limits_(limits) {}
+  explicit Blobs(BlobLimits limits) : limits_(limits) {
+    if (limits_.decimation < 1) limits_.decimation = 1;
+  }
 
   [[nodiscard]] const BlobLimits& limits() const { return limits_; }
   BlobLimits& limits() { return limits_; }
@@ -35,31 +44,53 @@ class Blobs {
   // From a written mask (non-zero = classified).
   BlobObservations process(const MaskFrame& mask) {
     const auto& img = mask.image;
-    return extract(img.width(), img.height(), mask.stamp, [&](int y, std::uint8_t* flags) {
+    BlobObservations out;
+    out.stamp = mask.stamp;
+    scan(0, 0, img.width(), img.height(), [&](int y, int x0, int x1, std::uint8_t* flags) {
       const std::uint8_t* row = img.row(y);
-      for (int x = 0; x < img.width(); ++x) flags[x] = row[x] != 0;
+      for (int x = x0; x < x1; ++x) flags[x - x0] = row[x] != 0;
     });
+    emit_blobs(out);
+    return out;
   }
 
-  // Fused with a thresholder: the pixels are classified as they are scanned, a row at a
-  // time into a small row buffer that stays in cache; the mask is never written.
+  // Fused with a thresholder: pixels are classified as they are scanned, a row at a time
+  // into a small row buffer that stays in cache; the mask is never written.
   template <PixelFormat F, PixelClassifier<F> Threshold>
   BlobObservations process_fused(const Frame<F>& frame, const Threshold& threshold) {
     const auto& img = frame.image;
-    return extract(img.width(), img.height(), frame.stamp, [&](int y, std::uint8_t* flags) {
-      const std::uint8_t* row = img.row(y);
-      for (int x = 0; x < img.width(); ++x) flags[x] = threshold.classify(row + x * F::kChannels);
-    });
+    BlobObservations out;
+    out.stamp = frame.stamp;
+    auto classify = [&](int y, int x0, int x1, std::uint8_t* flags) {
+      const std::uint8_t* row = img.row(y) + x0 * F::kChannels;
+      for (int x = 0; x < x1 - x0; ++x) flags[x] = threshold.classify(row + x * F::kChannels);
+    };
+    const int k = limits_.decimation;
+    if (k == 1) {
+      scan(0, 0, img.width(), img.height(), classify);
+      emit_blobs(out);
+      return out;
+    }
+    find_regions(img, threshold, k);
+    for (std::size_t i = 0; i < regions_.size(); ++i) {
+      const Region r = regions_[i];
+      scan(r.x0, r.y0, r.x1, r.y1, classify);
+      emit_blobs(out);
+    }
+    return out;
   }
 
  private:
   struct Run {
-    int x0, x1, y;
+    int x0, x1, y;  // x1 inclusive
     int parent;
   };
   struct Moments {
     double n = 0, sx = 0, sy = 0, sxx = 0, syy = 0, sxy = 0;
     int x_min = 0, y_min = 0, x_max = 0, y_max = 0;
+  };
+  struct Region {
+    int x0, y0, x1, y1;  // half-open
   };
 
   int find(int i) {
@@ -78,23 +109,24 @@ class Blobs {
     runs_[static_cast<std::size_t>(a)].parent = b;  // the older run stays the root
   }
 
+  // Components of the classified pixels in [x0, x1) x [y0, y1): fills runs_ and moments_
+  // (frame coordinates; a component's moments sit at its root run).
   template <class ClassifyRow>
-  BlobObservations extract(int width, int height, const Stamp& stamp, ClassifyRow&& classify_row) {
-    BlobObservations out;
-    out.stamp = stamp;
+  void scan(int x0, int y0, int x1, int y1, ClassifyRow&& classify_row) {
     runs_.clear();
-    flags_.resize(static_cast<std::size_t>(width) + 1);
+    const int width = x1 - x0;
+    if (flags_.size() < static_cast<std::size_t>(width) + 1) flags_.resize(static_cast<std::size_t>(width) + 1);
     std::size_t prev_begin = 0, prev_end = 0;
-    for (int y = 0; y < height; ++y) {
-      classify_row(y, flags_.data());
+    for (int y = y0; y < y1; ++y) {
+      classify_row(y, x0, x1, flags_.data());
       flags_[static_cast<std::size_t>(width)] = 0;  // sentinel closes a run at the border
       const std::size_t cur_begin = runs_.size();
       for (int x = 0; x < width;) {
         if (!flags_[static_cast<std::size_t>(x)]) { ++x; continue; }
-        const int x0 = x;
+        const int start = x;
         while (flags_[static_cast<std::size_t>(x)]) ++x;
         const int id = static_cast<int>(runs_.size());
-        runs_.push_back({x0, x - 1, y, id});
+        runs_.push_back({x0 + start, x0 + x - 1, y, id});
       }
       // Join with the runs of the row above that touch (8-connectivity).
       std::size_t p = prev_begin;
@@ -107,7 +139,6 @@ class Blobs {
       prev_begin = cur_begin;
       prev_end = runs_.size();
     }
-
     // Exact moments per component (pixel centres at integer coordinates).
     moments_.assign(runs_.size(), Moments{});
     for (std::size_t i = 0; i < runs_.size(); ++i) {
@@ -121,6 +152,10 @@ class Blobs {
       m.x_min = std::min(m.x_min, r.x0); m.x_max = std::max(m.x_max, r.x1);
       m.y_max = std::max(m.y_max, r.y);
     }
+  }
+
+  // The components of the last scan as blobs, within the limits.
+  void emit_blobs(BlobObservations& out) {
     for (std::size_t i = 0; i < runs_.size(); ++i) {
       if (runs_[i].parent != static_cast<int>(i)) continue;
       const Moments& m = moments_[i];
@@ -132,7 +167,8 @@ class Blobs {
       const double cxx = m.sxx / m.n - b.centroid.x() * b.centroid.x();
       const double cyy = m.syy / m.n - b.centroid.y() * b.centroid.y();
       const double cxy = m.sxy / m.n - b.centroid.x() * b.centroid.y();
-      const double half_tr = (cxx + cyy) / 2.0, d = std::sqrt(std::max(0.0, half_tr * half_tr - (cxx * cyy - cxy * cxy)));
+      const double half_tr = (cxx + cyy) / 2.0;
+      const double d = std::sqrt(std::max(0.0, half_tr * half_tr - (cxx * cyy - cxy * cxy)));
       const double l_major = half_tr + d, l_minor = std::max(0.0, half_tr - d);
       b.roundness = l_major > 0 ? std::sqrt(l_minor / l_major) : 1.0;
       // A uniform ellipse with semi-axes a, b has variances a^2/4, b^2/4: area pi*a*b.
@@ -142,7 +178,53 @@ class Blobs {
       if (b.roundness < limits_.min_roundness || b.fill < limits_.min_fill) continue;
       if (!out.blobs.push_back(b)) ++out.dropped;
     }
-    return out;
+  }
+
+  // Coarse pass: classify every k-th pixel of every k-th row, find components on that
+  // grid, and turn each into a full-resolution region with a margin of 2k (a convex blob
+  // reaches less than k beyond its outermost sample). Overlapping regions are merged, so
+  // no blob is found twice.
+  template <PixelFormat F, class Threshold>
+  void find_regions(const ImageView<F>& img, const Threshold& threshold, int k) {
+    const int gw = (img.width() + k - 1) / k, gh = (img.height() + k - 1) / k;
+    grid_.resize(static_cast<std::size_t>(gw) * static_cast<std::size_t>(gh));
+    for (int gy = 0; gy < gh; ++gy) {
+      const std::uint8_t* row = img.row(gy * k);
+      std::uint8_t* g = grid_.data() + static_cast<std::size_t>(gy) * static_cast<std::size_t>(gw);
+      for (int gx = 0; gx < gw; ++gx) g[gx] = threshold.classify(row + gx * k * F::kChannels);
+    }
+    scan(0, 0, gw, gh, [&](int y, int x0, int x1, std::uint8_t* flags) {
+      const std::uint8_t* g = grid_.data() + static_cast<std::size_t>(y) * static_cast<std::size_t>(gw);
+      std::copy(g + x0, g + x1, flags);
+    });
+    regions_.clear();
+    const int margin = 2 * k;
+    for (std::size_t i = 0; i < runs_.size(); ++i) {
+      if (runs_[i].parent != static_cast<int>(i)) continue;
+      const Moments& m = moments_[i];
+      // Too small to hold a blob of min_area even counting the margin: skip it early.
+      if ((m.n + 4.0 * std::sqrt(m.n) + 4.0) * k * k < limits_.min_area) continue;
+      Region r{std::max(0, m.x_min * k - margin), std::max(0, m.y_min * k - margin),
+               std::min(img.width(), m.x_max * k + margin + 1), std::min(img.height(), m.y_max * k + margin + 1)};
+      // Merge with every region it overlaps, repeatedly, until it overlaps none.
+      for (bool merged = true; merged;) {
+        merged = false;
+        for (std::size_t j = 0; j < regions_.size(); ++j) {
+          const Region& o = regions_[j];
+          if (o.x0 < r.x1 && r.x0 < o.x1 && o.y0 < r.y1 && r.y0 < o.y1) {
+            r = {std::min(r.x0, o.x0), std::min(r.y0, o.y0), std::max(r.x1, o.x1), std::max(r.y1, o.y1)};
+            regions_[j] = regions_.back();
+            regions_.pop_back();
+            merged = true;
+            break;
+          }
+        }
+      }
+      regions_.push_back(r);
+    }
+    // Raster order, so that blobs come out in the same order as from a full pass.
+    std::sort(regions_.begin(), regions_.end(),
+              [](const Region& a, const Region& b) { return a.y0 != b.y0 ? a.y0 < b.y0 : a.x0 < b.x0; });
   }
 
   static double sum_sq(int k) {  // 0^2 + 1^2 + ... + k^2 (0 for k < 0)
@@ -155,6 +237,8 @@ class Blobs {
   std::vector<Run> runs_;
   std::vector<Moments> moments_;
   std::vector<std::uint8_t> flags_;
+  std::vector<std::uint8_t> grid_;
+  std::vector<Region> regions_;
 };
 static_assert(MarkerExtractor<Blobs, MaskFrame>);
 static_assert(!std::is_polymorphic_v<Blobs>);
