@@ -2,6 +2,7 @@
 // otrack: the umbrella header. Include this, or one family header.
 
 #include <otrack/core.hpp>
+#include <otrack/io.hpp>
 #include <otrack/markers.hpp>
 #include <otrack/sources.hpp>
 #include <otrack/threshold.hpp>

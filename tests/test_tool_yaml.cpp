@@ -1,0 +1,247 @@
+// Tool files (formats.md): both kinds and the marker list load into otrack::Tool, and every
+// mistake a user can make in one is a FileError naming file, line and key.
+
+#include <catch2/catch.hpp>
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <numbers>
+#include <random>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <Eigen/Geometry>
+#include <opencv2/aruco.hpp>
+
+#include <otrack/io/aruco_dictionary.hpp>
+#include <otrack/io/tool_yaml.hpp>
+
+namespace fs = std::filesystem;
+using Catch::Matchers::Contains;
+
+namespace {
+
+struct TempDir {
+  fs::path dir;
+  TempDir() {
+    std::random_device rd;
+    const auto tick = std::chrono::steady_clock::now().time_since_epoch().count();
+    dir = fs::temp_directory_path() / otrack::detail::concat("otrack_test_tool_", std::to_string(rd()), "_", std::to_string(tick));
+    fs::create_directories(dir);
+  }
+  ~TempDir() {
+    std::error_code ec;
+    fs::remove_all(dir, ec);
+  }
+  TempDir(const TempDir&) = delete;
+  TempDir& operator=(const TempDir&) = delete;
+  fs::path write(const std::string& name, const std::string& text) const {
+    const fs::path p = dir / name;
+    std::ofstream(p, std::ios::binary) << text;
+    return p;
+  }
+};
+
+template <class F>
+std::string file_error(F&& f, const fs::path& expected_path) {
+  try {
+    f();
+  } catch (const otrack::FileError& e) {
+    CHECK(e.path() == expected_path);
+    return e.what();
+  } catch (const std::exception& e) {
+    FAIL_CHECK("threw something other than otrack::FileError: " << e.what());
+    return {};
+  }
+  FAIL_CHECK("did not throw");
+  return {};
+}
+
+std::string parse_error(const std::string& text, const std::string& name) {
+  return file_error([&] { (void)otrack::parse_tool(text, name); }, name);
+}
+
+// formats.md's examples, verbatim.
+const std::string kSpheres = R"(name: sphere_pointer
+markers:
+  kind: spheres
+  radius: 10.0                 # sphere radius
+  color:                       # HSV range, OpenCV units: H 0..179, S and V 0..255
+    hsv_low:  [20, 100, 100]
+    hsv_high: [35, 255, 255]
+  points:                      # sphere centres, tool frame
+    - [0.0, 0.0, 0.0]
+    - [75.0, 0.0, 0.0]
+    - [23.0, 104.0, 0.0]
+    - [43.0, 42.0, 17.0]
+tip: [0.0, -120.0, 0.0]        # tool tip, tool frame
+)";
+
+const std::string kAruco = R"(name: aruco_pointer
+markers:
+  kind: aruco
+  dictionary: DICT_4X4_50      # any cv::aruco predefined dictionary name
+  id: 7
+  size: 50.0                   # side of the black square
+tip: [0.0, -100.0, 0.0]
+)";
+
+const std::string kList = R"(name: cube
+markers:
+  - {kind: aruco, dictionary: DICT_6X6_250, id: 3, size: 40.0, T_tool_marker: [0, 0, 25, 0, 0, 0, 1]}
+  - kind: aruco
+    dictionary: DICT_6X6_250
+    id: 4
+    size: 40.0
+    T_tool_marker: [25, 0, 0, 0, 0.7071, 0, 0.7071]
+tip: [0, 0, -80]
+)";
+
+// Replaces the first occurrence of `from` (which must be there).
+std::string edit(std::string text, const std::string& from, const std::string& to) {
+  const auto at = text.find(from);
+  REQUIRE(at != std::string::npos);
+  return text.replace(at, from.size(), to);
+}
+
+}  // namespace
+
+TEST_CASE("a sphere tool file loads with every field") {
+  TempDir tmp;
+  const otrack::Tool t = otrack::load_tool(tmp.write("pointer.yaml", kSpheres));
+  CHECK(t.name == "sphere_pointer");
+  CHECK(t.kind == otrack::MarkerKind::spheres);
+  CHECK(t.spheres.radius == 10.0);
+  CHECK(t.spheres.color.low == std::array<int, 3>{20, 100, 100});
+  CHECK(t.spheres.color.high == std::array<int, 3>{35, 255, 255});
+  REQUIRE(t.spheres.points.size() == 4);
+  CHECK(t.spheres.points[2] == Eigen::Vector3d(23.0, 104.0, 0.0));
+  CHECK(t.spheres.points[3] == Eigen::Vector3d(43.0, 42.0, 17.0));
+  CHECK(t.tip == Eigen::Vector3d(0.0, -120.0, 0.0));
+  CHECK(t.aruco.empty());
+}
+
+TEST_CASE("an ArUco tool file loads; the marker frame is the tool frame") {
+  const otrack::Tool t = otrack::parse_tool(kAruco, "aruco.yaml");
+  CHECK(t.name == "aruco_pointer");
+  CHECK(t.kind == otrack::MarkerKind::aruco);
+  REQUIRE(t.aruco.size() == 1);
+  CHECK(t.aruco[0].dictionary == "DICT_4X4_50");
+  CHECK(t.aruco[0].id == 7);
+  CHECK(t.aruco[0].size == 50.0);
+  CHECK(t.aruco[0].T_tool_marker.matrix() == Eigen::Matrix4d::Identity());
+  CHECK(t.tip == Eigen::Vector3d(0.0, -100.0, 0.0));
+}
+
+TEST_CASE("a list of ArUco markers loads with each marker's place; quaternions are normalised") {
+  const otrack::Tool t = otrack::parse_tool(kList, "cube.yaml");
+  CHECK(t.kind == otrack::MarkerKind::aruco);
+  REQUIRE(t.aruco.size() == 2);
+  CHECK(t.aruco[0].id == 3);
+  CHECK(t.aruco[0].T_tool_marker.translation() == Eigen::Vector3d(0, 0, 25));
+  CHECK(t.aruco[0].T_tool_marker.linear() == Eigen::Matrix3d::Identity());
+  CHECK(t.aruco[1].dictionary == "DICT_6X6_250");
+  CHECK(t.aruco[1].T_tool_marker.translation() == Eigen::Vector3d(25, 0, 0));
+  // [0, 0.7071, 0, 0.7071] (scalar last) is 90 degrees about y, once normalised.
+  const Eigen::Matrix3d R = t.aruco[1].T_tool_marker.linear();
+  CHECK((R.transpose() * R - Eigen::Matrix3d::Identity()).norm() < 1e-12);
+  CHECK(R.isApprox(Eigen::AngleAxisd(std::numbers::pi / 2, Eigen::Vector3d::UnitY()).toRotationMatrix(), 1e-12));
+  CHECK(t.tip == Eigen::Vector3d(0, 0, -80));
+}
+
+TEST_CASE("a tool without name or tip is named after its file and has its tip at the origin") {
+  TempDir tmp;
+  std::string text = edit(kAruco, "name: aruco_pointer\n", "");
+  text = edit(text, "tip: [0.0, -100.0, 0.0]\n", "");
+  const otrack::Tool t = otrack::load_tool(tmp.write("reference_body.yaml", text));
+  CHECK(t.name == "reference_body");
+  CHECK(t.tip == Eigen::Vector3d::Zero());
+}
+
+TEST_CASE("aruco_dictionary_id knows every predefined dictionary of cv::aruco, with its size") {
+  for (const auto& d : otrack::kArucoDictionaries) {
+    INFO(d.name);
+    CHECK(otrack::aruco_dictionary_id(d.name) == d.id);
+    CHECK(otrack::aruco_dictionary_size(d.id) == d.size);
+    CHECK(cv::aruco::getPredefinedDictionary(d.id)->bytesList.rows == d.size);
+  }
+  CHECK(otrack::aruco_dictionary_id("DICT_4X4_50") == cv::aruco::DICT_4X4_50);
+  CHECK(otrack::aruco_dictionary_id("DICT_APRILTAG_36h11") == cv::aruco::DICT_APRILTAG_36h11);
+  CHECK(otrack::aruco_dictionary_id("DICT_ARUCO_ORIGINAL") == cv::aruco::DICT_ARUCO_ORIGINAL);
+  CHECK_THROWS_AS(otrack::aruco_dictionary_id("DICT_4x4_50"), std::invalid_argument);
+  CHECK_THROWS_WITH(otrack::aruco_dictionary_id("DICT_9X9_50"),
+                    Contains("DICT_9X9_50") && Contains("DICT_4X4_50") && Contains("DICT_APRILTAG_36h11"));
+}
+
+TEST_CASE("every kind of broken tool file is a FileError naming the file, the line and the key") {
+  struct Case {
+    std::string text;
+    std::vector<std::string> expected;
+  };
+  const std::vector<Case> cases = {
+      // Spheres.
+      {edit(kSpheres, "radius: 10.0", "radius: -10.0"), {"bad.yaml:4:", "'markers.radius'", "> 0"}},
+      {edit(kSpheres, "radius: 10.0", "radius: 0"), {"'markers.radius'", "> 0"}},
+      {edit(kSpheres, "radius: 10.0", "radius: big"), {"bad.yaml:4:", "'markers.radius'", "number", "'big'"}},
+      {edit(kSpheres, "radius: 10.0", "radius: .nan"), {"'markers.radius'", "finite"}},
+      {edit(kSpheres, "  radius: 10.0                 # sphere radius\n", ""), {"'markers.radius'", "missing"}},
+      {edit(kSpheres, "[20, 100, 100]", "[180, 100, 100]"), {"bad.yaml:6:", "'markers.color.hsv_low[0]'", "0..179"}},
+      {edit(kSpheres, "[35, 255, 255]", "[35, 256, 255]"), {"bad.yaml:7:", "'markers.color.hsv_high[1]'", "0..255"}},
+      {edit(kSpheres, "[20, 100, 100]", "[20, -1, 100]"), {"'markers.color.hsv_low[1]'", "0..255"}},
+      {edit(kSpheres, "[20, 100, 100]", "[20, 100]"), {"'markers.color.hsv_low'", "[H, S, V]"}},
+      {edit(kSpheres, "[20, 100, 100]", "[20.5, 100, 100]"), {"'markers.color.hsv_low[0]'", "integer"}},
+      {edit(kSpheres, "[35, 255, 255]", "[35, 255, 50]"), {"bad.yaml:6:", "'markers.color'", "V range is empty"}},
+      {edit(kSpheres, "    hsv_high: [35, 255, 255]\n", ""), {"'markers.color.hsv_high'", "missing"}},
+      {edit(kSpheres, "    - [23.0, 104.0, 0.0]\n    - [43.0, 42.0, 17.0]\n", ""),
+       {"bad.yaml:9:", "'markers.points'", "at least 3"}},
+      {edit(kSpheres, "[23.0, 104.0, 0.0]", "[23.0, 104.0]"), {"bad.yaml:11:", "'markers.points[2]'", "[x, y, z]"}},
+      {edit(kSpheres, "[43.0, 42.0, 17.0]", "[80.0, 5.0, 0.0]"), {"bad.yaml:12:", "'markers.points[3]'", "overlaps sphere 1"}},
+      {edit(edit(kSpheres, "[23.0, 104.0, 0.0]", "[150.0, 0.0, 0.0]"), "[43.0, 42.0, 17.0]", "[225.0, 0.0, 0.0]"),
+       {"'markers.points'", "one line"}},
+      {edit(kSpheres, "kind: spheres", "kind: leds"), {"bad.yaml:3:", "'markers.kind'", "spheres or aruco"}},
+      // ArUco.
+      {edit(kAruco, "DICT_4X4_50 ", "DICT_4X4_51 "), {"bad.yaml:4:", "'markers.dictionary'", "DICT_4X4_51", "DICT_APRILTAG_36h11"}},
+      {edit(kAruco, "id: 7", "id: 50"), {"bad.yaml:5:", "'markers.id'", "0..49", "DICT_4X4_50"}},
+      {edit(kAruco, "id: 7", "id: -1"), {"'markers.id'", "0..49"}},
+      {edit(kAruco, "id: 7", "id: seven"), {"'markers.id'", "integer"}},
+      {edit(kAruco, "size: 50.0", "size: 0.0"), {"bad.yaml:6:", "'markers.size'", "> 0"}},
+      {edit(kAruco, "  id: 7\n", ""), {"'markers.id'", "missing"}},
+      // The list form.
+      {edit(kList, "T_tool_marker: [0, 0, 25, 0, 0, 0, 1]", "T_tool_marker: [0, 0, 25, 0, 0, 0, 0]"),
+       {"bad.yaml:3:", "'markers[0].T_tool_marker'", "quaternion"}},
+      {edit(kList, "T_tool_marker: [0, 0, 25, 0, 0, 0, 1]", "T_tool_marker: [0, 0, 25, 0, 0, 1]"),
+       {"'markers[0].T_tool_marker'", "[tx, ty, tz, qx, qy, qz, qw]"}},
+      {edit(kList, "    T_tool_marker: [25, 0, 0, 0, 0.7071, 0, 0.7071]\n", ""),
+       {"'markers[1].T_tool_marker'", "missing"}},
+      {edit(kList, "id: 4", "id: 3"), {"bad.yaml:6:", "'markers[1].id'", "already markers[0]"}},
+      {edit(kList, "  - {kind: aruco,", "  - {kind: spheres,"), {"'markers[0].kind'", "ArUco markers only"}},
+      {"name: empty_list\nmarkers: []\n", {"'markers'", "empty"}},
+      // The file as a whole.
+      {"name: x\n", {"'markers'", "missing"}},
+      {edit(kSpheres, "tip:", "tipp:"), {"bad.yaml:13:", "'tipp'", "unknown key", "tip"}},
+      {edit(kSpheres, "  radius:", "  radiuss:"), {"bad.yaml:4:", "'markers.radiuss'", "unknown key"}},
+      {edit(kSpheres, "tip: [0.0, -120.0, 0.0]", "tip: [0.0, -120.0]"), {"bad.yaml:13:", "'tip'", "[x, y, z]"}},
+      {edit(kSpheres, "  radius: 10.0", "  radius: 10.0\n  radius: -1.0\n"), {"bad.yaml:5:", "'markers.radius'", "duplicate"}},
+      {"- 1\n- 2\n", {"bad.yaml:1:", "map"}},
+      {"name: x\nmarkers: {kind: aruco\n", {"bad.yaml:", "cannot parse YAML"}},
+      {"", {"bad.yaml", "empty"}},
+  };
+  for (const Case& c : cases) {
+    INFO(c.text);
+    const std::string m = parse_error(c.text, "bad.yaml");
+    for (const std::string& e : c.expected) CHECK_THAT(m, Contains(e));
+  }
+}
+
+TEST_CASE("load_tool's errors name the file it was given") {
+  TempDir tmp;
+  const fs::path p = tmp.write("my_pointer.yaml", edit(kAruco, "size: 50.0", "size: -5"));
+  CHECK_THAT(file_error([&] { (void)otrack::load_tool(p); }, p),
+             Contains(p.string() + ":6:") && Contains("'markers.size'"));
+  const fs::path missing = tmp.dir / "no_such_tool.yaml";
+  CHECK_THAT(file_error([&] { (void)otrack::load_tool(missing); }, missing),
+             Contains("no_such_tool.yaml") && Contains("no such file"));
+}
