@@ -3,3 +3,4 @@
 
 #include <otrack/threshold/gray_threshold.hpp>
 #include <otrack/threshold/hsv_threshold.hpp>
+#include <otrack/threshold/yuv_threshold.hpp>
