@@ -32,6 +32,11 @@ struct BlobLimits {
 };
 
 class Blobs {
+  // Pixel classes in the row buffer. Not a char type on purpose: a store through a char
+  // may alias anything, which would make the compiler reload the classifier's tables
+  // after every pixel.
+  enum class Cls : std::uint8_t { out = 0, in = 1 };
+
  public:
   Blobs() = default;
   explicit Blobs(BlobLimits limits) : limits_(limits) {
@@ -46,9 +51,9 @@ class Blobs {
     const auto& img = mask.image;
     BlobObservations out;
     out.stamp = mask.stamp;
-    scan(0, 0, img.width(), img.height(), [&](int y, int x0, int x1, std::uint8_t* flags) {
+    scan(0, 0, img.width(), img.height(), [&](int y, int x0, int x1, Cls* flags) {
       const std::uint8_t* row = img.row(y);
-      for (int x = x0; x < x1; ++x) flags[x - x0] = row[x] != 0;
+      for (int x = x0; x < x1; ++x) flags[x - x0] = row[x] != 0 ? Cls::in : Cls::out;
     });
     emit_blobs(out);
     return out;
@@ -61,9 +66,9 @@ class Blobs {
     const auto& img = frame.image;
     BlobObservations out;
     out.stamp = frame.stamp;
-    auto classify = [&](int y, int x0, int x1, std::uint8_t* flags) {
+    auto classify = [&](int y, int x0, int x1, Cls* flags) {
       const std::uint8_t* row = img.row(y) + x0 * F::kChannels;
-      for (int x = 0; x < x1 - x0; ++x) flags[x] = threshold.classify(row + x * F::kChannels);
+      for (int x = 0; x < x1 - x0; ++x) flags[x] = threshold.classify(row + x * F::kChannels) ? Cls::in : Cls::out;
     };
     const int k = limits_.decimation;
     if (k == 1) {
@@ -119,12 +124,12 @@ class Blobs {
     std::size_t prev_begin = 0, prev_end = 0;
     for (int y = y0; y < y1; ++y) {
       classify_row(y, x0, x1, flags_.data());
-      flags_[static_cast<std::size_t>(width)] = 0;  // sentinel closes a run at the border
+      flags_[static_cast<std::size_t>(width)] = Cls::out;  // sentinel closes a run at the border
       const std::size_t cur_begin = runs_.size();
       for (int x = 0; x < width;) {
-        if (!flags_[static_cast<std::size_t>(x)]) { ++x; continue; }
+        if (flags_[static_cast<std::size_t>(x)] == Cls::out) { ++x; continue; }
         const int start = x;
-        while (flags_[static_cast<std::size_t>(x)]) ++x;
+        while (flags_[static_cast<std::size_t>(x)] == Cls::in) ++x;
         const int id = static_cast<int>(runs_.size());
         runs_.push_back({x0 + start, x0 + x - 1, y, id});
       }
@@ -181,29 +186,32 @@ class Blobs {
   }
 
   // Coarse pass: classify every k-th pixel of every k-th row, find components on that
-  // grid, and turn each into a full-resolution region with a margin of 2k (a convex blob
-  // reaches less than k beyond its outermost sample). Overlapping regions are merged, so
-  // no blob is found twice.
+  // grid, and turn each into a full-resolution region with a margin of k + 1 (a convex
+  // blob at least k across reaches less than k beyond its outermost sample). Overlapping
+  // regions are merged, so no blob is found twice.
   template <PixelFormat F, class Threshold>
   void find_regions(const ImageView<F>& img, const Threshold& threshold, int k) {
     const int gw = (img.width() + k - 1) / k, gh = (img.height() + k - 1) / k;
     grid_.resize(static_cast<std::size_t>(gw) * static_cast<std::size_t>(gh));
     for (int gy = 0; gy < gh; ++gy) {
       const std::uint8_t* row = img.row(gy * k);
-      std::uint8_t* g = grid_.data() + static_cast<std::size_t>(gy) * static_cast<std::size_t>(gw);
-      for (int gx = 0; gx < gw; ++gx) g[gx] = threshold.classify(row + gx * k * F::kChannels);
+      Cls* g = grid_.data() + static_cast<std::size_t>(gy) * static_cast<std::size_t>(gw);
+      for (int gx = 0; gx < gw; ++gx) g[gx] = threshold.classify(row + gx * k * F::kChannels) ? Cls::in : Cls::out;
     }
-    scan(0, 0, gw, gh, [&](int y, int x0, int x1, std::uint8_t* flags) {
-      const std::uint8_t* g = grid_.data() + static_cast<std::size_t>(y) * static_cast<std::size_t>(gw);
+    scan(0, 0, gw, gh, [&](int y, int x0, int x1, Cls* flags) {
+      const Cls* g = grid_.data() + static_cast<std::size_t>(y) * static_cast<std::size_t>(gw);
       std::copy(g + x0, g + x1, flags);
     });
     regions_.clear();
-    const int margin = 2 * k;
+    const int margin = k + 1;
     for (std::size_t i = 0; i < runs_.size(); ++i) {
       if (runs_[i].parent != static_cast<int>(i)) continue;
       const Moments& m = moments_[i];
-      // Too small to hold a blob of min_area even counting the margin: skip it early.
-      if ((m.n + 4.0 * std::sqrt(m.n) + 4.0) * k * k < limits_.min_area) continue;
+      // Too small to hold a blob of min_area, or too big to fit max_area, even allowing
+      // a grid step all round: skip it before reading its pixels (large colour patches).
+      const double cells = m.n, rim = 4.0 * std::sqrt(cells) + 4.0;
+      if ((cells + rim) * k * k < limits_.min_area) continue;
+      if ((cells - rim) * k * k > limits_.max_area) continue;
       Region r{std::max(0, m.x_min * k - margin), std::max(0, m.y_min * k - margin),
                std::min(img.width(), m.x_max * k + margin + 1), std::min(img.height(), m.y_max * k + margin + 1)};
       // Merge with every region it overlaps, repeatedly, until it overlaps none.
@@ -236,8 +244,8 @@ class Blobs {
   BlobLimits limits_{};
   std::vector<Run> runs_;
   std::vector<Moments> moments_;
-  std::vector<std::uint8_t> flags_;
-  std::vector<std::uint8_t> grid_;
+  std::vector<Cls> flags_;
+  std::vector<Cls> grid_;
   std::vector<Region> regions_;
 };
 static_assert(MarkerExtractor<Blobs, MaskFrame>);

@@ -1,0 +1,8 @@
+# Google Benchmark programs: stage combinations, fused vs unfused vs plain OpenCV.
+find_package(benchmark REQUIRED)
+find_package(OpenCV 4.6 REQUIRED COMPONENTS video)
+
+add_executable(bench_spheres bench_spheres.cpp)
+target_link_libraries(bench_spheres PRIVATE otrack::otrack otrack_warnings benchmark::benchmark opencv_video)
+# The baseline is written the way a user would write it, not to otrack's warning bar.
+target_compile_options(bench_spheres PRIVATE -Wno-old-style-cast -Wno-conversion -Wno-shadow)

@@ -1,0 +1,228 @@
+// The sphere method, stage combination against stage combination, and against the
+// plain-OpenCV composition a user would otherwise write (MOTT-style, mott_baseline.hpp).
+//
+// One fixture template over the stages (thresholder x extraction x fusion); every row is
+// measured in the same run, and the ratios printed at the end compare rows of this run
+// only: these machines are noisy, absolute times are not comparable across runs.
+#include <benchmark/benchmark.h>
+
+#include <cstdio>
+#include <cstring>
+#include <map>
+#include <string>
+#include <vector>
+
+#include <opencv2/core/utility.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <otrack/otrack.hpp>
+#include <otrack/filter/kalman.hpp>
+#include <otrack/pose/sphere_pose.hpp>
+#include <otrack/synth.hpp>
+
+#include "mott_baseline.hpp"
+
+namespace {
+
+struct Scene {
+  otrack::Tool tool;
+  otrack::CameraModel camera;
+  std::vector<cv::Mat> frames;
+  otrack::YuvRange yuv;  // the YUV box of the sphere colours (for the YUV rows)
+};
+
+// The "spheres" preset at another resolution: same field of view, same motion.
+const Scene& scene(int width, int height) {
+  static std::map<int, Scene> cache;
+  auto it = cache.find(width);
+  if (it != cache.end()) return it->second;
+  otrack::SceneConfig cfg = otrack::scene_preset("spheres");
+  const otrack::CameraModel base = cfg.rig.at(0);
+  const double s = static_cast<double>(width) / base.width();
+  otrack::CameraModel cam(width, height, base.fx() * s, base.fy() * s, base.cx() * s, base.cy() * s);
+  cam.set_distortion(base.distortion().data(), base.distortion_count());
+  cfg.rig = {cam};
+  cfg.frame_count = 24;
+  Scene sc;
+  sc.tool = cfg.tools.at(0);
+  sc.camera = cam;
+  otrack::SyntheticSource source(cfg);
+  while (auto f = source.next()) sc.frames.push_back(f->image.mat().clone());
+  // YUV box of the pixels the HSV range admits, over all frames.
+  otrack::HsvThreshold hsv(sc.tool.spheres.color);
+  sc.yuv = {{255, 255, 255}, {0, 0, 0}};
+  for (const cv::Mat& f : sc.frames) {
+    cv::Mat yuv, mask;
+    cv::cvtColor(f, yuv, cv::COLOR_BGR2YUV);
+    hsv.reference_mask(f, mask);
+    for (int y = 0; y < f.rows; ++y)
+      for (int x = 0; x < f.cols; ++x)
+        if (mask.at<std::uint8_t>(y, x))
+          for (int c = 0; c < 3; ++c) {
+            const int v = yuv.at<cv::Vec3b>(y, x)[c];
+            sc.yuv.low[static_cast<std::size_t>(c)] = std::min(sc.yuv.low[static_cast<std::size_t>(c)], v);
+            sc.yuv.high[static_cast<std::size_t>(c)] = std::max(sc.yuv.high[static_cast<std::size_t>(c)], v);
+          }
+  }
+  return cache.emplace(width, std::move(sc)).first->second;
+}
+
+otrack::BgrFrame frame_of(cv::Mat& image, std::uint64_t i) {
+  otrack::BgrFrame f{otrack::ImageView<otrack::Bgr8>::from(image), {}};
+  f.stamp.sequence = i;
+  f.stamp.timestamp = static_cast<double>(i) / 30.0;
+  return f;
+}
+
+// ---- the methods: each makes a per-frame callable for a scene --------------------------
+
+struct Hsv {
+  static otrack::HsvThreshold make(const Scene& s) { return otrack::HsvThreshold{s.tool.spheres.color}; }
+  static constexpr const char* kName = "Hsv";
+};
+struct Yuv {
+  static otrack::YuvThreshold make(const Scene& s) { return otrack::YuvThreshold{s.yuv}; }
+  static constexpr const char* kName = "Yuv";
+};
+
+// Blob bounds from the tool: a 10 mm sphere seen from 200 mm or more, at this resolution.
+otrack::BlobLimits limits(const Scene& s, int decimation) {
+  const double r_max = s.camera.fx() * s.tool.spheres.radius / 200.0;
+  return {.min_area = 30, .max_area = 3.2 * r_max * r_max, .decimation = decimation};
+}
+
+// A sink between threshold and blobs keeps them apart: the mask is written (unfused).
+struct KeepMask {
+  void consume(const otrack::MaskFrame&) {}
+};
+
+template <class Threshold, int Decimation, bool Fused>
+struct Otrack {
+  static std::string name() {
+    return std::string("otrack/") + Threshold::kName + (Fused ? "/fused" : "/unfused") + "/decimation:" +
+           std::to_string(Decimation);
+  }
+  static auto make(const Scene& s) {
+    auto src = otrack::MemorySource<otrack::Bgr8>(std::vector<cv::Mat>{s.frames.front()});
+    if constexpr (Fused)
+      return src | Threshold::make(s) | otrack::Blobs{limits(s, Decimation)} | otrack::SpherePose{s.tool, s.camera} |
+             otrack::Kalman{};
+    else
+      return src | Threshold::make(s) | KeepMask{} | otrack::Blobs{limits(s, Decimation)} |
+             otrack::SpherePose{s.tool, s.camera} | otrack::Kalman{};
+  }
+};
+
+void run_rows(benchmark::State& state, const Scene& sc, auto&& per_frame) {
+  auto& frames = const_cast<std::vector<cv::Mat>&>(sc.frames);
+  std::uint64_t i = 0, tracked = 0;
+  for (auto _ : state) {
+    const bool ok = per_frame(frame_of(frames[i % frames.size()], i));
+    tracked += ok ? 1 : 0;
+    ++i;
+  }
+  state.counters["tracked_%"] = 100.0 * static_cast<double>(tracked) / static_cast<double>(std::max<std::uint64_t>(i, 1));
+  state.SetLabel(std::to_string(sc.camera.width()) + "x" + std::to_string(sc.camera.height()));
+}
+
+template <class Method>
+void BM_Spheres(benchmark::State& state) {
+  const Scene& sc = scene(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
+  auto pipeline = Method::make(sc);
+  run_rows(state, sc, [&](const otrack::BgrFrame& f) {
+    bool ok = false;
+    pipeline.process(f, [&](const otrack::ToolPose& p) { ok = p.tracked(); });
+    return ok;
+  });
+}
+
+// The same stages called by hand in one function: what the pipeline abstraction costs.
+template <class Threshold, int Decimation>
+void BM_HandWritten(benchmark::State& state) {
+  const Scene& sc = scene(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
+  auto threshold = Threshold::make(sc);
+  otrack::Blobs blobs{limits(sc, Decimation)};
+  otrack::SpherePose pose{sc.tool, sc.camera};
+  otrack::Kalman kalman;
+  run_rows(state, sc, [&](const otrack::BgrFrame& f) {
+    const otrack::ToolPose p = kalman.process(pose.process(blobs.process_fused(f, threshold)));
+    benchmark::DoNotOptimize(p);
+    return p.tracked();
+  });
+}
+
+void BM_MottBaseline(benchmark::State& state) {
+  const Scene& sc = scene(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
+  mott::Pipeline pipeline(sc.tool, sc.camera, 4.0f);
+  run_rows(state, sc, [&](const otrack::BgrFrame& f) { return pipeline.execute(f.image.mat()).found; });
+}
+
+// The memory floor: one copy of the frame.
+void BM_Memcpy(benchmark::State& state) {
+  const Scene& sc = scene(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
+  cv::Mat dst(sc.frames[0].size(), sc.frames[0].type());
+  std::size_t i = 0;
+  for (auto _ : state) {
+    const cv::Mat& src = sc.frames[i++ % sc.frames.size()];
+    std::memcpy(dst.data, src.data, src.total() * src.elemSize());
+    benchmark::ClobberMemory();
+  }
+  state.SetLabel(std::to_string(sc.camera.width()) + "x" + std::to_string(sc.camera.height()));
+}
+
+void resolutions(benchmark::internal::Benchmark* b) {
+  for (auto [w, h] : {std::pair{640, 480}, {1280, 720}, {1920, 1080}, {3840, 2160}}) b->Args({w, h});
+  b->Unit(benchmark::kMillisecond);
+}
+
+// Collects the rows to print the ratios of this run.
+class RatioReporter : public benchmark::ConsoleReporter {
+ public:
+  void ReportRuns(const std::vector<Run>& runs) override {
+    for (const auto& r : runs)
+      if (r.run_type == Run::RT_Iteration) ms_[r.benchmark_name()] = r.GetAdjustedRealTime();  // in the row's unit
+    ConsoleReporter::ReportRuns(runs);
+  }
+  void print_ratios() const {
+    std::printf("\nRatios (same run; > 1 means the first is slower):\n");
+    std::printf("%-11s %14s %14s %14s %14s %14s\n", "resolution", "baseline/fused", "fused/memcpy", "unfused/fused",
+                "pipeline/hand", "yuv/hsv fused");
+    for (auto [w, h] : {std::pair{640, 480}, {1280, 720}, {1920, 1080}, {3840, 2160}}) {
+      const std::string res = "/" + std::to_string(w) + "/" + std::to_string(h);
+      auto t = [&](const std::string& name) {
+        auto it = ms_.find(name + res);
+        return it == ms_.end() ? 0.0 : it->second;
+      };
+      const double fused = t("BM_Spheres<Otrack<Hsv, 8, true>>");
+      auto ratio = [](double a, double b) { return b > 0 ? a / b : 0.0; };
+      std::printf("%-11s %14.2f %14.2f %14.2f %14.3f %14.2f\n", (std::to_string(w) + "x" + std::to_string(h)).c_str(),
+                  ratio(t("BM_MottBaseline"), fused), ratio(fused, t("BM_Memcpy")),
+                  ratio(t("BM_Spheres<Otrack<Hsv, 1, false>>"), fused),
+                  ratio(fused, t("BM_HandWritten<Hsv, 8>")), ratio(t("BM_Spheres<Otrack<Yuv, 8, true>>"), fused));
+    }
+  }
+
+ private:
+  std::map<std::string, double> ms_;
+};
+
+}  // namespace
+
+BENCHMARK(BM_Memcpy)->Apply(resolutions);
+BENCHMARK(BM_MottBaseline)->Apply(resolutions);
+BENCHMARK_TEMPLATE(BM_Spheres, Otrack<Hsv, 1, false>)->Apply(resolutions);
+BENCHMARK_TEMPLATE(BM_Spheres, Otrack<Hsv, 1, true>)->Apply(resolutions);
+BENCHMARK_TEMPLATE(BM_Spheres, Otrack<Hsv, 4, true>)->Apply(resolutions);
+BENCHMARK_TEMPLATE(BM_Spheres, Otrack<Hsv, 8, true>)->Apply(resolutions);
+BENCHMARK_TEMPLATE(BM_Spheres, Otrack<Yuv, 1, false>)->Apply(resolutions);
+BENCHMARK_TEMPLATE(BM_Spheres, Otrack<Yuv, 8, true>)->Apply(resolutions);
+BENCHMARK_TEMPLATE(BM_HandWritten, Hsv, 8)->Apply(resolutions);
+
+int main(int argc, char** argv) {
+  cv::setNumThreads(1);  // one thread, for every row
+  benchmark::Initialize(&argc, argv);
+  RatioReporter reporter;
+  benchmark::RunSpecifiedBenchmarks(&reporter);
+  reporter.print_ratios();
+  benchmark::Shutdown();
+}
