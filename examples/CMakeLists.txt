@@ -7,3 +7,5 @@ function(otrack_add_example name source)
   target_link_libraries(${name} PRIVATE otrack::otrack otrack_warnings CLI11::CLI11 nlohmann_json::nlohmann_json ${ARGN})
 endfunction()
 
+otrack_add_example(otrack-evaluate otrack_evaluate.cpp)
+otrack_add_example(otrack-track otrack_track.cpp)

@@ -245,3 +245,44 @@ TEST_CASE("load_tool's errors name the file it was given") {
   CHECK_THAT(file_error([&] { (void)otrack::load_tool(missing); }, missing),
              Contains("no_such_tool.yaml") && Contains("no such file"));
 }
+
+TEST_CASE("save_tool writes what load_tool reads back, for both kinds") {
+  otrack::Tool spheres;
+  spheres.name = "sphere_pointer";
+  spheres.kind = otrack::MarkerKind::spheres;
+  spheres.spheres.radius = 10.0;
+  spheres.spheres.color = {{170, 100, 90}, {10, 255, 255}};
+  spheres.spheres.points = {{0, 0, 0}, {75, 0, 0}, {23.25, 104, 0}, {43, 42, 17.125}};
+  spheres.tip = {0.1, -120, 0.3};
+  otrack::Tool aruco;
+  aruco.name = "two_markers";
+  aruco.kind = otrack::MarkerKind::aruco;
+  otrack::ArucoMarker m;
+  m.dictionary = "DICT_4X4_50";
+  m.id = 7;
+  m.size = 50;
+  aruco.aruco = {m, m};
+  aruco.aruco[1].id = 9;
+  aruco.aruco[1].T_tool_marker.translation() = Eigen::Vector3d(80, 0, 0);
+  aruco.aruco[1].T_tool_marker.linear() = Eigen::AngleAxisd(0.5, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  aruco.tip = {0, -100, 0};
+  for (const auto& tool : {spheres, aruco}) {
+    const auto path = std::filesystem::temp_directory_path() / ("otrack_save_tool_" + tool.name + ".yaml");
+    otrack::save_tool(path, tool);
+    const auto back = otrack::load_tool(path);
+    std::filesystem::remove(path);
+    REQUIRE(back.name == tool.name);
+    REQUIRE(back.kind == tool.kind);
+    REQUIRE(back.tip == tool.tip);
+    REQUIRE(back.spheres.points == tool.spheres.points);
+    REQUIRE(back.spheres.radius == tool.spheres.radius);
+    REQUIRE(back.spheres.color.low == tool.spheres.color.low);
+    REQUIRE(back.spheres.color.high == tool.spheres.color.high);
+    REQUIRE(back.aruco.size() == tool.aruco.size());
+    for (std::size_t i = 0; i < tool.aruco.size(); ++i) {
+      REQUIRE(back.aruco[i].id == tool.aruco[i].id);
+      REQUIRE(back.aruco[i].dictionary == tool.aruco[i].dictionary);
+      REQUIRE(back.aruco[i].T_tool_marker.isApprox(tool.aruco[i].T_tool_marker, 1e-12));
+    }
+  }
+}

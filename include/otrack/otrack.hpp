@@ -4,5 +4,6 @@
 #include <otrack/core.hpp>
 #include <otrack/io.hpp>
 #include <otrack/markers.hpp>
+#include <otrack/methods.hpp>
 #include <otrack/sources.hpp>
 #include <otrack/threshold.hpp>

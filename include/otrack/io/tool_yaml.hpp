@@ -321,4 +321,55 @@ inline Tool load_tool(const std::filesystem::path& path) {
   return parse_tool(text, path.string());
 }
 
+// A tool as formats.md's YAML (the single-marker ArUco form when there is one marker at
+// the tool origin, the list form otherwise); parse_tool reads it back exactly.
+inline std::string format_tool(const Tool& tool) {
+  YAML::Emitter out;
+  out.SetDoublePrecision(17);
+  auto vec = [&](const Eigen::Vector3d& v) { out << YAML::Flow << YAML::BeginSeq << v.x() << v.y() << v.z() << YAML::EndSeq; };
+  out << YAML::BeginMap << YAML::Key << "name" << YAML::Value << tool.name << YAML::Key << "markers" << YAML::Value;
+  if (tool.kind == MarkerKind::spheres) {
+    const auto& s = tool.spheres;
+    out << YAML::BeginMap << YAML::Key << "kind" << YAML::Value << "spheres" << YAML::Key << "radius" << YAML::Value << s.radius;
+    out << YAML::Key << "color" << YAML::Value << YAML::BeginMap;
+    out << YAML::Key << "hsv_low" << YAML::Value << YAML::Flow << YAML::BeginSeq << s.color.low[0] << s.color.low[1] << s.color.low[2] << YAML::EndSeq;
+    out << YAML::Key << "hsv_high" << YAML::Value << YAML::Flow << YAML::BeginSeq << s.color.high[0] << s.color.high[1] << s.color.high[2] << YAML::EndSeq;
+    out << YAML::EndMap << YAML::Key << "points" << YAML::Value << YAML::BeginSeq;
+    for (const auto& p : s.points) vec(p);
+    out << YAML::EndSeq << YAML::EndMap;
+  } else {
+    const bool single = tool.aruco.size() == 1 && tool.aruco[0].T_tool_marker.isApprox(Eigen::Isometry3d::Identity(), 0.0);
+    auto marker = [&](const ArucoMarker& m, bool with_pose) {
+      out << YAML::BeginMap << YAML::Key << "kind" << YAML::Value << "aruco" << YAML::Key << "dictionary" << YAML::Value
+          << m.dictionary << YAML::Key << "id" << YAML::Value << m.id << YAML::Key << "size" << YAML::Value << m.size;
+      if (with_pose) {
+        const Eigen::Quaterniond q(m.T_tool_marker.linear());
+        const Eigen::Vector3d t = m.T_tool_marker.translation();
+        out << YAML::Key << "T_tool_marker" << YAML::Value << YAML::Flow << YAML::BeginSeq << t.x() << t.y() << t.z()
+            << q.x() << q.y() << q.z() << q.w() << YAML::EndSeq;
+      }
+      out << YAML::EndMap;
+    };
+    if (single) {
+      marker(tool.aruco[0], false);
+    } else {
+      out << YAML::BeginSeq;
+      for (const auto& m : tool.aruco) marker(m, true);
+      out << YAML::EndSeq;
+    }
+  }
+  out << YAML::Key << "tip" << YAML::Value;
+  vec(tool.tip);
+  out << YAML::EndMap;
+  return std::string(out.c_str()) + "\n";
+}
+
+// Writes a tool file. Throws FileError.
+inline void save_tool(const std::filesystem::path& path, const Tool& tool) {
+  std::ofstream f(path, std::ios::binary);
+  if (!f) throw FileError(path, "cannot open for writing");
+  f << format_tool(tool);
+  if (!f) throw FileError(path, "write error");
+}
+
 }  // namespace otrack

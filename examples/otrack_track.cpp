@@ -1,0 +1,70 @@
+// otrack-track: tracks a tool through a recording and writes its trajectory and a log.
+//
+//   otrack-track --camera camera.yaml --tool tool.yaml --input session.mp4
+//                --tum out.tum --csv out.csv
+//
+// The method follows from the tool file's marker kind.
+#include <cstdio>
+#include <exception>
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+#include <otrack/otrack.hpp>
+
+#include "common/run_summary.hpp"
+
+namespace {
+
+int track_spheres(const otrack::CameraModel& camera, const otrack::Tool& tool, otrack::VideoSource source,
+                  const std::string& tum, const std::string& csv, std::uint64_t max_frames) {
+  using otrack_examples::MaybeSink;
+  MaybeSink<otrack::TumWriter> tum_sink;
+  MaybeSink<otrack::CsvLog> csv_sink;
+  if (!tum.empty()) tum_sink.sink.emplace(tum);
+  if (!csv.empty()) csv_sink.sink.emplace(csv);
+
+  auto tracker = std::move(source) | otrack::HsvThreshold{tool.spheres.color} |
+                 otrack::Blobs{otrack::sphere_blob_limits(tool, camera)} | otrack::SpherePose{tool, camera} |
+                 otrack::Kalman{} | std::move(csv_sink) | std::move(tum_sink) | otrack_examples::RunSummary{};
+  const auto report = tracker.run({}, {.max_frames = max_frames});
+  std::printf("otrack-track: %s, %s: %llu frames in %.2f s (%s)\n", tool.name.c_str(), "spheres",
+              static_cast<unsigned long long>(report.frames), report.seconds, otrack::to_string(report.reason));
+  tracker.stage<otrack_examples::RunSummary>().print();
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"otrack-track: the pose of a tool in every frame of a recording"};
+  std::string camera_path, tool_path, input, tum, csv;
+  double fps = 0.0;
+  std::uint64_t max_frames = 0;
+  app.add_option("--camera", camera_path, "camera file (OpenCV YAML)")->required()->check(CLI::ExistingFile);
+  app.add_option("--tool", tool_path, "tool file (YAML)")->required()->check(CLI::ExistingFile);
+  app.add_option("--input", input, "video file, image pattern (frames/frame_%05d.png) or folder")->required();
+  app.add_option("--fps", fps, "frame rate of an image sequence (default: the video's, or 30)");
+  app.add_option("--tum", tum, "write the trajectory (TUM: timestamp tx ty tz qx qy qz qw)");
+  app.add_option("--csv", csv, "write the per-frame log (CSV)");
+  app.add_option("--max-frames", max_frames, "stop after this many frames (0: all)");
+  CLI11_PARSE(app, argc, argv);
+
+  try {
+    const auto camera = otrack::load_camera(camera_path);
+    const auto tool = otrack::load_tool(tool_path);
+    otrack::VideoSource source(input, fps);
+    switch (tool.kind) {
+      case otrack::MarkerKind::spheres:
+        return track_spheres(camera, tool, std::move(source), tum, csv, max_frames);
+      case otrack::MarkerKind::aruco:
+        std::fprintf(stderr, "otrack-track: %s: ArUco tools are not tracked yet (the planar-marker method is not built)\n",
+                     tool_path.c_str());
+        return 2;
+    }
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "otrack-track: %s\n", e.what());
+    return 2;
+  }
+  return 0;
+}

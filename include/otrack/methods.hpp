@@ -1,0 +1,6 @@
+#pragma once
+// Complete methods: the stages of one tracking method and the settings that tie them.
+
+#include <otrack/filter/kalman.hpp>
+#include <otrack/methods/sphere_method.hpp>
+#include <otrack/pose/sphere_pose.hpp>

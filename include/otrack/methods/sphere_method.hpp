@@ -1,0 +1,39 @@
+#pragma once
+// The sphere method's settings that follow from the tool and the camera, so that a user
+// writes the pipeline and otrack works out the numbers:
+//
+//   auto tracker = source | otrack::HsvThreshold{tool.spheres.color}
+//                | otrack::Blobs{otrack::sphere_blob_limits(tool, camera)}
+//                | otrack::SpherePose{tool, camera} | otrack::Kalman{};
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include <otrack/core/camera.hpp>
+#include <otrack/core/tool.hpp>
+#include <otrack/markers/blobs.hpp>
+#include <otrack/pose/sphere_pose.hpp>
+
+namespace otrack {
+
+// Blob bounds for spheres of the tool's radius inside the pose stage's working range, and
+// the coarse grid step: a sphere at the far end must still be two grid steps across.
+inline BlobLimits sphere_blob_limits(const Tool& tool, const CameraModel& camera,
+                                     const SpherePoseOptions& options = {}) {
+  const double f = std::sqrt(camera.fx() * camera.fy());
+  const double r = tool.spheres.radius;
+  const double r_far = f * r / options.max_depth_mm;
+  const double r_near = f * r / std::max(options.min_depth_mm, 2.0 * r);
+  BlobLimits limits;
+  // A quarter of the far sphere's disc (noise eats its rim), at least a few pixels.
+  limits.min_area = std::max(6.0, 0.25 * std::numbers::pi * r_far * r_far);
+  // Lens distortion and the off-axis stretch enlarge the disc: allow 1.5x its radius.
+  limits.max_area = std::numbers::pi * (1.5 * r_near) * (1.5 * r_near);
+  limits.min_roundness = options.min_roundness;
+  limits.min_fill = options.min_fill;
+  limits.decimation = std::clamp(static_cast<int>(r_far), 1, 8);
+  return limits;
+}
+
+}  // namespace otrack
