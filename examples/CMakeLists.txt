@@ -1,6 +1,7 @@
 # Small complete programs, one idea each; they double as otrack's CLI tools.
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
+find_package(OpenCV 4.6 REQUIRED COMPONENTS video)
 
 function(otrack_add_example name source)
   add_executable(${name} ${source})
@@ -9,3 +10,7 @@ endfunction()
 
 otrack_add_example(otrack-evaluate otrack_evaluate.cpp)
 otrack_add_example(otrack-track otrack_track.cpp)
+otrack_add_example(otrack-demo otrack_demo.cpp opencv_video)
+# The demo times otrack against the baseline the bench keeps.
+target_include_directories(otrack-demo PRIVATE ${PROJECT_SOURCE_DIR}/bench)
+target_compile_options(otrack-demo PRIVATE -Wno-old-style-cast -Wno-conversion -Wno-shadow)

@@ -6,7 +6,7 @@
 //   otrack-evaluate --estimate est.tum --truth groundtruth.tum --tip "0 -120 0"
 //                   --max-tip-median 0.25 --max-tip-p95 0.6 --json scores.json
 //
-// Exit codes: 0 passed, 1 a bound broken, 2 bad input. The work is otrack::evaluate
+// Exit codes: 0 passed, 1 a bound broken, 2 bad input. The work is otrack::run_evaluation
 // (metrics/evaluate.hpp); this file only reads the command line.
 
 #include <array>
@@ -50,7 +50,7 @@ int main(int argc, char** argv) {
       given[i] = app.add_option(otrack::bound_flag(b), limits[i],
                                 otrack::detail::concat("fail if the ", otrack::to_string(b.error), " error's ",
                                                        otrack::to_string(b.statistic), " exceeds this, ",
-                                                       otrack::unit(b.error)))
+                                                       otrack::error_unit(b.error)))
                      ->group("Bounds");
     }
 
@@ -83,5 +83,5 @@ int main(int argc, char** argv) {
       const std::size_t i = e * kStats.size() + s;
       if (given[i]->count() > 0) config.bounds.push_back({kErrors[e], kStats[s], limits[i]});
     }
-  return otrack::evaluate(config, std::cout, std::cerr);
+  return otrack::run_evaluation(config, std::cout, std::cerr);
 }

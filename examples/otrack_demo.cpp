@@ -1,0 +1,135 @@
+// otrack-demo: the sphere method on otrack's built-in synthetic scenes, no camera needed.
+//
+// It tracks a four-sphere pointer along a known trajectory, scores every pose against the
+// renderer's ground truth, runs the occlusion scene to count false poses, and times the
+// fused pipeline against the plain-OpenCV composition (MOTT-style) on the same frames.
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <exception>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+#include <otrack/otrack.hpp>
+#include <otrack/synth.hpp>
+
+#include "common/run_summary.hpp"
+#include "mott_baseline.hpp"
+
+namespace {
+
+double quantile(std::vector<double> v, double q) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  return v[static_cast<std::size_t>(q * static_cast<double>(v.size() - 1) + 0.5)];
+}
+
+// Scores each pose against the scene's ground truth for its frame.
+struct TruthScore {
+  explicit TruthScore(const otrack::SceneConfig* s) : scene(s) {}
+  const otrack::SceneConfig* scene;
+  std::vector<double> tip_mm, translation_mm, rotation_deg;
+  std::size_t fully_visible = 0, detected = 0, false_poses = 0;
+
+  void consume(const otrack::ToolPose& pose) {
+    const auto truth = scene->truth(pose.stamp.sequence);
+    const auto& t = truth.tools[0];
+    if (t.fully_visible) ++fully_visible;
+    if (!pose.tracked()) return;
+    const double tip = (pose.tip_camera - t.tip_camera).norm();
+    if (!t.fully_visible || tip > 5.0) ++false_poses;  // a pose it had no right to report
+    if (!t.fully_visible) return;
+    ++detected;
+    tip_mm.push_back(tip);
+    translation_mm.push_back((pose.T_camera_tool.translation() - t.T_camera_tool.translation()).norm());
+    rotation_deg.push_back(Eigen::AngleAxisd(pose.T_camera_tool.linear().transpose() * t.T_camera_tool.linear()).angle() *
+                           180.0 / 3.14159265358979);
+  }
+  void print() const {
+    std::printf("  detection   %zu of %zu fully visible frames (%.1f %%)\n", detected, fully_visible,
+                fully_visible ? 100.0 * static_cast<double>(detected) / static_cast<double>(fully_visible) : 0.0);
+    std::printf("  false poses %zu\n", false_poses);
+    std::printf("  tip error   median %.3f mm, p95 %.3f mm, max %.3f mm\n", quantile(tip_mm, 0.5), quantile(tip_mm, 0.95),
+                quantile(tip_mm, 1.0));
+    std::printf("  position    median %.3f mm, p95 %.3f mm\n", quantile(translation_mm, 0.5), quantile(translation_mm, 0.95));
+    std::printf("  rotation    median %.3f deg, p95 %.3f deg\n", quantile(rotation_deg, 0.5), quantile(rotation_deg, 0.95));
+  }
+};
+
+// The sphere method, written down as a type.
+auto sphere_tracker(otrack::SceneConfig scene) {
+  const otrack::Tool tool = scene.tools.at(0);
+  const otrack::CameraModel camera = scene.rig.at(0);
+  return otrack::SyntheticSource{scene} | otrack::HsvThreshold{tool.spheres.color} |
+         otrack::Blobs{otrack::sphere_blob_limits(tool, camera)} | otrack::SpherePose{tool, camera} | otrack::Kalman{};
+}
+
+void accuracy(const char* preset, const char* what) {
+  const otrack::SceneConfig scene = otrack::scene_preset(preset);
+  auto tracker = sphere_tracker(scene) | TruthScore(&scene) | otrack_examples::RunSummary{};
+  tracker.run();
+  const auto& cam = scene.rig.at(0);
+  std::printf("\nscene '%s' (%s): %dx%d, %llu frames, noise sigma %.0f grey levels\n", preset, what, cam.width(),
+              cam.height(), static_cast<unsigned long long>(scene.frame_count), scene.noise_sigma);
+  tracker.stage<otrack_examples::RunSummary>().print();
+  tracker.stage<TruthScore>().print();
+}
+
+// Per-frame time of the fused pipeline and of the MOTT-style baseline, same frames, one thread.
+void speed(int repeats) {
+  otrack::SceneConfig scene = otrack::scene_preset("spheres");
+  scene.frame_count = 30;
+  std::vector<cv::Mat> frames;
+  otrack::SyntheticSource source(scene);
+  while (auto f = source.next()) frames.push_back(f->image.mat().clone());
+  const auto& tool = scene.tools[0];
+  const auto& camera = scene.rig[0];
+
+  auto tracker = otrack::MemorySource<otrack::Bgr8>(frames, scene.fps) | otrack::HsvThreshold{tool.spheres.color} |
+                 otrack::Blobs{otrack::sphere_blob_limits(tool, camera)} | otrack::SpherePose{tool, camera} | otrack::Kalman{};
+  mott::Pipeline baseline(tool, camera, 4.0f);
+  using clock = std::chrono::steady_clock;
+  std::vector<double> ours, theirs;
+  for (int r = 0; r < repeats; ++r)
+    for (std::size_t i = 0; i < frames.size(); ++i) {
+      otrack::BgrFrame f{otrack::ImageView<otrack::Bgr8>::from(frames[i]), {}};
+      f.stamp.sequence = i;
+      f.stamp.timestamp = static_cast<double>(i) / scene.fps;
+      auto t0 = clock::now();
+      tracker.process(f, [](const otrack::ToolPose&) {});
+      auto t1 = clock::now();
+      baseline.execute(frames[i]);
+      auto t2 = clock::now();
+      ours.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
+      theirs.push_back(std::chrono::duration<double, std::milli>(t2 - t1).count());
+    }
+  const double a = quantile(ours, 0.5), b = quantile(theirs, 0.5);
+  std::printf("\nspeed, %dx%d, median per frame over %zu frames (this machine, one thread, same run):\n", camera.width(),
+              camera.height(), ours.size());
+  std::printf("  otrack fused pipeline     %.3f ms\n", a);
+  std::printf("  MOTT-style OpenCV modules %.3f ms\n", b);
+  std::printf("  otrack is %.1fx faster (for the full figures: build/bench/bench_spheres)\n", b / a);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"otrack-demo: the sphere method on built-in synthetic scenes"};
+  int repeats = 3;
+  app.add_option("--repeats", repeats, "passes over the 30 frames of the speed comparison")->check(CLI::PositiveNumber);
+  CLI11_PARSE(app, argc, argv);
+  try {
+    cv::setNumThreads(1);
+    std::printf("otrack demo: a four-sphere pointer tracked by\n"
+                "  SyntheticSource | HsvThreshold | Blobs | SpherePose | Kalman  (threshold and blobs fused)\n");
+    accuracy("spheres", "tool in view throughout, distractors in the background");
+    accuracy("occluded", "spheres hidden by occluders, tool leaves the view");
+    speed(repeats);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "otrack-demo: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}
