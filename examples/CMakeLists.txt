@@ -14,3 +14,4 @@ otrack_add_example(otrack-demo otrack_demo.cpp opencv_video)
 # The demo times otrack against the baseline the bench keeps.
 target_include_directories(otrack-demo PRIVATE ${PROJECT_SOURCE_DIR}/bench)
 target_compile_options(otrack-demo PRIVATE -Wno-old-style-cast -Wno-conversion -Wno-shadow)
+otrack_add_example(otrack-make-scene otrack_make_scene.cpp)

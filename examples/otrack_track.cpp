@@ -9,6 +9,7 @@
 #include <string>
 
 #include <CLI/CLI.hpp>
+#include <opencv2/core/utils/logging.hpp>
 
 #include <otrack/otrack.hpp>
 
@@ -49,6 +50,8 @@ int main(int argc, char** argv) {
   app.add_option("--csv", csv, "write the per-frame log (CSV)");
   app.add_option("--max-frames", max_frames, "stop after this many frames (0: all)");
   CLI11_PARSE(app, argc, argv);
+  // OpenCV warns when an image sequence ends; the end of the input is not a problem here.
+  cv::utils::logging::setLogLevel(cv::utils::logging::LOG_LEVEL_ERROR);
 
   try {
     const auto camera = otrack::load_camera(camera_path);

@@ -1,0 +1,132 @@
+#pragma once
+// A synthetic scene on disk, in the formats of formats.md, so that any program (otrack's
+// own sources and tools, evo, your own) can read it back:
+//
+//   camera.yaml            the (first) camera; camera_<c>.yaml for every camera of a rig
+//   tool.yaml              the (first) tool;   tool_<k>.yaml for every tool
+//   frames/frame_%05d.png  camera 0 (frames_<c>/ for camera c), or frames.avi with `video`
+//   groundtruth.tum        T_camera_tool of tool 0 in camera 0, every frame
+//                          (groundtruth_cam<c>_tool<k>.tum for the others)
+//   visibility.csv         frame,timestamp,camera,tool,fully_visible,visible_mask,partly_visible_mask
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/videoio.hpp>
+
+#include <otrack/io/camera_yaml.hpp>
+#include <otrack/io/errors.hpp>
+#include <otrack/io/tool_yaml.hpp>
+#include <otrack/io/tum_writer.hpp>
+#include <otrack/synth/scene.hpp>
+#include <otrack/synth/synthetic_source.hpp>
+
+namespace otrack {
+
+struct SceneFileOptions {
+  std::uint64_t max_frames = 0;  // 0: the scene's frame_count
+  bool video = false;            // an MJPG .avi instead of PNG frames (lossy: for demos, not for tests)
+};
+
+namespace detail {
+inline std::string numbered(const char* stem, std::size_t i, const char* ext) {
+  return std::string(stem) + "_" + std::to_string(i) + ext;
+}
+}  // namespace detail
+
+// Renders the scene and writes it under `dir` (created). Throws FileError on a write failure.
+inline void write_scene(const SceneConfig& scene, const std::filesystem::path& dir, SceneFileOptions options = {}) {
+  namespace fs = std::filesystem;
+  fs::create_directories(dir);
+  const std::uint64_t frames = options.max_frames ? std::min(options.max_frames, scene.frame_count) : scene.frame_count;
+  for (std::size_t c = 0; c < scene.rig.size(); ++c) save_camera(dir / detail::numbered("camera", c, ".yaml"), scene.rig[c]);
+  save_camera(dir / "camera.yaml", scene.rig.at(0));
+  for (std::size_t k = 0; k < scene.tools.size(); ++k) save_tool(dir / detail::numbered("tool", k, ".yaml"), scene.tools[k]);
+  save_tool(dir / "tool.yaml", scene.tools.at(0));
+
+  std::ofstream vis(dir / "visibility.csv");
+  if (!vis) throw FileError(dir / "visibility.csv", "cannot open for writing");
+  vis << "frame,timestamp,camera,tool,fully_visible,visible_mask,partly_visible_mask\n";
+
+  for (std::size_t c = 0; c < scene.rig.size(); ++c) {
+    std::vector<TumWriter> truth;
+    for (std::size_t k = 0; k < scene.tools.size(); ++k)
+      truth.emplace_back(c == 0 && k == 0 ? dir / "groundtruth.tum"
+                                          : dir / ("groundtruth_cam" + std::to_string(c) + "_tool" + std::to_string(k) + ".tum"));
+    const fs::path frame_dir = dir / (c == 0 ? std::string("frames") : "frames_" + std::to_string(c));
+    cv::VideoWriter video;
+    if (!options.video) fs::create_directories(frame_dir);
+    SyntheticSource source(scene, static_cast<int>(c));
+    for (std::uint64_t i = 0; i < frames; ++i) {
+      const auto frame = source.next();
+      if (!frame) break;
+      const cv::Mat image = frame->image.mat();
+      if (options.video) {
+        if (!video.isOpened()) {
+          const fs::path file = frame_dir.string() + ".avi";
+          if (!video.open(file.string(), cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), scene.fps, image.size()))
+            throw FileError(file, "OpenCV cannot write an MJPG video here");
+        }
+        video.write(image);
+      } else {
+        char name[32];
+        std::snprintf(name, sizeof name, "frame_%05llu.png", static_cast<unsigned long long>(i));
+        if (!cv::imwrite((frame_dir / name).string(), image)) throw FileError(frame_dir / name, "cannot write the frame");
+      }
+      const FrameTruth& t = source.truth();
+      for (std::size_t k = 0; k < t.tools.size(); ++k) {
+        ToolPose pose;
+        pose.stamp.timestamp = t.timestamp;
+        pose.stamp.sequence = t.sequence;
+        pose.T_camera_tool = t.tools[k].T_camera_tool;
+        pose.tip_camera = t.tools[k].tip_camera;
+        pose.lost_reason = LostReason::none;
+        truth[k].consume(pose);
+        vis << t.sequence << ',' << std::to_string(t.timestamp) << ',' << c << ',' << k << ','
+            << (t.tools[k].fully_visible ? 1 : 0) << ',' << t.tools[k].visible_mask << ','
+            << t.tools[k].partly_visible_mask << '\n';
+      }
+    }
+    for (auto& w : truth) w.close();
+  }
+  if (!vis.flush()) throw FileError(dir / "visibility.csv", "write error");
+}
+
+struct VisibilityRow {
+  std::uint64_t frame = 0;
+  double timestamp = 0.0;
+  int camera = 0, tool = 0;
+  bool fully_visible = false;
+  std::uint32_t visible_mask = 0, partly_visible_mask = 0;
+};
+
+// Reads visibility.csv back. Throws FileError naming the line of a malformed row.
+inline std::vector<VisibilityRow> read_visibility(const std::filesystem::path& path) {
+  std::ifstream in(path);
+  if (!in) throw FileError(path, "cannot open for reading");
+  std::vector<VisibilityRow> rows;
+  std::string line;
+  int number = 0;
+  while (std::getline(in, line)) {
+    ++number;
+    if (number == 1 || line.empty()) continue;
+    for (char& ch : line)
+      if (ch == ',') ch = ' ';
+    std::istringstream s(line);
+    VisibilityRow r;
+    int full = 0;
+    if (!(s >> r.frame >> r.timestamp >> r.camera >> r.tool >> full >> r.visible_mask >> r.partly_visible_mask))
+      throw FileError(path, {}, number, "expected 7 numbers: frame,timestamp,camera,tool,fully_visible,visible_mask,partly_visible_mask");
+    r.fully_visible = full != 0;
+    rows.push_back(r);
+  }
+  return rows;
+}
+
+}  // namespace otrack
