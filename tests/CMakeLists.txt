@@ -41,3 +41,24 @@ endif()
 otrack_add_test(test_calib_pivot)
 otrack_add_test(test_calib_synthetic)
 otrack_add_test(test_calib_ros)
+otrack_add_test(test_scene_files)
+otrack_add_test(test_sphere_method)
+
+# The command-line tools: bad arguments get a clear error and a failing exit code.
+function(otrack_expect_failure name expect)
+  add_test(NAME "${name}"
+           COMMAND ${CMAKE_COMMAND} "-DCOMMAND=${ARGN}" "-DEXPECT=${expect}"
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_failure.cmake)
+endfunction()
+if(TARGET otrack-track)
+  set(track $<TARGET_FILE:otrack-track>)
+  set(data ${CMAKE_CURRENT_SOURCE_DIR}/data)
+  otrack_expect_failure("otrack-track: no arguments" "--camera is required" ${track})
+  otrack_expect_failure("otrack-track: missing camera file" "cam.yaml"
+                        ${track} --camera /nonexistent/cam.yaml --tool ${data}/sphere_pointer.yaml --input x.mp4)
+  otrack_expect_failure("otrack-track: bad tool file" "bad_tool.yaml:[0-9]+: key 'markers.radius'"
+                        ${track} --camera ${data}/left_intrinsics.yml --tool ${data}/bad_tool.yaml --input x.mp4)
+  otrack_expect_failure("otrack-track: missing input" "/nonexistent/clip.mp4"
+                        ${track} --camera ${data}/left_intrinsics.yml --tool ${data}/sphere_pointer.yaml
+                        --input /nonexistent/clip.mp4)
+endif()

@@ -1,0 +1,75 @@
+// A scene written to disk and read back gives the same frames and the same ground truth.
+#include <catch2/catch.hpp>
+
+#include <filesystem>
+
+#include <otrack/io/tum_writer.hpp>
+#include <otrack/sources/video_source.hpp>
+#include <otrack/synth.hpp>
+#include <otrack/synth/scene_files.hpp>
+
+TEST_CASE("write_scene round-trips frames, cameras, tools and ground truth") {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / "otrack_test_scene_files";
+  fs::remove_all(dir);
+  otrack::SceneConfig scene = otrack::scene_preset("occluded");
+  scene.frame_count = 45;  // reaches into the first occlusion (frames 20..40)
+  otrack::write_scene(scene, dir);
+
+  const auto camera = otrack::load_camera(dir / "camera.yaml");
+  REQUIRE(camera.K() == scene.rig[0].K());
+  REQUIRE(camera.distortion() == scene.rig[0].distortion());
+  const auto tool = otrack::load_tool(dir / "tool.yaml");
+  REQUIRE(tool.spheres.points == scene.tools[0].spheres.points);
+  REQUIRE(tool.tip == scene.tools[0].tip);
+
+  otrack::VideoSource from_disk(dir / "frames" / "frame_%05d.png", scene.fps);
+  otrack::SyntheticSource rendered(scene);
+  const auto truth = otrack::read_tum(dir / "groundtruth.tum");
+  const auto visibility = otrack::read_visibility(dir / "visibility.csv");
+  REQUIRE(truth.size() == 45);
+  REQUIRE(visibility.size() == 45);
+  std::size_t frames = 0, hidden = 0;
+  while (auto a = from_disk.next()) {
+    auto b = rendered.next();
+    REQUIRE(b);
+    REQUIRE(a->stamp.sequence == b->stamp.sequence);
+    REQUIRE(a->stamp.timestamp == Approx(b->stamp.timestamp));
+    REQUIRE(cv::norm(a->image.mat(), b->image.mat(), cv::NORM_INF) == 0.0);  // PNG is lossless
+    const auto& t = rendered.truth().tools[0];
+    const auto& disk = truth[frames];
+    REQUIRE(disk.timestamp == Approx(b->stamp.timestamp).margin(1e-6));
+    REQUIRE((disk.T.translation() - t.T_camera_tool.translation()).norm() < 1e-5);
+    REQUIRE(Eigen::AngleAxisd(disk.T.linear().transpose() * t.T_camera_tool.linear()).angle() < 1e-8);
+    REQUIRE(visibility[frames].fully_visible == t.fully_visible);
+    REQUIRE(visibility[frames].visible_mask == t.visible_mask);
+    hidden += t.fully_visible ? 0 : 1;
+    ++frames;
+  }
+  REQUIRE(frames == 45);
+  REQUIRE(hidden > 0);  // the occlusion made it to disk
+  fs::remove_all(dir);
+}
+
+TEST_CASE("a missing recording is an error naming it") {
+  REQUIRE_THROWS_WITH(otrack::VideoSource("/nonexistent/otrack/clip.mp4"), Catch::Contains("/nonexistent/otrack/clip.mp4"));
+  REQUIRE_THROWS_WITH(otrack::VideoSource(std::filesystem::temp_directory_path() / "otrack_no_such_dir" / "f_%05d.png"),
+                      Catch::Contains("f_%05d.png"));
+}
+
+TEST_CASE("a corrupt image in a folder is skipped and named, the rest is read") {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / "otrack_test_corrupt_folder";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  cv::Mat img(20, 30, CV_8UC3, cv::Scalar(1, 2, 3));
+  cv::imwrite((dir / "a.png").string(), img);
+  { std::ofstream((dir / "b.png").string()) << "not a png"; }
+  cv::imwrite((dir / "c.png").string(), img);
+  otrack::VideoSource source(dir, 10.0);
+  std::vector<std::uint64_t> seen;
+  while (auto f = source.next()) seen.push_back(f->stamp.sequence);
+  REQUIRE(seen == std::vector<std::uint64_t>{0, 2});  // frame numbers keep their place in time
+  REQUIRE(source.skipped() == 1);
+  fs::remove_all(dir);
+}
