@@ -8,6 +8,10 @@
 #include <opencv2/imgproc.hpp>
 
 #include <otrack/core/pipeline.hpp>
+#include <otrack/filter/kalman.hpp>
+#include <otrack/methods/sphere_method.hpp>
+#include <otrack/pose/sphere_pose.hpp>
+#include <otrack/synth.hpp>
 #include <otrack/markers/blobs.hpp>
 #include <otrack/sources/memory_source.hpp>
 #include <otrack/threshold/hsv_threshold.hpp>
@@ -89,6 +93,26 @@ TEST_CASE("no heap allocation per frame after warm-up: unfused, the mask is reus
   std::size_t blobs = 0;
   const long allocations = allocations_in_steady_state(p, blobs);
   REQUIRE(blobs == 4);
+  REQUIRE(allocations == 0);
+}
+
+TEST_CASE("no heap allocation per frame after warm-up: the whole sphere method") {
+  otrack::SceneConfig scene = otrack::scene_preset("spheres");
+  scene.frame_count = 12;
+  std::vector<cv::Mat> frames;
+  otrack::SyntheticSource source(scene);
+  while (auto f = source.next()) frames.push_back(f->image.mat().clone());
+  const auto& tool = scene.tools[0];
+  const auto& cam = scene.rig[0];
+  auto p = otrack::MemorySource<otrack::Bgr8>(frames, scene.fps, 0) | otrack::HsvThreshold{tool.spheres.color} |
+           otrack::Blobs{otrack::sphere_blob_limits(tool, cam)} | otrack::SpherePose{tool, cam} | otrack::Kalman{};
+  std::size_t tracked = 0;
+  p.run([&](const otrack::ToolPose& pose) { tracked += pose.tracked(); }, {.max_frames = 12});
+  REQUIRE(tracked == 12);
+  const long before = g_allocations.load();
+  p.run([&](const otrack::ToolPose& pose) { tracked += pose.tracked(); }, {.max_frames = 48});
+  const long allocations = g_allocations.load() - before;
+  REQUIRE(tracked == 60);  // every frame tracked: the stages did their whole work
   REQUIRE(allocations == 0);
 }
 
