@@ -62,3 +62,5 @@ if(TARGET otrack-track)
                         ${track} --camera ${data}/left_intrinsics.yml --tool ${data}/sphere_pointer.yaml
                         --input /nonexistent/clip.mp4)
 endif()
+otrack_add_test(test_threshold)
+otrack_add_test(test_aruco_method)

@@ -3,4 +3,5 @@
 
 #include <otrack/threshold/gray_threshold.hpp>
 #include <otrack/threshold/hsv_threshold.hpp>
+#include <otrack/threshold/morphology.hpp>
 #include <otrack/threshold/yuv_threshold.hpp>
