@@ -64,3 +64,30 @@ if(TARGET otrack-track)
 endif()
 otrack_add_test(test_threshold)
 otrack_add_test(test_aruco_method)
+# otrack-calibrate / otrack-pivot as a user runs them.
+if(TARGET otrack-pivot)
+  set(calib_data ${CMAKE_CURRENT_SOURCE_DIR}/data/calib)
+  add_test(NAME "otrack-pivot: tip from a recorded pivot"
+           COMMAND $<TARGET_FILE:otrack-pivot> --tum ${calib_data}/pivot_cone.tum)
+  set_tests_properties("otrack-pivot: tip from a recorded pivot" PROPERTIES
+                       PASS_REGULAR_EXPRESSION "tip: \\[1\\.5[0-9]*, -2\\.0[0-9]*, -150\\.0[0-9]*\\]|tip: \\[1\\.4[0-9]*, -1\\.9[0-9]*, -150\\.0[0-9]*\\]")
+  otrack_expect_failure("otrack-pivot: refuses rotation about one axis" "least-rotated direction"
+                        $<TARGET_FILE:otrack-pivot> --tum ${calib_data}/pivot_one_axis.tum)
+  otrack_expect_failure("otrack-pivot: missing file" "does not exist" $<TARGET_FILE:otrack-pivot> --tum /nonexistent.tum)
+endif()
+if(TARGET otrack-calibrate)
+  otrack_expect_failure("otrack-calibrate: no board" "give the board"
+                        $<TARGET_FILE:otrack-calibrate> --images ${CMAKE_CURRENT_SOURCE_DIR}/data -o x.yaml)
+  otrack_expect_failure("otrack-calibrate: no images" "no images match '/nonexistent/\\*.png'"
+                        $<TARGET_FILE:otrack-calibrate> --images "/nonexistent/*.png" --chessboard 9 6 25 -o x.yaml)
+  otrack_expect_failure("otrack-calibrate: bad dictionary" "unknown dictionary 'DICT_9X9'"
+                        $<TARGET_FILE:otrack-calibrate> --images x --charuco 5 7 40 20 DICT_9X9 -o x.yaml)
+  set(opencv_samples /usr/share/doc/opencv-doc/examples/data)
+  if(EXISTS ${opencv_samples}/left01.jpg)
+    add_test(NAME "otrack-calibrate: OpenCV's left images"
+             COMMAND $<TARGET_FILE:otrack-calibrate> --images "${opencv_samples}/left??.jpg" --chessboard 9 6 25
+                     --fix-aspect-ratio -o ${CMAKE_CURRENT_BINARY_DIR}/calib_left.yaml)
+    set_tests_properties("otrack-calibrate: OpenCV's left images" PROPERTIES
+                         PASS_REGULAR_EXPRESSION "rejected left02.jpg: outlier.*wrote ")
+  endif()
+endif()
