@@ -25,6 +25,7 @@
 #include <otrack/core/camera.hpp>
 #include <otrack/core/static_vector.hpp>
 #include <otrack/core/tool.hpp>
+#include <otrack/io/aruco_dictionary.hpp>
 #include <otrack/synth/trajectory.hpp>
 
 namespace otrack {
@@ -146,23 +147,9 @@ inline constexpr std::size_t kMaxSceneSpheres = kMaxSceneTools * kMaxToolMarkers
 inline constexpr std::size_t kMaxScenePlanes = 64;
 inline constexpr double kNoHit = std::numeric_limits<double>::infinity();
 
-// cv::aruco predefined dictionary enum from its name (tool files spell the enumerator).
-inline int synth_aruco_dictionary(std::string_view name) {
-  constexpr std::array<std::string_view, 21> kNames{
-      "DICT_4X4_50",         "DICT_4X4_100",       "DICT_4X4_250",       "DICT_4X4_1000",
-      "DICT_5X5_50",         "DICT_5X5_100",       "DICT_5X5_250",       "DICT_5X5_1000",
-      "DICT_6X6_50",         "DICT_6X6_100",       "DICT_6X6_250",       "DICT_6X6_1000",
-      "DICT_7X7_50",         "DICT_7X7_100",       "DICT_7X7_250",       "DICT_7X7_1000",
-      "DICT_ARUCO_ORIGINAL", "DICT_APRILTAG_16h5", "DICT_APRILTAG_25h9", "DICT_APRILTAG_36h10",
-      "DICT_APRILTAG_36h11"};
-  for (std::size_t i = 0; i < kNames.size(); ++i)
-    if (kNames[i] == name) return static_cast<int>(i);  // the enum is in this order, from 0
-  throw std::invalid_argument("otrack synth: unknown ArUco dictionary '" + std::string(name) + "'");
-}
-
 // Cells across a marker: its code bits plus the one-cell black border.
 inline int aruco_grid_cells(const ArucoMarker& m) {
-  return cv::aruco::getPredefinedDictionary(synth_aruco_dictionary(m.dictionary))->markerSize + 2;
+  return cv::aruco::getPredefinedDictionary(aruco_dictionary_id(m.dictionary))->markerSize + 2;
 }
 
 // Half side of the printed square, white quiet zone included.
@@ -530,7 +517,7 @@ inline void SceneConfig::validate() const {
       fail("tool '" + t.name + "' has no sphere radius");
     if (t.kind == MarkerKind::aruco) {
       for (const ArucoMarker& m : t.aruco) {
-        (void)detail::synth_aruco_dictionary(m.dictionary);
+        (void)aruco_dictionary_id(m.dictionary);
         if (!(m.size > 0.0)) fail("tool '" + t.name + "' has an ArUco marker of no size");
       }
       planes += n;

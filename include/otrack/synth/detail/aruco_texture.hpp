@@ -57,7 +57,7 @@ inline int aruco_cell(const ArucoTexture& t, double u, double v) {
 }
 
 inline ArucoTexture make_aruco_texture(const ArucoMarker& m, double quiet_zone_cells, int px_per_cell = 32) {
-  const auto dict = cv::aruco::getPredefinedDictionary(synth_aruco_dictionary(m.dictionary));
+  const auto dict = cv::aruco::getPredefinedDictionary(aruco_dictionary_id(m.dictionary));
   const int cells = dict->markerSize + 2;
   cv::Mat marker;
   cv::aruco::drawMarker(dict, m.id, cells * px_per_cell, marker, 1);
