@@ -16,6 +16,7 @@
 #include <cmath>
 #include <cstdint>
 #include <numbers>
+#include <utility>
 #include <vector>
 
 #include <otrack/core/concepts.hpp>
@@ -169,12 +170,7 @@ class Blobs {
       b.area = m.n;
       b.centroid = {m.sx / m.n, m.sy / m.n};
       b.radius = std::sqrt(m.n / std::numbers::pi);
-      const double cxx = m.sxx / m.n - b.centroid.x() * b.centroid.x();
-      const double cyy = m.syy / m.n - b.centroid.y() * b.centroid.y();
-      const double cxy = m.sxy / m.n - b.centroid.x() * b.centroid.y();
-      const double half_tr = (cxx + cyy) / 2.0;
-      const double d = std::sqrt(std::max(0.0, half_tr * half_tr - (cxx * cyy - cxy * cxy)));
-      const double l_major = half_tr + d, l_minor = std::max(0.0, half_tr - d);
+      const auto [l_major, l_minor] = axes_of(m);
       b.roundness = l_major > 0 ? std::sqrt(l_minor / l_major) : 1.0;
       // A uniform ellipse with semi-axes a, b has variances a^2/4, b^2/4: area pi*a*b.
       const double ellipse_area = 4.0 * std::numbers::pi * std::sqrt(l_major * l_minor);
@@ -212,6 +208,9 @@ class Blobs {
       const double cells = m.n, rim = 4.0 * std::sqrt(cells) + 4.0;
       if ((cells + rim) * k * k < limits_.min_area) continue;
       if ((cells - rim) * k * k > limits_.max_area) continue;
+      // Clearly elongated already on the grid (a bar of marker colour): a round marker
+      // cannot be in it. Only where the grid sees enough cells to tell, and with slack.
+      if (cells >= 12.0 && limits_.min_roundness > 0.0 && roundness_of(m) < 0.6 * limits_.min_roundness) continue;
       Region r{std::max(0, m.x_min * k - margin), std::max(0, m.y_min * k - margin),
                std::min(img.width(), m.x_max * k + margin + 1), std::min(img.height(), m.y_max * k + margin + 1)};
       // Merge with every region it overlaps, repeatedly, until it overlaps none.
@@ -233,6 +232,19 @@ class Blobs {
     // Raster order, so that blobs come out in the same order as from a full pass.
     std::sort(regions_.begin(), regions_.end(),
               [](const Region& a, const Region& b) { return a.y0 != b.y0 ? a.y0 < b.y0 : a.x0 < b.x0; });
+  }
+
+  // Variances along the major and minor axes of a component's moment ellipse.
+  static std::pair<double, double> axes_of(const Moments& m) {
+    const double cx = m.sx / m.n, cy = m.sy / m.n;
+    const double cxx = m.sxx / m.n - cx * cx, cyy = m.syy / m.n - cy * cy, cxy = m.sxy / m.n - cx * cy;
+    const double half_tr = (cxx + cyy) / 2.0;
+    const double d = std::sqrt(std::max(0.0, half_tr * half_tr - (cxx * cyy - cxy * cxy)));
+    return {half_tr + d, std::max(0.0, half_tr - d)};
+  }
+  static double roundness_of(const Moments& m) {
+    const auto [major, minor] = axes_of(m);
+    return major > 0 ? std::sqrt(minor / major) : 1.0;
   }
 
   static double sum_sq(int k) {  // 0^2 + 1^2 + ... + k^2 (0 for k < 0)
