@@ -7,3 +7,4 @@
 #include <otrack/io/tool_yaml.hpp>
 #include <otrack/io/tum_writer.hpp>
 #include <otrack/io/csv_log.hpp>
+#include <otrack/io/ros_camera_info.hpp>

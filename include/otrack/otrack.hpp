@@ -1,6 +1,7 @@
 #pragma once
 // otrack: the umbrella header. Include this, or one family header.
 
+#include <otrack/calib.hpp>
 #include <otrack/core.hpp>
 #include <otrack/io.hpp>
 #include <otrack/markers.hpp>
