@@ -180,11 +180,11 @@ class RatioReporter : public benchmark::ConsoleReporter {
  public:
   void ReportRuns(const std::vector<Run>& runs) override {
     for (const auto& r : runs)
-      if (r.run_type == Run::RT_Iteration) ms_[r.benchmark_name()] = r.GetAdjustedRealTime();  // in the row's unit
+      if (r.run_type == Run::RT_Iteration) ms_[r.benchmark_name()] = r.GetAdjustedCPUTime();  // in the row's unit
     ConsoleReporter::ReportRuns(runs);
   }
   void print_ratios() const {
-    std::printf("\nRatios (same run; > 1 means the first is slower):\n");
+    std::printf("\nRatios of CPU time per frame (same run, one thread; > 1 means the first is slower):\n");
     std::printf("%-11s %14s %14s %14s %14s %14s\n", "resolution", "baseline/fused", "fused/memcpy", "unfused/fused",
                 "pipeline/hand", "yuv/hsv fused");
     for (auto [w, h] : {std::pair{640, 480}, {1280, 720}, {1920, 1080}, {3840, 2160}}) {
