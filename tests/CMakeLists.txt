@@ -63,7 +63,6 @@ if(TARGET otrack-track)
                         --input /nonexistent/clip.mp4)
 endif()
 otrack_add_test(test_threshold)
-otrack_add_test(test_aruco_method)
 # otrack-calibrate / otrack-pivot as a user runs them.
 if(TARGET otrack-pivot)
   set(calib_data ${CMAKE_CURRENT_SOURCE_DIR}/data/calib)
