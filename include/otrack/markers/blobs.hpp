@@ -33,7 +33,7 @@ struct BlobLimits {
 };
 
 class Blobs {
-  // Pixel classes in the row buffer. Not a char type on purpose: a store through a char
+  // Pixel classes on the coarse grid. Not a char type on purpose: a store through a char
   // may alias anything, which would make the compiler reload the classifier's tables
   // after every pixel.
   enum class Cls : std::uint8_t { out = 0, in = 1 };
@@ -52,24 +52,24 @@ class Blobs {
     const auto& img = mask.image;
     BlobObservations out;
     out.stamp = mask.stamp;
-    scan(0, 0, img.width(), img.height(), [&](int y, int x0, int x1, Cls* flags) {
+    scan(0, 0, img.width(), img.height(), [&](int y, int x0, int x1, auto&& emit) {
       const std::uint8_t* row = img.row(y);
-      for (int x = x0; x < x1; ++x) flags[x - x0] = row[x] != 0 ? Cls::in : Cls::out;
+      find_runs(x0, x1, [row](int x) { return row[x] != 0; }, emit);
     });
     emit_blobs(out);
     return out;
   }
 
-  // Fused with a thresholder: pixels are classified as they are scanned, a row at a time
-  // into a small row buffer that stays in cache; the mask is never written.
+  // Fused with a thresholder: pixels are classified as the runs are scanned; the mask
+  // is never written.
   template <PixelFormat F, PixelClassifier<F> Threshold>
   BlobObservations process_fused(const Frame<F>& frame, const Threshold& threshold) {
     const auto& img = frame.image;
     BlobObservations out;
     out.stamp = frame.stamp;
-    auto classify = [&](int y, int x0, int x1, Cls* flags) {
-      const std::uint8_t* row = img.row(y) + x0 * F::kChannels;
-      for (int x = 0; x < x1 - x0; ++x) flags[x] = threshold.classify(row + x * F::kChannels) ? Cls::in : Cls::out;
+    auto classify = [&](int y, int x0, int x1, auto&& emit) {
+      const std::uint8_t* row = img.row(y);
+      find_runs(x0, x1, [row, &threshold](int x) { return threshold.classify(row + x * F::kChannels); }, emit);
     };
     const int k = limits_.decimation;
     if (k == 1) {
@@ -115,25 +115,32 @@ class Blobs {
     runs_[static_cast<std::size_t>(a)].parent = b;  // the older run stays the root
   }
 
+  // Calls emit(first, last) for every run of pixels in [x0, x1) that `in` accepts, each
+  // pixel classified once, as it is reached.
+  template <class In, class Emit>
+  static void find_runs(int x0, int x1, In&& in, Emit&& emit) {
+    for (int x = x0; x < x1;) {
+      while (x < x1 && !in(x)) ++x;
+      if (x == x1) return;
+      const int first = x;
+      while (x < x1 && in(x)) ++x;
+      emit(first, x - 1);
+    }
+  }
+
   // Components of the classified pixels in [x0, x1) x [y0, y1): fills runs_ and moments_
-  // (frame coordinates; a component's moments sit at its root run).
-  template <class ClassifyRow>
-  void scan(int x0, int y0, int x1, int y1, ClassifyRow&& classify_row) {
+  // (frame coordinates; a component's moments sit at its root run). `row_runs(y, x0, x1,
+  // emit)` reports the runs of row y.
+  template <class RowRuns>
+  void scan(int x0, int y0, int x1, int y1, RowRuns&& row_runs) {
     runs_.clear();
-    const int width = x1 - x0;
-    if (flags_.size() < static_cast<std::size_t>(width) + 1) flags_.resize(static_cast<std::size_t>(width) + 1);
     std::size_t prev_begin = 0, prev_end = 0;
     for (int y = y0; y < y1; ++y) {
-      classify_row(y, x0, x1, flags_.data());
-      flags_[static_cast<std::size_t>(width)] = Cls::out;  // sentinel closes a run at the border
       const std::size_t cur_begin = runs_.size();
-      for (int x = 0; x < width;) {
-        if (flags_[static_cast<std::size_t>(x)] == Cls::out) { ++x; continue; }
-        const int start = x;
-        while (flags_[static_cast<std::size_t>(x)] == Cls::in) ++x;
+      row_runs(y, x0, x1, [&](int first, int last) {
         const int id = static_cast<int>(runs_.size());
-        runs_.push_back({x0 + start, x0 + x - 1, y, id});
-      }
+        runs_.push_back({first, last, y, id});
+      });
       // Join with the runs of the row above that touch (8-connectivity).
       std::size_t p = prev_begin;
       for (std::size_t c = cur_begin; c < runs_.size(); ++c) {
@@ -194,9 +201,9 @@ class Blobs {
       Cls* g = grid_.data() + static_cast<std::size_t>(gy) * static_cast<std::size_t>(gw);
       for (int gx = 0; gx < gw; ++gx) g[gx] = threshold.classify(row + gx * k * F::kChannels) ? Cls::in : Cls::out;
     }
-    scan(0, 0, gw, gh, [&](int y, int x0, int x1, Cls* flags) {
+    scan(0, 0, gw, gh, [&](int y, int x0, int x1, auto&& emit) {
       const Cls* g = grid_.data() + static_cast<std::size_t>(y) * static_cast<std::size_t>(gw);
-      std::copy(g + x0, g + x1, flags);
+      find_runs(x0, x1, [g](int x) { return g[x] == Cls::in; }, emit);
     });
     regions_.clear();
     const int margin = k + 1;
@@ -256,7 +263,6 @@ class Blobs {
   BlobLimits limits_{};
   std::vector<Run> runs_;
   std::vector<Moments> moments_;
-  std::vector<Cls> flags_;
   std::vector<Cls> grid_;
   std::vector<Region> regions_;
 };
