@@ -4,11 +4,27 @@ include(Catch)
 add_library(otrack_catch_main STATIC catch_main.cpp)
 target_link_libraries(otrack_catch_main PUBLIC Catch2::Catch2)
 
+# The settings every test is compiled with. Tests check results, not speed: -O1 compiles
+# these Eigen- and OpenCV-heavy files in about half the time of -O3 and runs them fast
+# enough (the benchmarks and programs stay at -O3).
+add_library(otrack_test_settings INTERFACE)
+target_link_libraries(otrack_test_settings INTERFACE otrack::otrack otrack_warnings Catch2::Catch2)
+target_compile_definitions(otrack_test_settings INTERFACE OTRACK_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
+if(CMAKE_BUILD_TYPE STREQUAL "Release")
+  target_compile_options(otrack_test_settings INTERFACE -O1)
+endif()
+
+# otrack is header-only, so every test file would parse all of it again: one precompiled
+# header of otrack and Catch, shared by every test, saves most of the build time.
+add_library(otrack_test_pch OBJECT pch.cpp)
+target_link_libraries(otrack_test_pch PRIVATE otrack_test_settings)
+target_precompile_headers(otrack_test_pch PRIVATE <catch2/catch.hpp> <otrack/otrack.hpp> <otrack/synth.hpp>)
+
 # One executable per test file keeps rebuilds small on a 2-core machine.
 function(otrack_add_test name)
   add_executable(${name} ${name}.cpp)
-  target_link_libraries(${name} PRIVATE otrack::otrack otrack_warnings otrack_catch_main ${ARGN})
-  target_compile_definitions(${name} PRIVATE OTRACK_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
+  target_link_libraries(${name} PRIVATE otrack_test_settings otrack_catch_main ${ARGN})
+  target_precompile_headers(${name} REUSE_FROM otrack_test_pch)
   catch_discover_tests(${name} TEST_PREFIX "${name}: ")
 endfunction()
 

@@ -1,0 +1,1 @@
+// Holds the tests' precompiled header (see CMakeLists.txt).
