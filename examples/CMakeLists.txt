@@ -17,3 +17,9 @@ target_compile_options(otrack-demo PRIVATE -Wno-old-style-cast -Wno-conversion -
 otrack_add_example(otrack-make-scene otrack_make_scene.cpp)
 otrack_add_example(otrack-calibrate otrack_calibrate.cpp)
 otrack_add_example(otrack-pivot otrack_pivot.cpp)
+# Methods side by side, with plots; it times otrack against the baseline the bench keeps.
+otrack_add_example(otrack-bench otrack_bench.cpp opencv_video opencv_highgui opencv_videoio)
+target_include_directories(otrack-bench PRIVATE ${PROJECT_SOURCE_DIR}/bench)
+target_compile_options(otrack-bench PRIVATE -Wno-old-style-cast -Wno-conversion -Wno-shadow)
+# The demo writes an overlay image (otrack/viz/overlay.hpp: highgui for a window).
+target_link_libraries(otrack-demo PRIVATE opencv_highgui opencv_videoio)

@@ -14,6 +14,7 @@
 
 #include <otrack/otrack.hpp>
 #include <otrack/synth.hpp>
+#include <otrack/viz.hpp>
 
 #include "common/run_summary.hpp"
 #include "mott_baseline.hpp"
@@ -127,6 +128,64 @@ int main(int argc, char** argv) {
     accuracy("spheres", "tool in view throughout, distractors in the background");
     accuracy("occluded", "spheres hidden by occluders, tool leaves the view");
     speed(repeats);
+
+    // The pictures (otrack/viz.hpp): an overlay frame and the plots of otrack against the
+    // MOTT-style baseline on the 'spheres' scene, written into ./otrack-demo-output/.
+    const std::filesystem::path out_dir = "otrack-demo-output";
+    const otrack::SceneConfig scene = otrack::scene_preset("spheres");
+    const otrack::Tool& tool = scene.tools.at(0);
+    const otrack::CameraModel& camera = scene.rig.at(0);
+    otrack::OverlayFeed feed;
+    auto shown = otrack::SyntheticSource{scene} | otrack::FrameTap{&feed} | otrack::HsvThreshold{tool.spheres.color} |
+                 otrack::Blobs{otrack::sphere_blob_limits(tool, camera)} | otrack::BlobTap{&feed} |
+                 otrack::SpherePose{tool, camera} | otrack::Kalman{} |
+                 otrack::Overlay{camera, &feed, {.output = otrack::OverlayOutput::memory, .label = "otrack fused"}};
+    shown.run({}, {.max_frames = 45});
+    otrack::write_png(out_dir / "overlay.png", shown.stage<otrack::Overlay>().image());
+
+    // The baseline as a stage, so that both run under the same metrics.
+    struct MottAsStage {
+      std::shared_ptr<mott::Pipeline> pipeline;
+      otrack::Tool tool;
+      otrack::ToolPose process(const otrack::BgrFrame& f) {
+        const mott::FrameData& d = pipeline->execute(f.image.mat());
+        if (!d.found) return otrack::ToolPose::lost(f.stamp, otrack::LostReason::no_consistent_match);
+        otrack::ToolPose pose;
+        pose.stamp = f.stamp;
+        cv::Mat R;
+        cv::Rodrigues(d.rvec, R);
+        for (int r = 0; r < 3; ++r)
+          for (int c = 0; c < 3; ++c) pose.T_camera_tool.matrix()(r, c) = R.at<double>(r, c);
+        pose.T_camera_tool.translation() = Eigen::Vector3d(d.tvec.at<double>(0), d.tvec.at<double>(1), d.tvec.at<double>(2));
+        pose.tip_camera = pose.T_camera_tool * tool.tip;
+        pose.markers_used = 4;
+        pose.lost_reason = otrack::LostReason::none;
+        return pose;
+      }
+    };
+    otrack::SceneConfig short_scene = scene;  // half the scene keeps the demo quick
+    short_scene.frame_count = 60;
+    const std::vector<otrack::FrameTruth> truths = otrack::scene_truths(short_scene);
+    otrack::ComparisonReport report;
+    report.input = "scene 'spheres', 60 frames";
+    report.methods.push_back(otrack::measure_method(
+        "otrack fused", "HsvThreshold | Blobs (fused) | SpherePose | Kalman",
+        otrack::timed("source (render)", otrack::SyntheticSource{short_scene}) | otrack::HsvThreshold{tool.spheres.color} |
+            otrack::timed("threshold+blobs", otrack::Blobs{otrack::sphere_blob_limits(tool, camera)}) |
+            otrack::timed("pose", otrack::SpherePose{tool, camera}) | otrack::timed("filter", otrack::Kalman{}),
+        truths));
+    report.methods.push_back(otrack::measure_method(
+        "MOTT-style", "cvtColor+inRange | findContours | solvePnPRansac | cv::KalmanFilter",
+        otrack::timed("source (render)", otrack::SyntheticSource{short_scene}) |
+            otrack::timed("all modules", MottAsStage{std::make_shared<mott::Pipeline>(tool, camera, 4.0f), tool}),
+        truths));
+    otrack::write_comparison_plots(report, out_dir);
+    std::printf("\nboth methods under the same metrics (fps includes rendering the scene):\n%s",
+                otrack::format_comparison_table(report).c_str());
+    std::printf("\npictures written:\n  %s  (frame 44: blobs, tool axes, tip, trail, status, latency)\n",
+                (out_dir / "overlay.png").c_str());
+    for (const std::string& p : report.plots) std::printf("  %s\n", p.c_str());
+    std::printf("for every method and stage combination: otrack-bench --help\n");
   } catch (const std::exception& e) {
     std::fprintf(stderr, "otrack-demo: %s\n", e.what());
     return 1;

@@ -1,0 +1,320 @@
+// otrack-bench: tracking methods and stage combinations side by side, on the same input.
+//
+//   otrack-bench                                   # the 'spheres' scene, fused / unfused / mott
+//   otrack-bench --scene occluded --methods fused,mott --out bench-out
+//   otrack-bench --camera cam.yaml --tool tool.yaml --input session.mp4
+//
+// Each method runs over the whole input in turn (one at a time: CPU and memory are the
+// process's). It prints a table — FPS, latency median and p95, CPU %, peak RSS and, where
+// the scene has ground truth, the accuracy — and the per-stage latencies; it writes the
+// figures as JSON (bench.json) and the plots (process_usage.png, tracking_error.png,
+// stage_latency.png) into the --out folder. Long runs show their progress: a bar on a
+// terminal, plain lines otherwise.
+//
+// The methods (the source is timed as "source" in each):
+//   fused              HsvThreshold | Blobs (fused, decimated) | SpherePose | Kalman
+//   unfused            HsvThreshold | (mask written) | Blobs | SpherePose | Kalman
+//   mott               the MOTT-style baseline: cvtColor + inRange | findContours |
+//                      solvePnPRansac | cv::KalmanFilter, virtual modules (bench/mott_baseline.hpp)
+//   fused+overlay      fused, with the overlay drawing every frame (in memory)
+//   fused+overlay-off  fused, with the overlay's taps and a disabled overlay in the pipeline
+//
+// The core is run_bench(), which the tests call; main() only parses the command line.
+#include <cstdint>
+#include <cstdio>
+#include <exception>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <memory>
+#include <optional>
+#include <ostream>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+#include <opencv2/calib3d.hpp>
+#include <opencv2/core/utils/logger.hpp>
+
+#include <otrack/metrics.hpp>
+#include <otrack/otrack.hpp>
+#include <otrack/synth.hpp>
+#include <otrack/viz.hpp>
+
+#include "mott_baseline.hpp"
+
+namespace otrack_bench {
+
+struct Config {
+  std::string scene = "spheres";                 // a scene preset, when no --input
+  std::string camera, tool, input;               // a recording instead
+  double fps = 0.0;                              // of an image sequence (0: the video's, or 30)
+  std::vector<std::string> methods = {"fused", "unfused", "mott"};
+  std::uint64_t frames = 0;                      // per method (0: the whole input)
+  double seconds = 0.0;                          // per method (0: no limit)
+  std::filesystem::path out = "otrack-bench-output";
+  bool plots = true;
+  bool terminal = false;                         // progress as a bar (else plain lines)
+  bool quiet = false;                            // no progress at all
+};
+
+inline std::vector<std::string> method_names() {
+  return {"fused", "unfused", "mott", "fused+overlay", "fused+overlay-off"};
+}
+
+// A sink between threshold and blobs keeps them apart: the mask is written (unfused).
+struct KeepMask {
+  void consume(const otrack::MaskFrame&) const {}
+};
+static_assert(otrack::Sink<KeepMask, otrack::MaskFrame>);
+static_assert(!std::is_polymorphic_v<KeepMask>);
+
+// The MOTT-style baseline as one stage of an otrack pipeline, its modules timed one by one
+// (the baseline's own classes, called in its order; the stage itself has no virtuals).
+class MottStage {
+ public:
+  MottStage(const otrack::Tool& tool, const otrack::CameraModel& camera)
+      : tool_(tool),
+        modules_(std::make_shared<Modules>(tool, camera)) {}
+
+  otrack::ToolPose process(const otrack::BgrFrame& frame) {
+    Modules& m = *modules_;
+    m.data.image = frame.image.mat();
+    m.data.timestamp = frame.stamp.timestamp;
+    time(m.threshold, 0);
+    time(m.contours, 1);
+    time(m.pose, 2);
+    time(m.filter, 3);
+    const mott::FrameData& d = m.data;
+    if (!d.found) {
+      const int seen = static_cast<int>(d.centres.size());
+      return otrack::ToolPose::lost(frame.stamp,
+                                    seen < 4 ? otrack::LostReason::too_few_markers : otrack::LostReason::no_consistent_match,
+                                    seen);
+    }
+    otrack::ToolPose pose;
+    pose.stamp = frame.stamp;
+    cv::Mat R;
+    cv::Rodrigues(d.rvec, R);
+    Eigen::Matrix3d rot;
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) rot(r, c) = R.at<double>(r, c);
+    pose.T_camera_tool.linear() = rot;
+    pose.T_camera_tool.translation() = Eigen::Vector3d(d.tvec.at<double>(0), d.tvec.at<double>(1), d.tvec.at<double>(2));
+    pose.tip_camera = pose.T_camera_tool * tool_.tip;
+    pose.markers_used = static_cast<int>(tool_.spheres.points.size());
+    pose.lost_reason = otrack::LostReason::none;
+    return pose;
+  }
+
+  [[nodiscard]] std::vector<otrack::StageTiming> stage_timings() const {
+    static const char* const kNames[4] = {"  mott threshold (cvtColor+inRange)", "  mott contours", "  mott pnp ransac",
+                                          "  mott kalman"};
+    std::vector<otrack::StageTiming> out;
+    for (std::size_t i = 0; i < 4; ++i) out.push_back({kNames[i], otrack::summarize(modules_->durations_ms[i])});
+    return out;
+  }
+
+ private:
+  struct Modules {
+    Modules(const otrack::Tool& tool, const otrack::CameraModel& camera)
+        : threshold(tool.spheres.color), contours(4.0f), pose(tool, camera) {
+      for (auto& d : durations_ms) d.reserve(10'000);
+    }
+    mott::HsvThresholding threshold;
+    mott::ContourExtraction contours;
+    mott::PnpRansacPose pose;
+    mott::KalmanFiltering filter;
+    mott::FrameData data;
+    std::vector<double> durations_ms[4];
+  };
+
+  template <class Module>
+  void time(Module& module, std::size_t i) {
+    const auto t0 = std::chrono::steady_clock::now();
+    module.execute(modules_->data);
+    modules_->durations_ms[i].push_back(
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+  }
+
+  otrack::Tool tool_;
+  std::shared_ptr<Modules> modules_;  // the modules are not movable; the stage is
+};
+static_assert(otrack::StageFor<MottStage, otrack::BgrFrame>);
+static_assert(!std::is_polymorphic_v<MottStage>);
+
+// What is tracked: a scene (with its truth) or a recording.
+struct Input {
+  std::optional<otrack::SceneConfig> scene;
+  otrack::CameraModel camera;
+  otrack::Tool tool;
+  std::string label;
+  std::vector<otrack::FrameTruth> truths;  // empty for a recording
+  std::uint64_t total = 0;                 // frames each method sees (0: unknown)
+};
+
+inline Input load_input(const Config& c) {
+  Input in;
+  if (!c.input.empty()) {
+    if (c.camera.empty() || c.tool.empty()) throw std::invalid_argument("--input needs --camera and --tool");
+    in.camera = otrack::load_camera(c.camera);
+    in.tool = otrack::load_tool(c.tool);
+    in.label = "recording " + c.input;
+    in.total = c.frames;
+  } else {
+    otrack::SceneConfig scene = otrack::scene_preset(c.scene);
+    if (c.frames != 0 && c.frames < scene.frame_count) scene.frame_count = c.frames;
+    in.camera = scene.rig.at(0);
+    in.tool = scene.tools.at(0);
+    in.truths = otrack::scene_truths(scene);
+    in.total = scene.frame_count;
+    in.label = "scene '" + c.scene + "' (" + std::to_string(in.camera.width()) + "x" +
+               std::to_string(in.camera.height()) + ", " + std::to_string(scene.frame_count) + " frames)";
+    in.scene = std::move(scene);
+  }
+  if (in.tool.kind != otrack::MarkerKind::spheres)
+    throw std::invalid_argument("the compared methods track sphere tools; '" + in.tool.name + "' has ArUco markers");
+  return in;
+}
+
+// Runs `method` with a source made by `make_source` (a scene's renderer or a recording).
+template <class MakeSource>
+otrack::MethodRun run_method(const std::string& method, const Input& in, MakeSource&& make_source,
+                             const otrack::MeasureOptions& options, otrack::OverlayFeed& feed,
+                             cv::Mat& overlay_image) {
+  using namespace otrack;
+  const Tool& tool = in.tool;
+  const CameraModel& camera = in.camera;
+  const BlobLimits limits = sphere_blob_limits(tool, camera);
+  const std::span<const FrameTruth> truths = in.truths;
+  if (method == "fused")
+    return measure_method(method, "HsvThreshold | Blobs (fused, decimation " + std::to_string(limits.decimation) + ") | SpherePose | Kalman",
+                          make_source() | HsvThreshold{tool.spheres.color} | timed("threshold+blobs (fused)", Blobs{limits}) |
+                              timed("pose", SpherePose{tool, camera}) | timed("filter", Kalman{}),
+                          truths, options);
+  if (method == "unfused")
+    return measure_method(method, "HsvThreshold | (mask written) | Blobs | SpherePose | Kalman",
+                          make_source() | timed("threshold (mask)", HsvThreshold{tool.spheres.color}) | KeepMask{} |
+                              timed("blobs", Blobs{limits}) | timed("pose", SpherePose{tool, camera}) |
+                              timed("filter", Kalman{}),
+                          truths, options);
+  if (method == "mott")
+    return measure_method(method, "MOTT-style OpenCV modules: cvtColor+inRange | findContours | solvePnPRansac | cv::KalmanFilter",
+                          make_source() | timed("mott (all modules)", MottStage{tool, camera}), truths, options);
+  if (method == "fused+overlay" || method == "fused+overlay-off") {
+    const bool on = method == "fused+overlay";
+    OverlayOptions o{.enabled = on, .output = OverlayOutput::memory, .label = method};
+    auto run = measure_method(
+        method, std::string("fused, with FrameTap | BlobTap taps and an Overlay ") + (on ? "drawing every frame" : "disabled"),
+        make_source() | FrameTap{&feed} | HsvThreshold{tool.spheres.color} |
+            timed("threshold+blobs (fused)", Blobs{limits}) | BlobTap{&feed} | timed("pose", SpherePose{tool, camera}) |
+            timed("filter", Kalman{}) | timed("overlay", Overlay{camera, &feed, o}),
+        truths, options, [&](auto& pipeline) {
+          // The last image the overlay drew (Timed<Overlay> is the method's last stage).
+          auto& timed_overlay = pipeline.template stage<Timed<Overlay>>();
+          if (!timed_overlay.stage().image().empty()) overlay_image = timed_overlay.stage().image().clone();
+        });
+    return run;
+  }
+  throw std::invalid_argument("unknown method '" + method + "'");
+}
+
+// The whole benchmark: runs every method, prints the tables to `out` (progress too, unless
+// quiet), writes bench.json and the plots into config.out. Returns the exit code.
+inline int run_bench(const Config& config, std::ostream& out, std::ostream& err,
+                     otrack::ComparisonReport* report_out = nullptr) {
+  try {
+    for (const std::string& m : config.methods) {
+      bool known = false;
+      for (const std::string& n : method_names()) known = known || n == m;
+      if (!known) {
+        std::string names;
+        for (const std::string& n : method_names()) names += (names.empty() ? "" : ", ") + n;
+        err << "otrack-bench: unknown method '" << m << "'; valid: " << names << '\n';
+        return 2;
+      }
+    }
+    const Input in = load_input(config);
+    otrack::ComparisonReport report;
+    report.input = in.label;
+    report.frames = in.total;
+    out << "otrack-bench: " << in.label << ", methods one after another\n";
+
+    otrack::OverlayFeed feed;
+    cv::Mat overlay_image;
+    for (const std::string& method : config.methods) {
+      otrack::Progress progress(out, method, in.total, config.terminal);
+      otrack::MeasureOptions options;
+      options.limits = {.max_frames = config.frames, .max_seconds = config.seconds};
+      options.performance.expected_frames = in.total != 0 ? static_cast<std::size_t>(in.total) : 10'000;
+      options.performance.sample_period_s = 0.1;
+      if (!config.quiet) options.on_frame = [&](std::uint64_t done) { progress.update(done); };
+      otrack::MethodRun run =
+          in.scene ? run_method(method, in, [&] { return otrack::timed("source (render)", otrack::SyntheticSource{*in.scene}); },
+                                options, feed, overlay_image)
+                   : run_method(method, in, [&] { return otrack::timed("source (decode)", otrack::VideoSource{config.input, config.fps}); },
+                                options, feed, overlay_image);
+      if (!config.quiet) progress.finish();
+      report.methods.push_back(std::move(run));
+    }
+
+    out << '\n' << otrack::format_comparison_table(report) << '\n' << otrack::format_stage_table(report);
+    std::filesystem::create_directories(config.out);
+    if (config.plots) {
+      otrack::write_comparison_plots(report, config.out);
+      if (!overlay_image.empty()) {
+        const std::filesystem::path p = config.out / "overlay.png";
+        otrack::write_png(p, overlay_image);
+        report.plots.push_back(p.string());
+      }
+      out << "\nplots:\n";
+      for (const std::string& p : report.plots) out << "  " << p << '\n';
+    }
+    const std::filesystem::path json_path = config.out / "bench.json";
+    nlohmann::json j = report;
+    std::ofstream f(json_path);
+    f << j.dump(2) << '\n';
+    f.close();
+    if (!f) {
+      err << "otrack-bench: cannot write " << json_path.string() << '\n';
+      return 2;
+    }
+    out << "json:\n  " << json_path.string() << '\n';
+    if (report_out != nullptr) *report_out = std::move(report);
+    return 0;
+  } catch (const std::exception& e) {
+    err << "otrack-bench: " << e.what() << '\n';
+    return 2;
+  }
+}
+
+}  // namespace otrack_bench
+
+#ifndef OTRACK_BENCH_NO_MAIN
+#include <CLI/CLI.hpp>
+
+int main(int argc, char** argv) {
+  CLI::App app{"otrack-bench: tracking methods side by side (FPS, latency, CPU, memory, accuracy), with plots"};
+  otrack_bench::Config c;
+  std::string out = c.out.string();
+  app.add_option("--scene", c.scene, "scene preset (spheres, occluded, ...) when no --input")->capture_default_str();
+  app.add_option("--camera", c.camera, "camera file of a recording (OpenCV YAML)")->check(CLI::ExistingFile);
+  app.add_option("--tool", c.tool, "tool file of a recording (YAML)")->check(CLI::ExistingFile);
+  app.add_option("--input", c.input, "a recording instead of a scene: video, frames/frame_%05d.png or a folder");
+  app.add_option("--fps", c.fps, "frame rate of an image sequence");
+  app.add_option("--methods", c.methods, "methods to compare: fused, unfused, mott, fused+overlay, fused+overlay-off")
+      ->delimiter(',')
+      ->capture_default_str();
+  app.add_option("--frames", c.frames, "frames per method (0: the whole input)");
+  app.add_option("--seconds", c.seconds, "seconds per method at most (0: no limit)");
+  app.add_option("--out", out, "folder for bench.json and the plots")->capture_default_str();
+  app.add_flag("--no-plots", [&](std::int64_t) { c.plots = false; }, "write no plots");
+  app.add_flag("--quiet", c.quiet, "no progress output");
+  CLI11_PARSE(app, argc, argv);
+  c.out = out;
+  c.terminal = otrack::stdout_is_terminal();
+  cv::utils::logging::setLogLevel(cv::utils::logging::LOG_LEVEL_ERROR);
+  cv::setNumThreads(1);  // one thread for every method: the comparison is per core
+  return otrack_bench::run_bench(c, std::cout, std::cerr);
+}
+#endif
