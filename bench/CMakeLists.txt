@@ -6,3 +6,6 @@ add_executable(bench_spheres bench_spheres.cpp)
 target_link_libraries(bench_spheres PRIVATE otrack::otrack otrack_warnings benchmark::benchmark opencv_video)
 # The baseline is written the way a user would write it, not to otrack's warning bar.
 target_compile_options(bench_spheres PRIVATE -Wno-old-style-cast -Wno-conversion -Wno-shadow)
+
+add_executable(bench_aruco bench_aruco.cpp)
+target_link_libraries(bench_aruco PRIVATE otrack::otrack otrack_warnings benchmark::benchmark)

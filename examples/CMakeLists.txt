@@ -23,3 +23,4 @@ target_include_directories(otrack-bench PRIVATE ${PROJECT_SOURCE_DIR}/bench)
 target_compile_options(otrack-bench PRIVATE -Wno-old-style-cast -Wno-conversion -Wno-shadow)
 # The demo writes an overlay image (otrack/viz/overlay.hpp: highgui for a window).
 target_link_libraries(otrack-demo PRIVATE opencv_highgui opencv_videoio)
+otrack_add_example(otrack-marker otrack_marker.cpp)

@@ -11,6 +11,7 @@
 #include <CLI/CLI.hpp>
 #include <opencv2/core/utils/logger.hpp>
 
+#include <otrack/aruco.hpp>
 #include <otrack/otrack.hpp>
 
 #include "common/run_summary.hpp"
@@ -60,10 +61,25 @@ int main(int argc, char** argv) {
     switch (tool.kind) {
       case otrack::MarkerKind::spheres:
         return track_spheres(camera, tool, std::move(source), tum, csv, max_frames);
-      case otrack::MarkerKind::aruco:
-        std::fprintf(stderr, "otrack-track: %s: ArUco tools are not tracked yet (the planar-marker method is not built)\n",
-                     tool_path.c_str());
-        return 2;
+      case otrack::MarkerKind::aruco: {
+        using otrack_examples::MaybeSink;
+        MaybeSink<otrack::TumWriter> tum_sink;
+        MaybeSink<otrack::CsvLog> csv_sink;
+        if (!tum.empty()) tum_sink.sink.emplace(tum);
+        if (!csv.empty()) csv_sink.sink.emplace(csv);
+        // The pose stage leaves the filter's prediction in `state`; the extractor searches
+        // the window it predicts and falls back to the whole frame.
+        otrack::TrackState state;
+        auto tracker = std::move(source) | otrack::ArucoExtract{tool, camera, {}, &state} |
+                       otrack::ArucoPose{tool, camera, {}, &state} | otrack::Kalman{} | std::move(csv_sink) |
+                       std::move(tum_sink) | otrack_examples::RunSummary{};
+        state.filter = &tracker.stage<otrack::Kalman>();
+        const auto report = tracker.run({}, {.max_frames = max_frames});
+        std::printf("otrack-track: %s, %s: %llu frames in %.2f s (%s)\n", tool.name.c_str(), "aruco",
+                    static_cast<unsigned long long>(report.frames), report.seconds, otrack::to_string(report.reason));
+        tracker.stage<otrack_examples::RunSummary>().print();
+        return 0;
+      }
     }
   } catch (const std::exception& e) {
     std::fprintf(stderr, "otrack-track: %s\n", e.what());

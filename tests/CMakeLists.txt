@@ -79,6 +79,7 @@ if(TARGET otrack-track)
                         --input /nonexistent/clip.mp4)
 endif()
 otrack_add_test(test_threshold)
+otrack_add_test(test_aruco_method)
 # otrack-calibrate / otrack-pivot as a user runs them.
 if(TARGET otrack-pivot)
   set(calib_data ${CMAKE_CURRENT_SOURCE_DIR}/data/calib)
@@ -112,3 +113,11 @@ otrack_add_test(test_viz_bench nlohmann_json::nlohmann_json opencv_highgui openc
 target_include_directories(test_viz_bench PRIVATE ${PROJECT_SOURCE_DIR}/bench ${PROJECT_SOURCE_DIR}/examples)
 target_compile_definitions(test_viz_bench PRIVATE OTRACK_BENCH_NO_MAIN)
 target_compile_options(test_viz_bench PRIVATE -Wno-old-style-cast -Wno-conversion -Wno-shadow)
+otrack_add_test(test_aruco_pose)
+if(TARGET otrack-marker)
+  add_test(NAME "otrack-marker: writes a marker PNG"
+           COMMAND otrack-marker --dictionary DICT_4X4_50 --id 7 --size 50 --dpi 300
+                   --out ${CMAKE_CURRENT_BINARY_DIR}/otrack_marker_7.png)
+  otrack_expect_failure("otrack-marker: id not in the dictionary" "is not in DICT_4X4_50"
+                        $<TARGET_FILE:otrack-marker> --dictionary DICT_4X4_50 --id 99 --out x.png)
+endif()

@@ -1,0 +1,256 @@
+// The ArUco method's detection, against OpenCV 4.6's own detectMarkers modes, on the 1080p
+// frames of scene_preset("aruco"), one thread.
+//
+// One fixture template over the detection methods; the ratios and the agreement of ids and
+// corners printed at the end come from this run only (these machines are noisy: absolute
+// times are not comparable across runs).
+//
+// Times: CPU time of the one thread. Rows (every one refines corners with cornerSubPix and the same settings, so that their
+// corners can be compared; otrack's edge refinement is timed separately):
+//   OpenCv<standard>   cv::aruco::detectMarkers on the whole frame, default mode
+//   OpenCv<aruco3>     the same with useAruco3Detection (OpenCV's fast mode)
+//   OtrackFull         otrack's full-frame search (a cold start): ArUco 3 mode with the
+//                      smallest marker at 5 % of the frame (ArucoExtractOptions' default)
+//   OtrackWindow       otrack's steady-state tracking: the window predicted from the last
+//                      poses (extract + pose), full frame only when the window fails
+#include <benchmark/benchmark.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <opencv2/aruco.hpp>
+#include <opencv2/core/utility.hpp>
+
+#include <otrack/aruco.hpp>
+#include <otrack/synth.hpp>
+
+namespace {
+
+struct Scene {
+  otrack::Tool tool;
+  otrack::CameraModel camera;
+  std::vector<cv::Mat> frames;
+};
+
+const Scene& scene() {
+  static const Scene s = [] {
+    otrack::SceneConfig cfg = otrack::scene_preset("aruco");
+    cfg.frame_count = 40;
+    Scene sc;
+    sc.tool = cfg.tools.at(0);
+    sc.camera = cfg.rig.at(0);
+    otrack::SyntheticSource source(cfg);
+    while (auto f = source.next()) sc.frames.push_back(f->image.mat().clone());
+    return sc;
+  }();
+  return s;
+}
+
+// Frame i of an endless play, forward then backward, so the motion never jumps.
+std::size_t ping_pong(std::size_t i, std::size_t n) {
+  const std::size_t k = i % (2 * n - 2);
+  return k < n ? k : 2 * n - 2 - k;
+}
+
+struct Detected {
+  std::vector<int> ids;
+  std::vector<std::array<cv::Point2d, 4>> corners;
+};
+
+cv::Ptr<cv::aruco::DetectorParameters> subpix(bool aruco3) {
+  auto p = cv::aruco::DetectorParameters::create();
+  p->cornerRefinementMethod = cv::aruco::CORNER_REFINE_SUBPIX;
+  p->cornerRefinementMinAccuracy = 0.005;  // as otrack's (ArucoExtractOptions)
+  p->cornerRefinementMaxIterations = 100;
+  p->useAruco3Detection = aruco3;
+  // ArUco 3's speed comes from thresholding a shrunk frame sized for the smallest marker
+  // expected: here 5 % of the frame width (the marker is 8 % at 450 mm, the far end).
+  if (aruco3) p->minMarkerLengthRatioOriginalImg = 0.05f;
+  return p;
+}
+
+enum class Mode { standard, aruco3 };
+
+template <Mode M>
+struct OpenCv {
+  static constexpr const char* kName = M == Mode::standard ? "OpenCV default mode" : "OpenCV aruco3 mode";
+  cv::Ptr<cv::aruco::Dictionary> dict = cv::aruco::getPredefinedDictionary(cv::aruco::DICT_4X4_50);
+  cv::Ptr<cv::aruco::DetectorParameters> params = subpix(M == Mode::aruco3);
+  std::vector<std::vector<cv::Point2f>> found;
+  std::vector<int> ids;
+  bool windowed = false;
+  void run(cv::Mat& frame, std::size_t, Detected& out) {
+    cv::aruco::detectMarkers(frame, dict, found, ids, params);
+    out.ids.clear();
+    out.corners.clear();
+    for (std::size_t j = 0; j < ids.size(); ++j) {
+      if (ids[j] != 7) continue;  // the tool's id, as otrack keeps
+      out.ids.push_back(ids[j]);
+      std::array<cv::Point2d, 4> c;
+      for (std::size_t k = 0; k < 4; ++k) c[k] = found[j][k];
+      out.corners.push_back(c);
+    }
+  }
+};
+
+void copy(const otrack::MarkerObservations& obs, Detected& out) {
+  out.ids.clear();
+  out.corners.clear();
+  for (const auto& m : obs.markers) {
+    out.ids.push_back(m.id);
+    std::array<cv::Point2d, 4> c;
+    for (std::size_t k = 0; k < 4; ++k) c[k] = {m.corners[k].x(), m.corners[k].y()};
+    out.corners.push_back(c);
+  }
+}
+
+otrack::ArucoExtractOptions options(otrack::CornerRefinement r) {
+  otrack::ArucoExtractOptions o;
+  o.refinement = r;
+  return o;
+}
+
+template <otrack::CornerRefinement R>
+struct OtrackFull {
+  static constexpr const char* kName = R == otrack::CornerRefinement::subpix ? "otrack full frame" : "otrack full frame, edges";
+  otrack::ArucoExtract extract{scene().tool, scene().camera, options(R)};
+  bool windowed = false;
+  void run(cv::Mat& frame, std::size_t i, Detected& out) {
+    otrack::Frame<otrack::Bgr8> f{otrack::ImageView<otrack::Bgr8>::from(frame), {}};
+    f.stamp.sequence = i;
+    copy(extract.process_full(f), out);
+  }
+};
+
+template <otrack::CornerRefinement R>
+struct OtrackWindow {
+  static constexpr const char* kName = R == otrack::CornerRefinement::subpix ? "otrack windows" : "otrack windows, edges";
+  std::unique_ptr<otrack::TrackState> state = std::make_unique<otrack::TrackState>();
+  otrack::ArucoExtract extract{scene().tool, scene().camera, options(R), state.get()};
+  otrack::ArucoPose pose{scene().tool, scene().camera, {}, state.get()};
+  bool windowed = false;
+  void run(cv::Mat& frame, std::size_t i, Detected& out) {
+    otrack::Frame<otrack::Bgr8> f{otrack::ImageView<otrack::Bgr8>::from(frame), {}};
+    f.stamp.sequence = i;
+    f.stamp.timestamp = static_cast<double>(i) / 30.0;
+    const auto obs = extract.process(f);
+    windowed = obs.windowed;
+    benchmark::DoNotOptimize(pose.process(obs));
+    copy(obs, out);
+  }
+};
+
+template <class Method>
+void BM_Aruco(benchmark::State& st) {
+  const Scene& sc = scene();
+  std::vector<cv::Mat> frames = sc.frames;
+  Method m;
+  Detected out;
+  std::size_t i = 0, found = 0, windowed = 0;
+  for (auto _ : st) {
+    m.run(frames[ping_pong(i, frames.size())], i, out);
+    found += out.ids.size();
+    windowed += m.windowed;
+    ++i;
+    benchmark::DoNotOptimize(out);
+  }
+  st.counters["found_%"] = 100.0 * static_cast<double>(found) / static_cast<double>(std::max<std::size_t>(i, 1));
+  st.counters["window_%"] = 100.0 * static_cast<double>(windowed) / static_cast<double>(std::max<std::size_t>(i, 1));
+}
+
+// Over two passes of the sequence (ping-pong, as timed): ids equal to OpenCV's default
+// mode, and the largest corner difference.
+template <class Method>
+void agreement(std::vector<std::string>& lines) {
+  const Scene& sc = scene();
+  std::vector<cv::Mat> frames = sc.frames;
+  OpenCv<Mode::standard> reference;
+  Method m;
+  Detected a, b;
+  int mismatched = 0, compared = 0;
+  double worst = 0.0, sum = 0.0;
+  const std::size_t n = 2 * (2 * frames.size() - 2);
+  for (std::size_t i = 0; i < n; ++i) {
+    cv::Mat& f = frames[ping_pong(i, frames.size())];
+    reference.run(f, i, a);
+    m.run(f, i, b);
+    if (a.ids != b.ids) { ++mismatched; continue; }
+    for (std::size_t j = 0; j < a.ids.size(); ++j)
+      for (std::size_t k = 0; k < 4; ++k) {
+        const double d = std::hypot(a.corners[j][k].x - b.corners[j][k].x, a.corners[j][k].y - b.corners[j][k].y);
+        worst = std::max(worst, d);
+        sum += d;
+        ++compared;
+      }
+  }
+  char line[256];
+  std::snprintf(line, sizeof line, "%-26s %5zu frames  ids differ in %d  corner difference mean %.4f max %.4f px",
+                Method::kName, n, mismatched, compared ? sum / compared : 0.0, worst);
+  lines.emplace_back(line);
+}
+
+class RatioReporter : public benchmark::ConsoleReporter {
+ public:
+  void ReportRuns(const std::vector<Run>& runs) override {
+    for (const auto& r : runs)
+      if (r.run_type == Run::RT_Iteration) ms_[r.benchmark_name()] = r.GetAdjustedCPUTime();
+    ConsoleReporter::ReportRuns(runs);
+  }
+  void print_ratios() const {
+    auto t = [&](const std::string& name) {
+      auto it = ms_.lower_bound(name);  // the row's name, with its "/min_time:..." suffix
+      return it == ms_.end() || it->first.compare(0, name.size(), name) != 0 ? 0.0 : it->second;
+    };
+    auto ratio = [](double a, double b) { return b > 0 ? a / b : 0.0; };
+    const double standard = t("BM_Aruco<OpenCv<Mode::standard>>"), aruco3 = t("BM_Aruco<OpenCv<Mode::aruco3>>");
+    const double full = t("BM_Aruco<OtrackFull<otrack::CornerRefinement::subpix>>");
+    const double window = t("BM_Aruco<OtrackWindow<otrack::CornerRefinement::subpix>>");
+    const double window_edges = t("BM_Aruco<OtrackWindow<otrack::CornerRefinement::edges>>");
+    // CPU time of the one thread: the machine is shared, so wall time carries other jobs' load.
+    std::printf("\nRatios of CPU time (same run; > 1 means the first is slower):\n");
+    std::printf("  OpenCV default / OpenCV aruco3            %7.2f\n", ratio(standard, aruco3));
+    std::printf("  OpenCV aruco3  / otrack full frame         %7.2f   (cold start: >= 1 is no slower than aruco3)\n",
+                ratio(aruco3, full));
+    std::printf("  OpenCV default / otrack full frame         %7.2f\n", ratio(standard, full));
+    std::printf("  OpenCV default / otrack windows            %7.2f   (steady state: the issue asks >= 20)\n",
+                ratio(standard, window));
+    std::printf("  OpenCV default / otrack windows, edges     %7.2f\n", ratio(standard, window_edges));
+  }
+
+ private:
+  std::map<std::string, double> ms_;
+};
+
+void rows(benchmark::internal::Benchmark* b) { b->Unit(benchmark::kMillisecond)->MinTime(1.0); }
+
+}  // namespace
+
+BENCHMARK_TEMPLATE(BM_Aruco, OpenCv<Mode::standard>)->Apply(rows);
+BENCHMARK_TEMPLATE(BM_Aruco, OpenCv<Mode::aruco3>)->Apply(rows);
+BENCHMARK_TEMPLATE(BM_Aruco, OtrackFull<otrack::CornerRefinement::subpix>)->Apply(rows);
+BENCHMARK_TEMPLATE(BM_Aruco, OtrackFull<otrack::CornerRefinement::edges>)->Apply(rows);
+BENCHMARK_TEMPLATE(BM_Aruco, OtrackWindow<otrack::CornerRefinement::subpix>)->Apply(rows);
+BENCHMARK_TEMPLATE(BM_Aruco, OtrackWindow<otrack::CornerRefinement::edges>)->Apply(rows);
+
+int main(int argc, char** argv) {
+  cv::setNumThreads(1);  // one thread, for every row
+  benchmark::Initialize(&argc, argv);
+  RatioReporter reporter;
+  benchmark::RunSpecifiedBenchmarks(&reporter);
+  reporter.print_ratios();
+  std::vector<std::string> lines;
+  agreement<OpenCv<Mode::aruco3>>(lines);
+  agreement<OtrackFull<otrack::CornerRefinement::subpix>>(lines);
+  agreement<OtrackWindow<otrack::CornerRefinement::subpix>>(lines);
+  agreement<OtrackWindow<otrack::CornerRefinement::edges>>(lines);
+  std::printf("\nAgreement with OpenCV's default mode (cornerSubPix) on the same frames:\n");
+  for (const auto& l : lines) std::printf("  %s\n", l.c_str());
+  std::printf("  (edges moves the corners off cornerSubPix's inward bias on purpose: see docs/aruco.md)\n");
+  benchmark::Shutdown();
+}

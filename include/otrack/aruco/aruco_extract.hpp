@@ -1,0 +1,356 @@
+#pragma once
+// ArUco markers from a frame, over OpenCV 4.6's cv::aruco::detectMarkers: only the ids the
+// tool defines are kept, and once the tool is tracked only its predicted image region is
+// searched.
+//
+// - Search window: from the TrackState's prediction (the filter's, or constant velocity
+//   from the last poses) the tool's marker corners are projected; their bounding box, grown
+//   by a fixed margin plus the corners' predicted motion since the last pose, is searched.
+//   Detection in a window gives the same corners as in the full frame (every step of the
+//   detector is local: adaptive threshold, contours, bit sampling, cornerSubPix), as long
+//   as the window keeps the marker a few pixels away from its border (the margin does).
+// - Full frame (a cold start, or the window found nothing): `FullFrame::aruco3` (the
+//   default) is OpenCV's ArUco 3 mode, thresholding a frame shrunk for the smallest marker
+//   expected and refining corners at full resolution (its corners match the default mode's
+//   to 0.006 px in bench_aruco); `standard` is the default mode; `decimated` finds
+//   candidates on a frame shrunk by `decimation`, then runs the default detector in a
+//   window around each (exact, but slower than aruco3 as measured).
+//
+// Allocation: OpenCV's detectMarkers allocates internally (its candidate lists, the grey
+// and thresholded images); that is accepted. otrack's own buffers are kept in the stage
+// and its output is a fixed-capacity set.
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstddef>
+#include <stdexcept>
+#include <string>
+#include <type_traits>
+#include <vector>
+
+#include <opencv2/aruco.hpp>
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <otrack/aruco/edge_refine.hpp>
+#include <otrack/aruco/marker_observations.hpp>
+#include <otrack/aruco/track_state.hpp>
+#include <otrack/core/camera.hpp>
+#include <otrack/core/concepts.hpp>
+#include <otrack/core/tool.hpp>
+#include <otrack/io/aruco_dictionary.hpp>
+
+namespace otrack {
+
+// none, subpix, contour: OpenCV's own (CORNER_REFINE_*). edges: cornerSubPix, then the
+// corners from lines fitted to the square's edges (edge_refine.hpp), free of its bias.
+enum class CornerRefinement : std::uint8_t { none, subpix, contour, edges };
+enum class FullFrame : std::uint8_t { standard, aruco3, decimated };
+
+struct ArucoExtractOptions {
+  CornerRefinement refinement = CornerRefinement::edges;
+  EdgeRefineOptions edges;         // CornerRefinement::edges
+  // cornerSubPix's default stop (a step under 0.1 px) would leave corners that coarse.
+  double subpix_min_accuracy = 0.005;
+  int subpix_max_iterations = 100;
+  int subpix_window = 5;
+  bool search_windows = true;
+  double window_margin_px = 20.0;  // around the predicted corners
+  double window_guard_px = 14.0;   // a corner found closer to the window's border: search the frame
+  double motion_margin = 1.0;      // times the corners' predicted motion since the last pose
+  double max_window_share = 0.5;   // a window covering more of the frame: search the frame
+  // In a window the marker's scale is known, so one adaptive-threshold scale (OpenCV tries
+  // 3, 13 and 23 px) finds its border; the threshold only seeds the corners, cornerSubPix
+  // (and the edge fit) place them, so they do not change.
+  int window_threshold_px = 13;    // 0: OpenCV's scales
+  FullFrame full_frame = FullFrame::aruco3;
+  // FullFrame::aruco3: the smallest marker expected, as a share of the frame's larger side
+  // (OpenCV's minMarkerLengthRatioOriginalImg; 0 would threshold the full frame, no faster).
+  float aruco3_min_marker_share = 0.05f;
+  int decimation = 3;              // FullFrame::decimated: shrink factor of the candidate search
+  double refine_margin_px = 16.0;  // FullFrame::decimated: window around each candidate
+};
+
+class ArucoExtract {
+ public:
+  // `state` (optional, not owned) gives the prediction for search windows; without it
+  // every frame is searched whole.
+  ArucoExtract(const Tool& tool, const CameraModel& camera, ArucoExtractOptions options = {},
+               const TrackState* state = nullptr)
+      : camera_(camera), options_(options), state_(state) {
+    if (tool.kind != MarkerKind::aruco || tool.aruco.empty())
+      throw std::invalid_argument("otrack::ArucoExtract: tool '" + tool.name + "' carries no ArUco marker");
+    if (tool.aruco.size() > kMaxToolMarkers)
+      throw std::invalid_argument("otrack::ArucoExtract: tool '" + tool.name + "' has more than " +
+                                  std::to_string(kMaxToolMarkers) + " markers");
+    for (std::size_t i = 0; i < tool.aruco.size(); ++i) {
+      const ArucoMarker& m = tool.aruco[i];
+      const int dict = aruco_dictionary_id(m.dictionary);
+      auto g = std::find_if(groups_.begin(), groups_.end(), [&](const Group& x) { return x.dictionary_id == dict; });
+      if (g == groups_.end()) {
+        groups_.push_back(Group{dict, cv::aruco::getPredefinedDictionary(dict), {}, {}});
+        g = groups_.end() - 1;
+      }
+      g->ids.push_back(m.id);
+      g->markers.push_back(static_cast<int>(i));
+      const double h = 0.5 * m.size;
+      const std::array<Eigen::Vector3d, 4> c{{{-h, h, 0.0}, {h, h, 0.0}, {h, -h, 0.0}, {-h, -h, 0.0}}};
+      for (std::size_t k = 0; k < 4; ++k) corners_tool_[i][k] = m.T_tool_marker * c[k];
+      cells_[i] = groups_[static_cast<std::size_t>(g - groups_.begin())].dictionary->markerSize + 2;
+    }
+    n_markers_ = tool.aruco.size();
+    fine_ = make_parameters(false);
+    in_window_ = make_parameters(false);
+    if (options_.window_threshold_px > 0)
+      in_window_->adaptiveThreshWinSizeMin = in_window_->adaptiveThreshWinSizeMax = options_.window_threshold_px;
+    coarse_ = make_parameters(options_.full_frame == FullFrame::aruco3);
+    if (options_.full_frame == FullFrame::decimated) coarse_->cornerRefinementMethod = cv::aruco::CORNER_REFINE_NONE;
+  }
+
+  [[nodiscard]] const ArucoExtractOptions& options() const { return options_; }
+  // The detector parameters used at full resolution (tune them here).
+  [[nodiscard]] cv::aruco::DetectorParameters& parameters() { return *fine_; }
+  void set_track_state(const TrackState* state) { state_ = state; }
+
+  // Counters since construction: frames answered from a window, from the full frame.
+  [[nodiscard]] std::size_t window_frames() const { return window_frames_; }
+  [[nodiscard]] std::size_t full_frames() const { return full_frames_; }
+  // The last window searched (empty when the full frame was).
+  [[nodiscard]] const cv::Rect& last_window() const { return window_; }
+
+  template <PixelFormat F>
+    requires(std::is_same_v<F, Bgr8> || std::is_same_v<F, Gray8>)
+  MarkerObservations process(const Frame<F>& frame) {
+    MarkerObservations out;
+    out.stamp = frame.stamp;
+    if (frame.image.empty()) return out;
+    const cv::Mat image = frame.image.mat();
+    frame_size_ = image.size();
+    window_ = cv::Rect();
+    if (options_.search_windows && state_ != nullptr && predict_window(frame.stamp.timestamp, image.size(), window_)) {
+      // The window, then (when the tool moved more than predicted) the window grown by
+      // half its size, then the full frame.
+      for (int attempt = 0; attempt < 2; ++attempt) {
+        if (attempt == 1 && !grow_window(image.size())) break;
+        detect_in(image, window_, in_window_, out);
+        if (!out.markers.empty() && !near_window_border(out)) {
+          out.windowed = true;
+          ++window_frames_;
+          refine_edges(image, out);
+          return out;
+        }
+        out = MarkerObservations{};
+        out.stamp = frame.stamp;
+      }
+    }
+    window_ = cv::Rect();
+    ++full_frames_;
+    detect_full(image, out);
+    refine_edges(image, out);
+    return out;
+  }
+
+  // The full-frame search alone (a cold start), whatever the state predicts.
+  template <PixelFormat F>
+  MarkerObservations process_full(const Frame<F>& frame) {
+    MarkerObservations out;
+    out.stamp = frame.stamp;
+    if (frame.image.empty()) return out;
+    const cv::Mat image = frame.image.mat();
+    detect_full(image, out);
+    refine_edges(image, out);
+    return out;
+  }
+
+ private:
+  struct Group {
+    int dictionary_id;
+    cv::Ptr<cv::aruco::Dictionary> dictionary;
+    std::vector<int> ids;      // the tool's ids of this dictionary
+    std::vector<int> markers;  // and their indices in Tool::aruco
+  };
+
+  bool grow_window(cv::Size size) {
+    const cv::Rect full(0, 0, size.width, size.height);
+    const int gx = window_.width / 4 + 1, gy = window_.height / 4 + 1;
+    const cv::Rect grown = cv::Rect(window_.x - gx, window_.y - gy, window_.width + 2 * gx, window_.height + 2 * gy) & full;
+    if (static_cast<double>(grown.area()) > options_.max_window_share * static_cast<double>(full.area())) return false;
+    window_ = grown;
+    return true;
+  }
+
+  // A marker cut by the window border loses its outer contour, and the inner contour of
+  // its thresholded border can still decode, ~8 px inside the true square: a ghost. Any
+  // corner that close to the border sends the frame to the full-frame search (also
+  // keeping cornerSubPix's window inside the image).
+  [[nodiscard]] bool near_window_border(const MarkerObservations& out) const {
+    const double guard = std::max(options_.window_guard_px, 2.0 * options_.subpix_window + 4.0);
+    for (const MarkerCorners& m : out.markers)
+      for (const auto& c : m.corners) {
+        const bool at_left = window_.x > 0 && c.x() - window_.x < guard;
+        const bool at_top = window_.y > 0 && c.y() - window_.y < guard;
+        const bool at_right = window_.br().x < frame_size_.width && window_.br().x - c.x() < guard;
+        const bool at_bottom = window_.br().y < frame_size_.height && window_.br().y - c.y() < guard;
+        if (at_left || at_top || at_right || at_bottom) return true;
+      }
+    return false;
+  }
+
+  void refine_edges(const cv::Mat& image, MarkerObservations& out) const {
+    if (options_.refinement != CornerRefinement::edges) return;
+    for (MarkerCorners& m : out.markers)
+      refine_corners_on_edges(image, camera_, cells_[static_cast<std::size_t>(m.marker)], m.corners, options_.edges);
+  }
+
+  cv::Ptr<cv::aruco::DetectorParameters> make_parameters(bool aruco3) const {
+    auto p = cv::aruco::DetectorParameters::create();
+    switch (options_.refinement) {
+      case CornerRefinement::none: p->cornerRefinementMethod = cv::aruco::CORNER_REFINE_NONE; break;
+      case CornerRefinement::edges:
+      case CornerRefinement::subpix: p->cornerRefinementMethod = cv::aruco::CORNER_REFINE_SUBPIX; break;
+      case CornerRefinement::contour: p->cornerRefinementMethod = cv::aruco::CORNER_REFINE_CONTOUR; break;
+    }
+    p->cornerRefinementMinAccuracy = options_.subpix_min_accuracy;
+    p->cornerRefinementMaxIterations = options_.subpix_max_iterations;
+    p->cornerRefinementWinSize = options_.subpix_window;
+    p->useAruco3Detection = aruco3;
+    if (aruco3) p->minMarkerLengthRatioOriginalImg = options_.aruco3_min_marker_share;
+    return p;
+  }
+
+  // The bounding box of the predicted corners of every marker in front of the camera.
+  bool predict_window(double t, cv::Size size, cv::Rect& roi) const {
+    const auto T = state_->predict(t);
+    if (!T) return false;
+    const Eigen::Isometry3d& T_last = state_->last();
+    double x0 = 1e18, y0 = 1e18, x1 = -1e18, y1 = -1e18, motion = 0.0;
+    bool any = false;
+    for (std::size_t i = 0; i < n_markers_; ++i)
+      for (std::size_t k = 0; k < 4; ++k) {
+        const Eigen::Vector3d p = *T * corners_tool_[i][k], q = T_last * corners_tool_[i][k];
+        if (p.z() <= 1.0 || q.z() <= 1.0) return false;  // a marker at or behind the camera: search all
+        const Eigen::Vector2d u = camera_.project(p), v = camera_.project(q);
+        motion = std::max(motion, (u - v).norm());
+        x0 = std::min(x0, u.x());
+        y0 = std::min(y0, u.y());
+        x1 = std::max(x1, u.x());
+        y1 = std::max(y1, u.y());
+        any = true;
+      }
+    if (!any) return false;
+    const double m = options_.window_margin_px + options_.motion_margin * motion;
+    const cv::Rect full(0, 0, size.width, size.height);
+    const cv::Rect r(cv::Point(static_cast<int>(std::floor(x0 - m)), static_cast<int>(std::floor(y0 - m))),
+                     cv::Point(static_cast<int>(std::ceil(x1 + m)), static_cast<int>(std::ceil(y1 + m))));
+    roi = r & full;
+    if (roi.width < 16 || roi.height < 16) return false;
+    return static_cast<double>(roi.area()) <= options_.max_window_share * static_cast<double>(full.area());
+  }
+
+  // Runs the detector on image(roi) for every dictionary, keeping the tool's ids.
+  void detect_in(const cv::Mat& image, const cv::Rect& roi, const cv::Ptr<cv::aruco::DetectorParameters>& params,
+                 MarkerObservations& out, double scale = 1.0) {
+    const cv::Mat view = roi.area() == image.size().area() ? image : image(roi);
+    for (const Group& g : groups_) {
+      cv::aruco::detectMarkers(view, g.dictionary, found_, ids_, params);
+      collect(g, roi, scale, out);
+    }
+  }
+
+  void collect(const Group& g, const cv::Rect& roi, double scale, MarkerObservations& out) {
+    for (std::size_t j = 0; j < ids_.size(); ++j) {
+      const auto it = std::find(g.ids.begin(), g.ids.end(), ids_[j]);
+      if (it == g.ids.end()) {
+        ++out.foreign;
+        continue;
+      }
+      const int marker = g.markers[static_cast<std::size_t>(it - g.ids.begin())];
+      // The same tool id twice: one of them is not the tool's, and nothing says which.
+      auto dup = std::find_if(out.markers.begin(), out.markers.end(), [&](const MarkerCorners& m) { return m.marker == marker; });
+      if (dup != out.markers.end()) {
+        *dup = out.markers.back();
+        out.markers.pop_back();
+        ++out.duplicates;
+        continue;
+      }
+      MarkerCorners mc;
+      mc.id = ids_[j];
+      mc.marker = marker;
+      for (std::size_t k = 0; k < 4; ++k) {
+        // Pixel centres: a corner at (x, y) of a shrunk image is at s*(x+0.5)-0.5 here.
+        const cv::Point2f& c = found_[j][k];
+        mc.corners[k] = {scale * (c.x + 0.5) - 0.5 + roi.x, scale * (c.y + 0.5) - 0.5 + roi.y};
+      }
+      out.markers.push_back(mc);
+    }
+  }
+
+  void detect_full(const cv::Mat& image, MarkerObservations& out) {
+    const cv::Rect full(0, 0, image.cols, image.rows);
+    if (options_.full_frame != FullFrame::decimated || options_.decimation <= 1) {
+      detect_in(image, full, options_.full_frame == FullFrame::aruco3 ? coarse_ : fine_, out);
+      return;
+    }
+    // Candidates on the shrunk frame, then the default detector around each one.
+    const double s = options_.decimation;
+    cv::resize(image, small_, cv::Size(image.cols / options_.decimation, image.rows / options_.decimation), 0, 0,
+               cv::INTER_AREA);
+    MarkerObservations coarse;
+    detect_in(small_, cv::Rect(0, 0, small_.cols, small_.rows), coarse_, coarse, s);
+    out.foreign = coarse.foreign;
+    out.duplicates = coarse.duplicates;
+    for (const MarkerCorners& c : coarse.markers) {
+      double x0 = 1e18, y0 = 1e18, x1 = -1e18, y1 = -1e18;
+      for (const auto& p : c.corners) {
+        x0 = std::min(x0, p.x());
+        y0 = std::min(y0, p.y());
+        x1 = std::max(x1, p.x());
+        y1 = std::max(y1, p.y());
+      }
+      const double m = options_.refine_margin_px + 0.15 * std::max(x1 - x0, y1 - y0);
+      const cv::Rect roi = cv::Rect(cv::Point(static_cast<int>(std::floor(x0 - m)), static_cast<int>(std::floor(y0 - m))),
+                                    cv::Point(static_cast<int>(std::ceil(x1 + m)), static_cast<int>(std::ceil(y1 + m)))) &
+                           full;
+      MarkerObservations fine;
+      const cv::Mat view = image(roi);
+      for (const Group& g : groups_) {
+        if (g.dictionary_id != groups_[group_of(c.marker)].dictionary_id) continue;
+        cv::aruco::detectMarkers(view, g.dictionary, found_, ids_, fine_);
+        collect(g, roi, 1.0, fine);
+      }
+      for (const MarkerCorners& f : fine.markers)
+        if (f.marker == c.marker) {
+          out.markers.push_back(f);
+          break;
+        }
+    }
+  }
+
+  [[nodiscard]] std::size_t group_of(int marker) const {
+    for (std::size_t g = 0; g < groups_.size(); ++g)
+      if (std::find(groups_[g].markers.begin(), groups_[g].markers.end(), marker) != groups_[g].markers.end()) return g;
+    return 0;
+  }
+
+  CameraModel camera_;
+  ArucoExtractOptions options_;
+  const TrackState* state_ = nullptr;
+  std::vector<Group> groups_;
+  std::array<std::array<Eigen::Vector3d, 4>, kMaxToolMarkers> corners_tool_{};
+  std::array<int, kMaxToolMarkers> cells_{};  // black square side in cells, per marker
+  std::size_t n_markers_ = 0;
+  cv::Ptr<cv::aruco::DetectorParameters> fine_, coarse_, in_window_;
+  // detectMarkers' outputs and the shrunk frame, reused from frame to frame.
+  std::vector<std::vector<cv::Point2f>> found_;
+  std::vector<int> ids_;
+  cv::Mat small_;
+  cv::Rect window_;
+  cv::Size frame_size_;
+  std::size_t window_frames_ = 0, full_frames_ = 0;
+};
+static_assert(MarkerExtractor<ArucoExtract, Frame<Bgr8>>);
+static_assert(MarkerExtractor<ArucoExtract, Frame<Gray8>>);
+static_assert(!std::is_polymorphic_v<ArucoExtract>);
+
+}  // namespace otrack

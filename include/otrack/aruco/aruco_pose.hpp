@@ -1,0 +1,292 @@
+#pragma once
+// The pose of a tool carrying planar markers, from their corners, without flips.
+//
+// 1. Every marker seen gives its two IPPE_SQUARE solutions (cv::solvePnPGeneric keeps
+//    both: a planar square seen in perspective is explained by two poses, mirror images
+//    about the line of sight, that differ little in reprojection when the marker is small
+//    or faces the camera).
+// 2. The two solutions of the marker with the largest image area, moved into the tool
+//    frame, start a Levenberg-Marquardt refinement on every corner of every marker seen
+//    (with the camera's distortion): two candidate tool poses. With markers in several
+//    planes the wrong one stops fitting; with one plane both may fit.
+// 3. The choice: candidates whose tips agree within `same_tip_mm` are one answer. Else the
+//    prediction (TrackState: the filter, or the last poses) picks the candidate nearer to
+//    it when it is clearly nearer; without a usable prediction the reprojection-error
+//    ratio must be at least `ambiguity_ratio`. When the prediction and a clear image
+//    disagree, or neither decides, the pose is lost with LostReason::ambiguous: a flipped
+//    pose is worse than none.
+//
+// Allocation: cv::solvePnPGeneric allocates its outputs (accepted); otrack's refinement
+// and covariance are fixed-size.
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstddef>
+#include <limits>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <Eigen/Cholesky>
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <opencv2/calib3d.hpp>
+#include <opencv2/core.hpp>
+
+#include <otrack/aruco/marker_observations.hpp>
+#include <otrack/aruco/track_state.hpp>
+#include <otrack/core/camera.hpp>
+#include <otrack/core/concepts.hpp>
+#include <otrack/core/tool.hpp>
+#include <otrack/pose/rigid_fit.hpp>
+
+namespace otrack {
+
+struct ArucoPoseOptions {
+  double max_rms_px = 1.5;         // accepted RMS reprojection error
+  double ambiguity_ratio = 3.0;    // wrong / right RMS, needed when no prediction decides
+  double same_tip_mm = 1.0;        // candidates this close at the tip are the same answer
+  double prediction_max_deg = 20.0;  // a candidate farther than this from the prediction is not "near"
+  double prediction_gap = 2.0;     // the far candidate must be this many times farther (rotation)
+  double pixel_sigma = 0.1;        // corner noise (px): floor of the covariance and of the ambiguity test
+  double min_depth_mm = 50.0;      // working range of the tool origin
+  double max_depth_mm = 3000.0;
+  int iterations = 20;             // Levenberg-Marquardt steps per candidate
+};
+
+class ArucoPose {
+ public:
+  static constexpr std::size_t kMaxCorners = 4 * kMaxToolMarkers;
+
+  // `state` (optional, not owned): read for the prediction, updated with every pose returned.
+  ArucoPose(const Tool& tool, const CameraModel& camera, ArucoPoseOptions options = {}, TrackState* state = nullptr)
+      : camera_(camera), options_(options), state_(state), tip_(tool.tip) {
+    if (tool.kind != MarkerKind::aruco || tool.aruco.empty())
+      throw std::invalid_argument("otrack::ArucoPose: tool '" + tool.name + "' carries no ArUco marker");
+    if (tool.aruco.size() > kMaxToolMarkers)
+      throw std::invalid_argument("otrack::ArucoPose: tool '" + tool.name + "' has more than " +
+                                  std::to_string(kMaxToolMarkers) + " markers");
+    n_ = tool.aruco.size();
+    for (std::size_t i = 0; i < n_; ++i) {
+      const ArucoMarker& m = tool.aruco[i];
+      if (m.size <= 0.0) throw std::invalid_argument("otrack::ArucoPose: marker size must be positive");
+      const double h = 0.5 * m.size;
+      local_[i] = {{{-h, h, 0.0}, {h, h, 0.0}, {h, -h, 0.0}, {-h, -h, 0.0}}};
+      T_tool_marker_[i] = m.T_tool_marker;
+      for (std::size_t k = 0; k < 4; ++k) corners_tool_[i][k] = m.T_tool_marker * local_[i][k];
+    }
+  }
+
+  [[nodiscard]] const ArucoPoseOptions& options() const { return options_; }
+  ArucoPoseOptions& options() { return options_; }
+  void set_track_state(TrackState* state) { state_ = state; }
+
+  // The candidates of the last frame (for tests and diagnostics).
+  struct Candidate {
+    bool valid = false;
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    double rms = std::numeric_limits<double>::infinity();
+    Eigen::Matrix<double, 6, 6> JtJ = Eigen::Matrix<double, 6, 6>::Identity();
+  };
+  [[nodiscard]] const std::array<Candidate, 2>& candidates() const { return cand_; }
+
+  ToolPose process(const MarkerObservations& obs) {
+    ToolPose pose = estimate(obs);
+    if (state_ != nullptr) state_->update(pose);
+    return pose;
+  }
+
+ private:
+  ToolPose estimate(const MarkerObservations& obs) {
+    cand_ = {};
+    if (obs.markers.empty()) return ToolPose::lost(obs.stamp, LostReason::no_markers);
+    m_ = 0;
+    std::size_t largest = 0;
+    double largest_area = -1.0;
+    for (std::size_t j = 0; j < obs.markers.size(); ++j) {
+      const MarkerCorners& mc = obs.markers[j];
+      const auto i = static_cast<std::size_t>(mc.marker);
+      for (std::size_t k = 0; k < 4; ++k) {
+        px_[m_] = mc.corners[k];
+        obj_[m_] = corners_tool_[i][k];
+        ++m_;
+      }
+      const auto& c = mc.corners;  // shoelace
+      double area = 0.0;
+      for (std::size_t k = 0; k < 4; ++k) area += c[k].x() * c[(k + 1) % 4].y() - c[(k + 1) % 4].x() * c[k].y();
+      if (std::abs(area) > largest_area) { largest_area = std::abs(area); largest = j; }
+    }
+    const int seen = static_cast<int>(obs.markers.size());
+
+    // The two IPPE solutions of the largest marker, on undistorted normalised corners.
+    const MarkerCorners& big = obs.markers[largest];
+    const auto bi = static_cast<std::size_t>(big.marker);
+    std::array<cv::Point3d, 4> object;
+    std::array<cv::Point2d, 4> image;
+    for (std::size_t k = 0; k < 4; ++k) {
+      object[k] = {local_[bi][k].x(), local_[bi][k].y(), 0.0};
+      const Eigen::Vector2d n = camera_.undistort(big.corners[k]);
+      image[k] = {n.x(), n.y()};
+    }
+    rvecs_.clear();
+    tvecs_.clear();
+    const cv::Mat obj_mat(4, 1, CV_64FC3, object.data()), img_mat(4, 1, CV_64FC2, image.data());
+    int solutions = 0;
+    try {
+      solutions = cv::solvePnPGeneric(obj_mat, img_mat, cv::Matx33d::eye(), cv::noArray(), rvecs_, tvecs_, false,
+                                      cv::SOLVEPNP_IPPE_SQUARE);
+    } catch (const cv::Exception&) {
+      solutions = 0;
+    }
+    if (solutions <= 0) return ToolPose::lost(obs.stamp, LostReason::no_consistent_match, seen);
+    for (int s = 0; s < std::min(solutions, 2); ++s) {
+      const auto su = static_cast<std::size_t>(s);
+      const cv::Vec3d r(rvecs_[su].ptr<double>()), t(tvecs_[su].ptr<double>());
+      Eigen::Isometry3d T_camera_marker = Eigen::Isometry3d::Identity();
+      T_camera_marker.linear() = detail::so3_exp(Eigen::Vector3d(r[0], r[1], r[2]));
+      T_camera_marker.translation() = Eigen::Vector3d(t[0], t[1], t[2]);
+      Candidate& c = cand_[su];
+      c.T = T_camera_marker * T_tool_marker_[bi].inverse();
+      c.rms = refine(c.T, c.JtJ);
+      c.valid = std::isfinite(c.rms);
+    }
+    if (cand_[1].valid && cand_[1].rms < cand_[0].rms) std::swap(cand_[0], cand_[1]);
+    if (!cand_[0].valid) return ToolPose::lost(obs.stamp, LostReason::no_consistent_match, seen);
+
+    int chosen = choose(obs.stamp.timestamp);
+    if (chosen < 0) return ToolPose::lost(obs.stamp, LostReason::ambiguous, seen);
+    const Candidate& best = cand_[static_cast<std::size_t>(chosen)];
+    if (best.rms > options_.max_rms_px) return ToolPose::lost(obs.stamp, LostReason::reprojection_error, seen);
+    const double depth = best.T.translation().z();
+    if (depth < options_.min_depth_mm || depth > options_.max_depth_mm)
+      return ToolPose::lost(obs.stamp, LostReason::implausible_pose, seen);
+
+    ToolPose pose;
+    pose.stamp = obs.stamp;
+    pose.T_camera_tool = best.T;
+    pose.tip_camera = best.T * tip_;
+    pose.rms_reprojection_px = best.rms;
+    pose.markers_used = seen;
+    pose.lost_reason = LostReason::none;
+    // As sphere_pose: noise from the residuals, corrected for the 6 degrees of freedom the fit absorbed.
+    const double n_pts = static_cast<double>(m_);
+    const double dof = std::max(1.0, 2.0 * n_pts - 6.0);
+    const double sigma = std::max(options_.pixel_sigma, best.rms * std::sqrt(2.0 * n_pts / dof));
+    pose.covariance = (best.JtJ + 1e-12 * Eigen::Matrix<double, 6, 6>::Identity()).inverse() * sigma * sigma;
+    return pose;
+  }
+
+  static double angle_between(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b) {
+    return Eigen::AngleAxisd(a.linear().transpose() * b.linear()).angle();
+  }
+
+  // Index of the candidate to return, or -1 when the choice is unsafe.
+  int choose(double t) const {
+    const Candidate& a = cand_[0];
+    const Candidate& b = cand_[1];
+    if (!b.valid || b.rms > 4.0 * options_.max_rms_px + 10.0) return 0;  // only one fits at all
+    if (((a.T * tip_) - (b.T * tip_)).norm() < options_.same_tip_mm && angle_between(a.T, b.T) < 0.02) return 0;
+    // Four corners leave two degrees of freedom of residual, so a.rms alone is a poor
+    // noise estimate: the assumed corner noise is its floor.
+    const bool image_clear = b.rms >= options_.ambiguity_ratio * std::max(a.rms, options_.pixel_sigma);
+    const auto predicted = state_ != nullptr ? state_->predict(t) : std::nullopt;
+    if (predicted) {
+      const double da = angle_between(*predicted, a.T), db = angle_between(*predicted, b.T);
+      const double limit = options_.prediction_max_deg * 3.14159265358979323846 / 180.0;
+      int near = -1;
+      if (da < limit && db > options_.prediction_gap * da) near = 0;
+      else if (db < limit && da > options_.prediction_gap * db) near = 1;
+      if (near == 1 && image_clear) return -1;  // the prediction and the image disagree
+      if (near >= 0) return near;
+    }
+    return image_clear ? 0 : -1;
+  }
+
+  // Reprojection residuals (predicted - measured) over every corner seen, pixels.
+  using Residuals = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 2 * kMaxCorners, 1>;
+  using Jacobian = Eigen::Matrix<double, Eigen::Dynamic, 6, 0, 2 * kMaxCorners, 6>;
+  bool residuals(const Eigen::Isometry3d& T, Residuals& r) const {
+    r.resize(static_cast<Eigen::Index>(2 * m_));
+    for (std::size_t i = 0; i < m_; ++i) {
+      const Eigen::Vector3d p = T * obj_[i];
+      if (p.z() <= 1e-6) return false;
+      r.segment<2>(static_cast<Eigen::Index>(2 * i)) = camera_.project(p) - px_[i];
+    }
+    return true;
+  }
+
+  // Levenberg-Marquardt in otrack's pose tangent (apply_increment); returns the RMS
+  // reprojection error (per corner) and leaves J^T J at the optimum for the covariance.
+  double refine(Eigen::Isometry3d& T, Eigen::Matrix<double, 6, 6>& JtJ) const {
+    Residuals r, r_try, r_plus, r_minus;
+    Jacobian J;
+    if (!residuals(T, r)) return std::numeric_limits<double>::infinity();
+    double cost = r.squaredNorm();
+    double lambda = 1e-4;
+    J.resize(r.size(), 6);
+    for (int it = 0; it <= options_.iterations; ++it) {
+      for (int p = 0; p < 6; ++p) {
+        Eigen::Matrix<double, 6, 1> d = Eigen::Matrix<double, 6, 1>::Zero();
+        d[p] = p < 3 ? 1e-4 : 1e-7;
+        if (!residuals(detail::apply_increment(d, T), r_plus) || !residuals(detail::apply_increment(-d, T), r_minus))
+          return std::numeric_limits<double>::infinity();
+        J.col(p) = (r_plus - r_minus) / (2.0 * d[p]);
+      }
+      JtJ = J.transpose() * J;
+      if (it == options_.iterations) break;
+      const Eigen::Matrix<double, 6, 1> g = J.transpose() * r;
+      bool improved = false, converged = false;
+      for (int tries = 0; tries < 8 && !improved; ++tries) {
+        Eigen::Matrix<double, 6, 6> A = JtJ;
+        A.diagonal() *= 1.0 + lambda;
+        const Eigen::Matrix<double, 6, 1> step = -A.ldlt().solve(g);
+        const Eigen::Isometry3d T_try = detail::apply_increment(step, T);
+        if (residuals(T_try, r_try) && r_try.squaredNorm() < cost) {
+          const double old = cost;
+          T = T_try;
+          r = r_try;
+          cost = r.squaredNorm();
+          lambda = std::max(1e-9, lambda * 0.1);
+          improved = true;
+          converged = old - cost < 1e-12 * (1.0 + old);
+        } else {
+          lambda *= 10.0;
+        }
+      }
+      if (!improved || converged) {
+        // J^T J at the final pose: one more Jacobian only if the pose moved since.
+        for (int p = 0; p < 6 && improved; ++p) {
+          Eigen::Matrix<double, 6, 1> d = Eigen::Matrix<double, 6, 1>::Zero();
+          d[p] = p < 3 ? 1e-4 : 1e-7;
+          residuals(detail::apply_increment(d, T), r_plus);
+          residuals(detail::apply_increment(-d, T), r_minus);
+          J.col(p) = (r_plus - r_minus) / (2.0 * d[p]);
+        }
+        if (improved) JtJ = J.transpose() * J;
+        break;
+      }
+    }
+    return std::sqrt(cost / static_cast<double>(m_));
+  }
+
+  CameraModel camera_;
+  ArucoPoseOptions options_;
+  TrackState* state_ = nullptr;
+  Eigen::Vector3d tip_;
+  std::size_t n_ = 0;
+  std::array<std::array<Eigen::Vector3d, 4>, kMaxToolMarkers> local_{};         // marker frame
+  std::array<std::array<Eigen::Vector3d, 4>, kMaxToolMarkers> corners_tool_{};  // tool frame
+  std::array<Eigen::Isometry3d, kMaxToolMarkers> T_tool_marker_{};
+
+  // Per-frame scratch, kept in the stage.
+  std::array<Eigen::Vector2d, kMaxCorners> px_{};
+  std::array<Eigen::Vector3d, kMaxCorners> obj_{};
+  std::size_t m_ = 0;
+  std::array<Candidate, 2> cand_{};
+  std::vector<cv::Mat> rvecs_, tvecs_;
+};
+static_assert(PoseEstimator<ArucoPose, MarkerObservations>);
+static_assert(!std::is_polymorphic_v<ArucoPose>);
+
+}  // namespace otrack

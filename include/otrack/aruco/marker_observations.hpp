@@ -1,0 +1,35 @@
+#pragma once
+// What a planar-marker extractor reports: the four corners of every tool marker it found,
+// in a fixed-capacity set (no heap).
+
+#include <array>
+#include <cstddef>
+
+#include <Eigen/Core>
+
+#include <otrack/core/concepts.hpp>
+#include <otrack/core/frame.hpp>
+#include <otrack/core/static_vector.hpp>
+
+namespace otrack {
+
+inline constexpr std::size_t kMaxToolMarkers = 16;
+
+// One decoded marker: its id, which of the tool's markers it is, and its corners in
+// detection order (formats.md), pixels of the full frame.
+struct MarkerCorners {
+  int id = 0;
+  int marker = 0;  // index into Tool::aruco
+  std::array<Eigen::Vector2d, 4> corners{};
+};
+
+struct MarkerObservations {
+  using observation_concept = observation_tag;
+  Stamp stamp;
+  StaticVector<MarkerCorners, kMaxToolMarkers> markers;
+  int foreign = 0;       // decoded markers whose id the tool does not define (dropped)
+  int duplicates = 0;    // a tool id decoded more than once: dropped, never guessed between
+  bool windowed = false; // found inside a search window (else: the full frame)
+};
+
+}  // namespace otrack
