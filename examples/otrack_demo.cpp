@@ -12,6 +12,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include <otrack/aruco.hpp>
 #include <otrack/otrack.hpp>
 #include <otrack/synth.hpp>
 #include <otrack/viz.hpp>
@@ -78,6 +79,23 @@ void accuracy(const char* preset, const char* what) {
   tracker.stage<TruthScore>().print();
 }
 
+// The planar-marker method on the ArUco scene: search windows fed by the filter's prediction.
+void accuracy_aruco() {
+  const otrack::SceneConfig scene = otrack::scene_preset("aruco");
+  const otrack::Tool tool = scene.tools.at(0);
+  const otrack::CameraModel camera = scene.rig.at(0);
+  otrack::TrackState state;
+  auto tracker = otrack::SyntheticSource{scene} | otrack::ArucoExtract{tool, camera, {}, &state} |
+                 otrack::ArucoPose{tool, camera, {}, &state} | otrack::Kalman{} | TruthScore(&scene) |
+                 otrack_examples::RunSummary{};
+  state.filter = &tracker.stage<otrack::Kalman>();
+  tracker.run();
+  std::printf("\nscene 'aruco' (a 50 mm ArUco marker, tracked by ArucoExtract | ArucoPose | Kalman): %dx%d, %llu frames\n",
+              camera.width(), camera.height(), static_cast<unsigned long long>(scene.frame_count));
+  tracker.stage<otrack_examples::RunSummary>().print();
+  tracker.stage<TruthScore>().print();
+}
+
 // Per-frame time of the fused pipeline and of the MOTT-style baseline, same frames, one thread.
 void speed(int repeats) {
   otrack::SceneConfig scene = otrack::scene_preset("spheres");
@@ -127,6 +145,7 @@ int main(int argc, char** argv) {
                 "  SyntheticSource | HsvThreshold | Blobs | SpherePose | Kalman  (threshold and blobs fused)\n");
     accuracy("spheres", "tool in view throughout, distractors in the background");
     accuracy("occluded", "spheres hidden by occluders, tool leaves the view");
+    accuracy_aruco();
     speed(repeats);
 
     // The pictures (otrack/viz.hpp): an overlay frame and the plots of otrack against the
