@@ -296,7 +296,7 @@ struct RigProblem {
 
   static Eigen::Isometry3d apply(const Eigen::Isometry3d& T, const Eigen::Matrix<double, 6, 1>& d) {
     Eigen::Isometry3d out = Eigen::Isometry3d::Identity();
-    out.linear() = nearest_rotation(exp_so3(d.head<3>()) * T.linear());
+    out.linear() = nearest_rotation(so3_exp(d.head<3>()) * T.linear());
     out.translation() = T.translation() + d.tail<3>();
     return out;
   }

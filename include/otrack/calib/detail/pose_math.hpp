@@ -14,18 +14,9 @@
 #include <Eigen/SVD>
 #include <opencv2/core.hpp>
 
+#include <otrack/pose/rigid_fit.hpp>
+
 namespace otrack::detail::calib {
-
-inline Eigen::Matrix3d exp_so3(const Eigen::Vector3d& w) {
-  const double angle = w.norm();
-  if (angle < 1e-12) return Eigen::Matrix3d::Identity();
-  return Eigen::AngleAxisd(angle, w / angle).toRotationMatrix();
-}
-
-inline Eigen::Vector3d log_so3(const Eigen::Matrix3d& R) {
-  const Eigen::AngleAxisd aa(R);
-  return aa.axis() * aa.angle();
-}
 
 // Angle of R_a^T R_b in radians: how far apart two rotations are.
 inline double rotation_angle(const Eigen::Matrix3d& R_a, const Eigen::Matrix3d& R_b) {
@@ -60,13 +51,13 @@ inline Eigen::Isometry3d to_isometry(const cv::Mat& rvec, const cv::Mat& tvec) {
   rvec.convertTo(r, CV_64F);
   tvec.convertTo(t, CV_64F);
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  T.linear() = exp_so3(Eigen::Vector3d(r.at<double>(0), r.at<double>(1), r.at<double>(2)));
+  T.linear() = so3_exp(Eigen::Vector3d(r.at<double>(0), r.at<double>(1), r.at<double>(2)));
   T.translation() = Eigen::Vector3d(t.at<double>(0), t.at<double>(1), t.at<double>(2));
   return T;
 }
 
 inline void to_rvec_tvec(const Eigen::Isometry3d& T, cv::Mat& rvec, cv::Mat& tvec) {
-  const Eigen::Vector3d w = log_so3(T.linear());
+  const Eigen::Vector3d w = so3_log(T.linear());
   rvec = (cv::Mat_<double>(3, 1) << w.x(), w.y(), w.z());
   tvec = (cv::Mat_<double>(3, 1) << T.translation().x(), T.translation().y(), T.translation().z());
 }
