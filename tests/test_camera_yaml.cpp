@@ -4,6 +4,8 @@
 
 #include <catch2/catch.hpp>
 
+#include "test_support.hpp"
+
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -23,36 +25,9 @@ using Catch::Matchers::Contains;
 namespace {
 
 // A fresh directory per test, removed afterwards.
-struct TempDir {
-  fs::path dir;
-  TempDir() {
-    std::random_device rd;
-    const auto tick = std::chrono::steady_clock::now().time_since_epoch().count();
-    dir = fs::temp_directory_path() /
-          otrack::detail::concat("otrack_test_camera_", std::to_string(rd()), "_", std::to_string(tick));
-    fs::create_directories(dir);
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(dir, ec);
-  }
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
+using otrack_test::TempDir;
 
-  fs::path write(const std::string& name, const std::string& text) const {
-    const fs::path p = dir / name;
-    std::ofstream(p, std::ios::binary) << text;
-    return p;
-  }
-};
-
-std::string read_text(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::string text;
-  char buffer[4096];
-  while (in.read(buffer, sizeof buffer) || in.gcount() > 0) text.append(buffer, static_cast<std::size_t>(in.gcount()));
-  return text;
-}
+using otrack_test::read_text;
 
 std::string matrix(const std::string& key, int rows, int cols, const std::string& data, const std::string& dt = "d") {
   return otrack::detail::concat(key, ": !!opencv-matrix\n   rows: ", std::to_string(rows), "\n   cols: ",

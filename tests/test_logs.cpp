@@ -5,6 +5,8 @@
 
 #include <catch2/catch.hpp>
 
+#include "test_support.hpp"
+
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -43,26 +45,7 @@ using Catch::Matchers::Contains;
 
 namespace {
 
-struct TempDir {
-  fs::path dir;
-  TempDir() {
-    std::random_device rd;
-    const auto tick = std::chrono::steady_clock::now().time_since_epoch().count();
-    dir = fs::temp_directory_path() / otrack::detail::concat("otrack_test_logs_", std::to_string(rd()), "_", std::to_string(tick));
-    fs::create_directories(dir);
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(dir, ec);
-  }
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-  fs::path write(const std::string& name, const std::string& text) const {
-    const fs::path p = dir / name;
-    std::ofstream(p, std::ios::binary) << text;
-    return p;
-  }
-};
+using otrack_test::TempDir;
 
 template <class F>
 std::string file_error(F&& f, const fs::path& expected_path) {
