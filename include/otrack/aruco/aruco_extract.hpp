@@ -64,6 +64,11 @@ struct ArucoExtractOptions {
   // 3, 13 and 23 px) finds its border; the threshold only seeds the corners, cornerSubPix
   // (and the edge fit) place them, so they do not change.
   int window_threshold_px = 13;    // 0: OpenCV's scales
+  // In a window the marker's size is predicted too, so (for `subpix` and `edges`) OpenCV's
+  // ArUco 3 mode searches a copy of the window shrunk for it, and cornerSubPix then places
+  // the corners on the full-resolution window with the default mode's settings (so they
+  // agree with it: bench_aruco).
+  bool window_aruco3 = true;
   FullFrame full_frame = FullFrame::aruco3;
   // FullFrame::aruco3: the smallest marker expected, as a share of the frame's larger side
   // (OpenCV's minMarkerLengthRatioOriginalImg; 0 would threshold the full frame, no faster).
@@ -97,6 +102,8 @@ class ArucoExtract {
       const double h = 0.5 * m.size;
       const std::array<Eigen::Vector3d, 4> c{{{-h, h, 0.0}, {h, h, 0.0}, {h, -h, 0.0}, {-h, -h, 0.0}}};
       for (std::size_t k = 0; k < 4; ++k) corners_tool_[i][k] = m.T_tool_marker * c[k];
+      centre_tool_[i] = m.T_tool_marker.translation();
+      normal_tool_[i] = m.T_tool_marker.linear().col(2);
       cells_[i] = groups_[static_cast<std::size_t>(g - groups_.begin())].dictionary->markerSize + 2;
     }
     n_markers_ = tool.aruco.size();
@@ -104,6 +111,12 @@ class ArucoExtract {
     in_window_ = make_parameters(false);
     if (options_.window_threshold_px > 0)
       in_window_->adaptiveThreshWinSizeMin = in_window_->adaptiveThreshWinSizeMax = options_.window_threshold_px;
+    shrunk_window_ = options_.window_aruco3 && (options_.refinement == CornerRefinement::subpix ||
+                                                options_.refinement == CornerRefinement::edges);
+    in_shrunk_window_ = make_parameters(true);
+    in_shrunk_window_->adaptiveThreshWinSizeMin = in_window_->adaptiveThreshWinSizeMin;
+    in_shrunk_window_->adaptiveThreshWinSizeMax = in_window_->adaptiveThreshWinSizeMax;
+    in_shrunk_window_->cornerRefinementMethod = cv::aruco::CORNER_REFINE_NONE;
     coarse_ = make_parameters(options_.full_frame == FullFrame::aruco3);
     if (options_.full_frame == FullFrame::decimated) coarse_->cornerRefinementMethod = cv::aruco::CORNER_REFINE_NONE;
   }
@@ -133,7 +146,18 @@ class ArucoExtract {
       // half its size, then the full frame.
       for (int attempt = 0; attempt < 2; ++attempt) {
         if (attempt == 1 && !grow_window(image.size())) break;
-        detect_in(image, window_, in_window_, out);
+        if (shrunk_window_)  // the marker about 85 px a side in the searched copy
+          in_shrunk_window_->minMarkerLengthRatioOriginalImg = static_cast<float>(
+              std::clamp(0.25 * predicted_side_ / std::max(window_.width, window_.height), 0.0, 1.0));
+        detect_in(image, window_, shrunk_window_ ? in_shrunk_window_ : in_window_, out);
+        if (shrunk_window_ && (out.markers.size() < facing_markers_ || !subpix_in(image, window_, out))) {
+          // A marker facing the camera missed in the shrunk copy, or a corner far from
+          // where the copy put it (cornerSubPix may have found a bit's corner): search the
+          // window at full resolution instead.
+          out = MarkerObservations{};
+          out.stamp = frame.stamp;
+          detect_in(image, window_, in_window_, out);
+        }
         if (!out.markers.empty() && !near_window_border(out)) {
           out.windowed = true;
           ++window_frames_;
@@ -197,6 +221,32 @@ class ArucoExtract {
     return false;
   }
 
+  // cornerSubPix with the settings OpenCV's default mode uses, on the window's grey copy.
+  // False when a corner moved further than the shrunk copy's pixels can explain.
+  bool subpix_in(const cv::Mat& image, const cv::Rect& roi, MarkerObservations& out) {
+    if (out.markers.empty()) return true;
+    const double copy_px = 1.0 + (std::max(roi.width, roi.height) *
+                                  static_cast<double>(in_shrunk_window_->minMarkerLengthRatioOriginalImg)) /
+                                     in_shrunk_window_->minSideLengthCanonicalImg;  // OpenCV's shrink, inverted
+    const double limit = 1.0 + copy_px;
+    if (image.channels() == 3) cv::cvtColor(image(roi), grey_, cv::COLOR_BGR2GRAY);
+    else grey_ = image(roi);
+    const cv::TermCriteria stop(cv::TermCriteria::MAX_ITER | cv::TermCriteria::EPS, options_.subpix_max_iterations,
+                                options_.subpix_min_accuracy);
+    for (MarkerCorners& m : out.markers) {
+      for (std::size_t k = 0; k < 4; ++k)
+        points_[k] = cv::Point2f(static_cast<float>(m.corners[k].x() - roi.x), static_cast<float>(m.corners[k].y() - roi.y));
+      cv::Mat pts(4, 1, CV_32FC2, points_.data());
+      cv::cornerSubPix(grey_, pts, cv::Size(options_.subpix_window, options_.subpix_window), cv::Size(-1, -1), stop);
+      for (std::size_t k = 0; k < 4; ++k) {
+        const Eigen::Vector2d c{double{points_[k].x} + roi.x, double{points_[k].y} + roi.y};
+        if ((c - m.corners[k]).norm() > limit) return false;
+        m.corners[k] = c;
+      }
+    }
+    return true;
+  }
+
   void refine_edges(const cv::Mat& image, MarkerObservations& out) const {
     if (options_.refinement != CornerRefinement::edges) return;
     for (MarkerCorners& m : out.markers)
@@ -219,15 +269,26 @@ class ArucoExtract {
     return p;
   }
 
-  // The bounding box of the predicted corners of every marker in front of the camera.
-  bool predict_window(double t, cv::Size size, cv::Rect& roi) const {
+  // The bounding box of the predicted corners of every marker in front of the camera; notes
+  // the shortest predicted marker side and how many markers face the camera.
+  bool predict_window(double t, cv::Size size, cv::Rect& roi) {
     const auto T = state_->predict(t);
     if (!T) return false;
     const Eigen::Isometry3d& T_last = state_->last();
     double x0 = 1e18, y0 = 1e18, x1 = -1e18, y1 = -1e18, motion = 0.0;
     bool any = false;
+    predicted_side_ = 1e18;
+    facing_markers_ = 0;
+    for (std::size_t i = 0; i < n_markers_; ++i) {
+      const Eigen::Vector3d c = *T * centre_tool_[i];
+      // Seen at less than ~75 degrees from its normal: a detector should find it.
+      facing_markers_ += (T->linear() * normal_tool_[i]).dot(-c.normalized()) > 0.25;
+    }
     for (std::size_t i = 0; i < n_markers_; ++i)
       for (std::size_t k = 0; k < 4; ++k) {
+        const Eigen::Vector3d p1 = *T * corners_tool_[i][(k + 1) % 4];
+        if (p1.z() > 1.0 && (*T * corners_tool_[i][k]).z() > 1.0)
+          predicted_side_ = std::min(predicted_side_, (camera_.project(p1) - camera_.project(*T * corners_tool_[i][k])).norm());
         const Eigen::Vector3d p = *T * corners_tool_[i][k], q = T_last * corners_tool_[i][k];
         if (p.z() <= 1.0 || q.z() <= 1.0) return false;  // a marker at or behind the camera: search all
         const Eigen::Vector2d u = camera_.project(p), v = camera_.project(q);
@@ -338,14 +399,19 @@ class ArucoExtract {
   const TrackState* state_ = nullptr;
   std::vector<Group> groups_;
   std::array<std::array<Eigen::Vector3d, 4>, kMaxToolMarkers> corners_tool_{};
+  std::array<Eigen::Vector3d, kMaxToolMarkers> centre_tool_{}, normal_tool_{};
   std::array<int, kMaxToolMarkers> cells_{};  // black square side in cells, per marker
   std::size_t n_markers_ = 0;
-  cv::Ptr<cv::aruco::DetectorParameters> fine_, coarse_, in_window_;
+  cv::Ptr<cv::aruco::DetectorParameters> fine_, coarse_, in_window_, in_shrunk_window_;
   // detectMarkers' outputs and the shrunk frame, reused from frame to frame.
   std::vector<std::vector<cv::Point2f>> found_;
   std::vector<int> ids_;
-  cv::Mat small_;
+  cv::Mat small_, grey_;
+  std::array<cv::Point2f, 4> points_{};
+  bool shrunk_window_ = false;
   cv::Rect window_;
+  double predicted_side_ = 0.0;  // the shortest predicted marker side in the window, px
+  std::size_t facing_markers_ = 0;  // markers predicted to face the camera
   cv::Size frame_size_;
   std::size_t window_frames_ = 0, full_frames_ = 0;
 };
