@@ -3,12 +3,12 @@
 // tool defines are kept, and once the tool is tracked only its predicted image region is
 // searched.
 //
-// - Search window: from the TrackState's prediction (the filter's, or constant velocity
-//   from the last poses) the tool's marker corners are projected; their bounding box, grown
-//   by a fixed margin plus the corners' predicted motion since the last pose, is searched.
-//   Detection in a window gives the same corners as in the full frame (every step of the
-//   detector is local: adaptive threshold, contours, bit sampling, cornerSubPix), as long
-//   as the window keeps the marker a few pixels away from its border (the margin does).
+// - Search window (search_window.hpp): the tool's markers' region predicted from the
+//   TrackState. Detection there gives the full frame's corners, as every step of the
+//   detector is local, as long as the marker keeps a few pixels from the window's border.
+//   For `subpix` and `edges` the window is searched on a copy shrunk for the predicted
+//   marker size (OpenCV's ArUco 3 mode) and cornerSubPix places the corners on the
+//   full-resolution window with the default mode's settings.
 // - Full frame (a cold start, or the window found nothing): `FullFrame::aruco3` (the
 //   default) is OpenCV's ArUco 3 mode, thresholding a frame shrunk for the smallest marker
 //   expected and refining corners at full resolution (its corners match the default mode's
@@ -35,6 +35,7 @@
 
 #include <otrack/aruco/edge_refine.hpp>
 #include <otrack/aruco/marker_observations.hpp>
+#include <otrack/aruco/search_window.hpp>
 #include <otrack/aruco/track_state.hpp>
 #include <otrack/core/camera.hpp>
 #include <otrack/core/concepts.hpp>
@@ -99,14 +100,10 @@ class ArucoExtract {
       }
       g->ids.push_back(m.id);
       g->markers.push_back(static_cast<int>(i));
-      const double h = 0.5 * m.size;
-      const std::array<Eigen::Vector3d, 4> c{{{-h, h, 0.0}, {h, h, 0.0}, {h, -h, 0.0}, {-h, -h, 0.0}}};
-      for (std::size_t k = 0; k < 4; ++k) corners_tool_[i][k] = m.T_tool_marker * c[k];
-      centre_tool_[i] = m.T_tool_marker.translation();
-      normal_tool_[i] = m.T_tool_marker.linear().col(2);
       cells_[i] = groups_[static_cast<std::size_t>(g - groups_.begin())].dictionary->markerSize + 2;
     }
-    n_markers_ = tool.aruco.size();
+    window_ = SearchWindow(tool, {options_.window_margin_px, options_.window_guard_px, options_.motion_margin,
+                                  options_.max_window_share});
     fine_ = make_parameters(false);
     in_window_ = make_parameters(false);
     if (options_.window_threshold_px > 0)
@@ -130,7 +127,7 @@ class ArucoExtract {
   [[nodiscard]] std::size_t window_frames() const { return window_frames_; }
   [[nodiscard]] std::size_t full_frames() const { return full_frames_; }
   // The last window searched (empty when the full frame was).
-  [[nodiscard]] const cv::Rect& last_window() const { return window_; }
+  [[nodiscard]] const cv::Rect& last_window() const { return window_.rect(); }
 
   template <PixelFormat F>
     requires(std::is_same_v<F, Bgr8> || std::is_same_v<F, Gray8>)
@@ -139,26 +136,27 @@ class ArucoExtract {
     out.stamp = frame.stamp;
     if (frame.image.empty()) return out;
     const cv::Mat image = frame.image.mat();
-    frame_size_ = image.size();
-    window_ = cv::Rect();
-    if (options_.search_windows && state_ != nullptr && predict_window(frame.stamp.timestamp, image.size(), window_)) {
+    if (options_.search_windows && state_ != nullptr &&
+        window_.predict(*state_, camera_, frame.stamp.timestamp, image.size())) {
       // The window, then (when the tool moved more than predicted) the window grown by
       // half its size, then the full frame.
       for (int attempt = 0; attempt < 2; ++attempt) {
-        if (attempt == 1 && !grow_window(image.size())) break;
+        if (attempt == 1 && !window_.grow()) break;
+        const cv::Rect roi = window_.rect();
         if (shrunk_window_)  // the marker about 85 px a side in the searched copy
           in_shrunk_window_->minMarkerLengthRatioOriginalImg = static_cast<float>(
-              std::clamp(0.25 * predicted_side_ / std::max(window_.width, window_.height), 0.0, 1.0));
-        detect_in(image, window_, shrunk_window_ ? in_shrunk_window_ : in_window_, out);
-        if (shrunk_window_ && (out.markers.size() < facing_markers_ || !subpix_in(image, window_, out))) {
+              std::clamp(0.25 * window_.shortest_side() / std::max(roi.width, roi.height), 0.0, 1.0));
+        detect_in(image, roi, shrunk_window_ ? in_shrunk_window_ : in_window_, out);
+        if (shrunk_window_ && (out.markers.size() < window_.facing_markers() || !subpix_in(image, roi, out))) {
           // A marker facing the camera missed in the shrunk copy, or a corner far from
           // where the copy put it (cornerSubPix may have found a bit's corner): search the
           // window at full resolution instead.
           out = MarkerObservations{};
           out.stamp = frame.stamp;
-          detect_in(image, window_, in_window_, out);
+          detect_in(image, roi, in_window_, out);
         }
-        if (!out.markers.empty() && !near_window_border(out)) {
+        // cornerSubPix's window must stay inside the searched one, too.
+        if (!out.markers.empty() && !window_.near_border(out, 2.0 * options_.subpix_window + 4.0)) {
           out.windowed = true;
           ++window_frames_;
           refine_edges(image, out);
@@ -168,7 +166,7 @@ class ArucoExtract {
         out.stamp = frame.stamp;
       }
     }
-    window_ = cv::Rect();
+    window_.clear();
     ++full_frames_;
     detect_full(image, out);
     refine_edges(image, out);
@@ -194,32 +192,6 @@ class ArucoExtract {
     std::vector<int> ids;      // the tool's ids of this dictionary
     std::vector<int> markers;  // and their indices in Tool::aruco
   };
-
-  bool grow_window(cv::Size size) {
-    const cv::Rect full(0, 0, size.width, size.height);
-    const int gx = window_.width / 4 + 1, gy = window_.height / 4 + 1;
-    const cv::Rect grown = cv::Rect(window_.x - gx, window_.y - gy, window_.width + 2 * gx, window_.height + 2 * gy) & full;
-    if (static_cast<double>(grown.area()) > options_.max_window_share * static_cast<double>(full.area())) return false;
-    window_ = grown;
-    return true;
-  }
-
-  // A marker cut by the window border loses its outer contour, and the inner contour of
-  // its thresholded border can still decode, ~8 px inside the true square: a ghost. Any
-  // corner that close to the border sends the frame to the full-frame search (also
-  // keeping cornerSubPix's window inside the image).
-  [[nodiscard]] bool near_window_border(const MarkerObservations& out) const {
-    const double guard = std::max(options_.window_guard_px, 2.0 * options_.subpix_window + 4.0);
-    for (const MarkerCorners& m : out.markers)
-      for (const auto& c : m.corners) {
-        const bool at_left = window_.x > 0 && c.x() - window_.x < guard;
-        const bool at_top = window_.y > 0 && c.y() - window_.y < guard;
-        const bool at_right = window_.br().x < frame_size_.width && window_.br().x - c.x() < guard;
-        const bool at_bottom = window_.br().y < frame_size_.height && window_.br().y - c.y() < guard;
-        if (at_left || at_top || at_right || at_bottom) return true;
-      }
-    return false;
-  }
 
   // cornerSubPix with the settings OpenCV's default mode uses, on the window's grey copy.
   // False when a corner moved further than the shrunk copy's pixels can explain.
@@ -267,46 +239,6 @@ class ArucoExtract {
     p->useAruco3Detection = aruco3;
     if (aruco3) p->minMarkerLengthRatioOriginalImg = options_.aruco3_min_marker_share;
     return p;
-  }
-
-  // The bounding box of the predicted corners of every marker in front of the camera; notes
-  // the shortest predicted marker side and how many markers face the camera.
-  bool predict_window(double t, cv::Size size, cv::Rect& roi) {
-    const auto T = state_->predict(t);
-    if (!T) return false;
-    const Eigen::Isometry3d& T_last = state_->last();
-    double x0 = 1e18, y0 = 1e18, x1 = -1e18, y1 = -1e18, motion = 0.0;
-    bool any = false;
-    predicted_side_ = 1e18;
-    facing_markers_ = 0;
-    for (std::size_t i = 0; i < n_markers_; ++i) {
-      const Eigen::Vector3d c = *T * centre_tool_[i];
-      // Seen at less than ~75 degrees from its normal: a detector should find it.
-      facing_markers_ += (T->linear() * normal_tool_[i]).dot(-c.normalized()) > 0.25;
-    }
-    for (std::size_t i = 0; i < n_markers_; ++i)
-      for (std::size_t k = 0; k < 4; ++k) {
-        const Eigen::Vector3d p1 = *T * corners_tool_[i][(k + 1) % 4];
-        if (p1.z() > 1.0 && (*T * corners_tool_[i][k]).z() > 1.0)
-          predicted_side_ = std::min(predicted_side_, (camera_.project(p1) - camera_.project(*T * corners_tool_[i][k])).norm());
-        const Eigen::Vector3d p = *T * corners_tool_[i][k], q = T_last * corners_tool_[i][k];
-        if (p.z() <= 1.0 || q.z() <= 1.0) return false;  // a marker at or behind the camera: search all
-        const Eigen::Vector2d u = camera_.project(p), v = camera_.project(q);
-        motion = std::max(motion, (u - v).norm());
-        x0 = std::min(x0, u.x());
-        y0 = std::min(y0, u.y());
-        x1 = std::max(x1, u.x());
-        y1 = std::max(y1, u.y());
-        any = true;
-      }
-    if (!any) return false;
-    const double m = options_.window_margin_px + options_.motion_margin * motion;
-    const cv::Rect full(0, 0, size.width, size.height);
-    const cv::Rect r(cv::Point(static_cast<int>(std::floor(x0 - m)), static_cast<int>(std::floor(y0 - m))),
-                     cv::Point(static_cast<int>(std::ceil(x1 + m)), static_cast<int>(std::ceil(y1 + m))));
-    roi = r & full;
-    if (roi.width < 16 || roi.height < 16) return false;
-    return static_cast<double>(roi.area()) <= options_.max_window_share * static_cast<double>(full.area());
   }
 
   // Runs the detector on image(roi) for every dictionary, keeping the tool's ids.
@@ -398,10 +330,7 @@ class ArucoExtract {
   ArucoExtractOptions options_;
   const TrackState* state_ = nullptr;
   std::vector<Group> groups_;
-  std::array<std::array<Eigen::Vector3d, 4>, kMaxToolMarkers> corners_tool_{};
-  std::array<Eigen::Vector3d, kMaxToolMarkers> centre_tool_{}, normal_tool_{};
   std::array<int, kMaxToolMarkers> cells_{};  // black square side in cells, per marker
-  std::size_t n_markers_ = 0;
   cv::Ptr<cv::aruco::DetectorParameters> fine_, coarse_, in_window_, in_shrunk_window_;
   // detectMarkers' outputs and the shrunk frame, reused from frame to frame.
   std::vector<std::vector<cv::Point2f>> found_;
@@ -409,10 +338,7 @@ class ArucoExtract {
   cv::Mat small_, grey_;
   std::array<cv::Point2f, 4> points_{};
   bool shrunk_window_ = false;
-  cv::Rect window_;
-  double predicted_side_ = 0.0;  // the shortest predicted marker side in the window, px
-  std::size_t facing_markers_ = 0;  // markers predicted to face the camera
-  cv::Size frame_size_;
+  SearchWindow window_;
   std::size_t window_frames_ = 0, full_frames_ = 0;
 };
 static_assert(MarkerExtractor<ArucoExtract, Frame<Bgr8>>);
