@@ -1,5 +1,6 @@
 // The visualisation: the overlay draws where the pose projects and nothing of a lost pose
-// but its status, writes PNG frames headless, costs nothing when off; the charts come out
+// but its status, draws blobs and planar markers from its feed, writes PNG frames headless,
+// costs nothing when off; the charts come out
 // at their size and non-empty; the progress output on a non-terminal; FPS over time.
 
 #include <catch2/catch.hpp>
@@ -15,6 +16,8 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 
+#include <otrack/aruco/aruco_extract.hpp>
+#include <otrack/aruco/aruco_pose.hpp>
 #include <otrack/core/pipeline.hpp>
 #include <otrack/filter/kalman.hpp>
 #include <otrack/markers/blobs.hpp>
@@ -166,6 +169,85 @@ TEST_CASE("overlay: blobs, trail and status over the frame from the feed", "[viz
   CHECK(diff_near(out, image, {500, 400}, 12) > 0);  // the blob
   CHECK(diff_near(out, image, px(cam, Eigen::Vector3d(45.0, 40.0, 300.0)), 2) > 0);  // the trail between tips
   CHECK(diff_near(out, image, {20, 10}, 8) > 0);  // the status
+}
+
+TEST_CASE("overlay: planar markers from a MarkerTap, outline, corner 0 and id", "[viz][overlay][aruco]") {
+  const otrack::CameraModel cam = test_camera();
+  otrack::OverlayFeed feed;
+  otrack::MarkerTap{nullptr}.consume(otrack::MarkerObservations{});  // a null feed: nothing
+  otrack::MarkerObservations obs;
+  obs.stamp.sequence = 5;
+  otrack::MarkerCorners m;
+  m.id = 7;
+  m.corners = {Eigen::Vector2d(200.0, 100.0), Eigen::Vector2d(400.0, 100.0), Eigen::Vector2d(400.0, 300.0),
+               Eigen::Vector2d(200.0, 300.0)};
+  obs.markers.push_back(m);
+  const otrack::MarkerTap tap{&feed};
+  tap.consume(obs);
+  REQUIRE(feed.markers_of(5) != nullptr);
+  CHECK(feed.markers_of(6) == nullptr);  // another frame's markers are never drawn
+  CHECK(feed.frame_of(5) == nullptr);    // no frame: the overlay draws on its grey canvas
+
+  otrack::Overlay overlay(cam, &feed, {.output = otrack::OverlayOutput::memory});
+  overlay.consume(otrack::ToolPose::lost(obs.stamp, otrack::LostReason::too_few_markers, 1));
+  const cv::Mat& out = overlay.image();
+  REQUIRE(out.size() == cv::Size(640, 480));
+  const cv::Scalar mc = otrack::OverlayColors{}.marker;
+  const cv::Vec3b marker_bgr(static_cast<uchar>(mc[0]), static_cast<uchar>(mc[1]), static_cast<uchar>(mc[2]));
+  const cv::Vec3b grey(64, 64, 64);
+  // Along the outline between corners 1 and 2 (x = 400), and between 3 and 0 (x = 200).
+  for (int y = 130; y <= 270; y += 10) {
+    CHECK(out.at<cv::Vec3b>(y, 400) == marker_bgr);
+    CHECK(out.at<cv::Vec3b>(y, 200) == marker_bgr);
+  }
+  for (int x = 230; x <= 370; x += 35) CHECK(out.at<cv::Vec3b>(300, x) == marker_bgr);  // 2 to 3
+  // Corner 0 is marked (a dot inside the corner), corner 2 is not.
+  CHECK(out.at<cv::Vec3b>(103, 203) == marker_bgr);
+  CHECK(out.at<cv::Vec3b>(297, 397) == grey);
+  // The id just outside corner 0 (up and left of it); inside the outline and far from it: untouched.
+  const cv::Mat canvas(480, 640, CV_8UC3, cv::Scalar(64, 64, 64));
+  CHECK(diff_near(out, canvas, {180, 88}, 8) > 0);
+  CHECK(diff_near(out, canvas, {300, 200}, 80) == 0);
+  CHECK(diff_near(out, canvas, {560, 420}, 30) == 0);
+
+  // The next frame without markers: none drawn.
+  otrack::Stamp next = obs.stamp;
+  next.sequence = 6;
+  overlay.consume(otrack::ToolPose::lost(next, otrack::LostReason::too_few_markers, 0));
+  CHECK(overlay.image().at<cv::Vec3b>(200, 400) == grey);
+}
+
+TEST_CASE("overlay: the ArUco method with FrameTap and MarkerTap draws the detected marker", "[viz][overlay][aruco]") {
+  otrack::SceneConfig scene = otrack::scene_preset("aruco");
+  scene.frame_count = 3;
+  const otrack::Tool& tool = scene.tools.at(0);
+  const otrack::CameraModel& cam = scene.rig.at(0);
+  otrack::OverlayFeed feed;
+  otrack::TrackState state;
+  auto tracker = otrack::SyntheticSource{scene} | otrack::FrameTap{&feed} |
+                 otrack::ArucoExtract{tool, cam, {}, &state} | otrack::MarkerTap{&feed} |
+                 otrack::ArucoPose{tool, cam, {}, &state} |
+                 otrack::Overlay{cam, &feed, {.output = otrack::OverlayOutput::memory}};
+  tracker.run();
+  CHECK(tracker.stage<otrack::Overlay>().frames_drawn() == 3);
+  const otrack::MarkerObservations* obs = feed.markers_of(2);
+  REQUIRE(obs != nullptr);
+  REQUIRE(obs->markers.size() == 1);
+  CHECK(obs->markers[0].id == 7);
+  const cv::Mat& out = tracker.stage<otrack::Overlay>().image();
+  REQUIRE(out.size() == cv::Size(cam.width(), cam.height()));
+  // The middle of each edge carries the marker colour (within a pixel of the rounded line).
+  const cv::Scalar mc = otrack::OverlayColors{}.marker;
+  const cv::Vec3b marker_bgr(static_cast<uchar>(mc[0]), static_cast<uchar>(mc[1]), static_cast<uchar>(mc[2]));
+  const auto& c = obs->markers[0].corners;
+  for (std::size_t i = 0; i < 4; ++i) {
+    const Eigen::Vector2d mid = 0.5 * (c[i] + c[(i + 1) % 4]);
+    const cv::Point q(static_cast<int>(std::lround(mid.x())), static_cast<int>(std::lround(mid.y())));
+    bool found = false;
+    for (int dy = -1; dy <= 1; ++dy)
+      for (int dx = -1; dx <= 1; ++dx) found = found || out.at<cv::Vec3b>(q.y + dy, q.x + dx) == marker_bgr;
+    CHECK(found);
+  }
 }
 
 TEST_CASE("overlay: headless, it writes PNG frames every Nth frame", "[viz][overlay][png]") {

@@ -1,11 +1,17 @@
 #pragma once
-// MOTT's ScreenView as a sink: the frame with the detected blobs, the tool's axes, its tip, a
-// trail of recent tips, the status (or why it is lost) and the frame's latency.
+// MOTT's ScreenView as a sink: the frame with the detected blobs or planar markers, the
+// tool's axes, its tip, a trail of recent tips, the status (or why it is lost) and the
+// frame's latency.
 //
 //   otrack::OverlayFeed feed;
 //   auto tracker = source | otrack::FrameTap{&feed} | HsvThreshold{...} | Blobs{...}
 //                | otrack::BlobTap{&feed} | SpherePose{tool, camera} | Kalman{}
 //                | otrack::Overlay{camera, &feed, {.every = 5, .png_dir = "overlay"}};
+//
+//   // ArUco: MarkerTap notes the markers' corners and ids between extractor and pose.
+//   auto aruco = source | otrack::FrameTap{&feed} | ArucoExtract{tool, camera, {}, &state}
+//              | otrack::MarkerTap{&feed} | ArucoPose{tool, camera, {}, &state} | Kalman{}
+//              | otrack::Overlay{camera, &feed, {.every = 5, .png_dir = "overlay"}};
 //
 // Output (OverlayOptions::output): a window where a display exists, PNG frames, a video,
 // or only the image in memory (image()). `automatic` picks the window when DISPLAY or
@@ -129,6 +135,8 @@ class Overlay {
     if (frame == nullptr) canvas_.setTo(cv::Scalar(64, 64, 64));
     if (const BlobObservations* blobs = feed_ ? feed_->blobs_of(pose.stamp.sequence) : nullptr)
       draw_blobs(canvas_, *blobs, options_.colors);
+    if (const MarkerObservations* markers = feed_ ? feed_->markers_of(pose.stamp.sequence) : nullptr)
+      draw_markers(canvas_, *markers, options_.colors);
     if (pose.tracked()) {
       draw_trail(canvas_, trail(), camera_, options_.colors);
       draw_tool_pose(canvas_, pose, camera_, cv_camera_, options_.axis_length_mm, options_.colors);

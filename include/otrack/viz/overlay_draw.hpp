@@ -1,7 +1,8 @@
 #pragma once
 // The overlay's drawing, as free functions on a BGR image, so a user can draw the same
 // things on an image of their own (and the tests can check each one apart):
-// blobs, the tool's axes (cv::drawFrameAxes), its tip, a trail of tips, and a status line.
+// blobs, planar markers (their corners and ids), the tool's axes (cv::drawFrameAxes), its
+// tip, a trail of tips, and a status line.
 // Nothing of a pose is drawn for a lost pose: it has none to show, only its reason.
 
 #include <algorithm>
@@ -19,6 +20,7 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include <otrack/aruco/marker_observations.hpp>
 #include <otrack/core/camera.hpp>
 #include <otrack/core/observations.hpp>
 #include <otrack/core/pose.hpp>
@@ -27,6 +29,7 @@ namespace otrack {
 
 struct OverlayColors {
   cv::Scalar blob{255, 255, 0};       // cyan
+  cv::Scalar marker{0, 255, 255};     // yellow: planar markers' outlines and ids
   cv::Scalar tip{255, 0, 255};        // magenta
   cv::Scalar trail{0, 200, 255};      // amber
   cv::Scalar tracked{60, 200, 60};    // green status
@@ -64,6 +67,36 @@ inline void draw_blobs(cv::Mat& image, const BlobObservations& blobs, const Over
     cv::rectangle(image, cv::Point(b.x_min, b.y_min), cv::Point(b.x_max, b.y_max), colors.blob, 1);
     cv::circle(image, c, std::max(2, static_cast<int>(std::lround(b.radius))), colors.blob, 1, cv::LINE_AA);
     cv::drawMarker(image, c, colors.blob, cv::MARKER_CROSS, 8, 1);
+  }
+}
+
+// Each planar marker: its four corners as a closed outline, corner 0 (the printed marker's
+// top left, formats.md) as a filled dot, and its id just outside corner 0 (the marker's
+// centre is where a pose draws its axes). A marker with a corner not finite is skipped.
+inline void draw_markers(cv::Mat& image, const MarkerObservations& markers, const OverlayColors& colors = {}) {
+  const double scale = std::clamp(image.cols / 2400.0, 0.4, 0.8);
+  const int text_thickness = scale >= 0.6 ? 2 : 1;
+  for (const MarkerCorners& m : markers.markers) {
+    const bool finite = std::all_of(m.corners.begin(), m.corners.end(), [](const Eigen::Vector2d& c) {
+      return std::isfinite(c.x()) && std::isfinite(c.y()) && std::abs(c.x()) < 1e6 && std::abs(c.y()) < 1e6;
+    });
+    if (!finite) continue;
+    std::array<cv::Point, 4> p;
+    for (std::size_t i = 0; i < 4; ++i) p[i] = detail::to_cv_point(m.corners[i]);
+    for (std::size_t i = 0; i < 4; ++i) cv::line(image, p[i], p[(i + 1) % 4], colors.marker, 2);
+    cv::circle(image, p[0], 5, colors.marker, cv::FILLED);
+    char text[24];  // "id -2147483648" fits std::string's small buffer (cv::putText's own buffers aside)
+    std::snprintf(text, sizeof text, "id %d", m.id);
+    int baseline = 0;
+    const cv::Size size = cv::getTextSize(text, cv::FONT_HERSHEY_SIMPLEX, scale, text_thickness, &baseline);
+    // Away from the centre, past corner 0, on the side it points to.
+    const Eigen::Vector2d centre = 0.25 * (m.corners[0] + m.corners[1] + m.corners[2] + m.corners[3]);
+    Eigen::Vector2d out = m.corners[0] - centre;
+    out = out.norm() > 1e-9 ? Eigen::Vector2d(out / out.norm()) : Eigen::Vector2d(-1.0, -1.0).normalized();
+    const cv::Point a = detail::to_cv_point(m.corners[0] + 10.0 * out);
+    const cv::Point org(out.x() < 0.0 ? a.x - size.width : a.x, out.y() < 0.0 ? a.y : a.y + size.height);
+    cv::putText(image, text, org, cv::FONT_HERSHEY_SIMPLEX, scale, colors.marker, text_thickness,
+                cv::LINE_AA);
   }
 }
 
