@@ -31,7 +31,21 @@ target_include_directories(otrack INTERFACE
 target_link_libraries(otrack INTERFACE Eigen3::Eigen yaml-cpp
   opencv_core opencv_imgproc opencv_imgcodecs opencv_videoio opencv_calib3d opencv_aruco)
 
-install(TARGETS otrack EXPORT otrackTargets)
+# AprilTag extraction (otrack/apriltag.hpp) needs libapriltag: otrack::apriltag where found.
+find_package(apriltag QUIET)
+set(otrack_targets otrack)
+if(apriltag_FOUND)
+  add_library(otrack_apriltag INTERFACE)
+  add_library(otrack::apriltag ALIAS otrack_apriltag)
+  set_target_properties(otrack_apriltag PROPERTIES EXPORT_NAME apriltag)
+  target_link_libraries(otrack_apriltag INTERFACE otrack apriltag::apriltag)
+  list(APPEND otrack_targets otrack_apriltag)
+else()
+  message(STATUS "otrack: libapriltag not found (apt-get install libapriltag-dev): no otrack::apriltag")
+endif()
+set(OTRACK_HAS_APRILTAG ${apriltag_FOUND})
+
+install(TARGETS ${otrack_targets} EXPORT otrackTargets)
 install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(EXPORT otrackTargets NAMESPACE otrack:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/otrack)
 configure_package_config_file(cmake/otrackConfig.cmake.in

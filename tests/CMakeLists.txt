@@ -59,6 +59,9 @@ otrack_add_test(test_calib_synthetic)
 otrack_add_test(test_calib_ros)
 otrack_add_test(test_scene_files)
 otrack_add_test(test_sphere_method)
+if(TARGET otrack::apriltag)
+  otrack_add_test(test_apriltag otrack::apriltag)
+endif()
 
 # The command-line tools: bad arguments get a clear error and a failing exit code.
 function(otrack_expect_failure name expect)

@@ -12,36 +12,11 @@
 #include <otrack/otrack.hpp>
 #include <otrack/synth.hpp>
 
+#include "planar_score.hpp"
+
 namespace {
 
-struct Score {
-  explicit Score(const otrack::SceneConfig* s) : scene(s) {}
-  const otrack::SceneConfig* scene;
-  std::vector<double> tip;
-  int frames = 0, fully_visible = 0, detected = 0, false_poses = 0, flips = 0, ambiguous = 0;
-  void consume(const otrack::ToolPose& p) {
-    ++frames;
-    const auto t = scene->truth(p.stamp.sequence).tools[0];
-    fully_visible += t.fully_visible;
-    if (p.lost_reason == otrack::LostReason::ambiguous) ++ambiguous;
-    if (!p.tracked()) return;
-    const double e = (p.tip_camera - t.tip_camera).norm();
-    const double angle =
-        Eigen::AngleAxisd(p.T_camera_tool.linear().transpose() * t.T_camera_tool.linear()).angle() * 180.0 / std::numbers::pi;
-    if (angle > 5.0) ++flips;
-    if (!t.fully_visible || e > 5.0) ++false_poses;
-    if (t.fully_visible) { ++detected; tip.push_back(e); }
-  }
-  double quantile(double q) const {
-    std::vector<double> v = tip;
-    std::sort(v.begin(), v.end());
-    return v.empty() ? 1e9 : v[static_cast<std::size_t>(q * static_cast<double>(v.size() - 1) + 0.5)];
-  }
-  void print(const char* what) const {
-    std::printf("[aruco] %s: %d frames, %d fully visible, %d tracked, %d ambiguous, %d flips, %d false; tip median %.3f p95 %.3f mm\n",
-                what, frames, fully_visible, detected, ambiguous, flips, false_poses, quantile(0.5), quantile(0.95));
-  }
-};
+using planar_test::Score;
 
 auto tracker(const otrack::SceneConfig& scene, otrack::TrackState* state, otrack::ArucoExtractOptions xo = {}) {
   const auto& tool = scene.tools[0];
@@ -63,6 +38,7 @@ TEST_CASE("aruco at 1080p, noise sigma 2: tip median <= 0.25 mm, p95 <= 0.6 mm, 
   s.print("scene_preset(aruco), edge corners");
   CHECK(s.flips == 0);
   CHECK(s.false_poses == 0);
+  CHECK(s.part_visible_worst_mm <= 1.0);
   CHECK(s.detected >= 0.95 * s.fully_visible);
   CHECK(s.quantile(0.5) <= 0.25);
   CHECK(s.quantile(0.95) <= 0.6);
@@ -101,6 +77,7 @@ TEST_CASE("aruco: the Kalman-filtered pipeline, its prediction driving the windo
   CHECK(s.detected == 60);
   CHECK(s.flips == 0);
   CHECK(s.false_poses == 0);
+  CHECK(s.part_visible_worst_mm <= 1.0);
   CHECK(p.stage<1>().window_frames() >= 50);
 }
 
@@ -222,6 +199,7 @@ TEST_CASE("aruco: occluded and out of view: zero false poses") {
   s.print("occluded + leaving the view");
   REQUIRE(s.fully_visible < static_cast<int>(scene.frame_count) - 30);
   CHECK(s.false_poses == 0);
+  CHECK(s.part_visible_worst_mm <= 1.0);
   CHECK(s.flips == 0);
   CHECK(s.detected >= 0.95 * s.fully_visible);
 }
@@ -248,6 +226,7 @@ TEST_CASE("aruco: a tool with two markers in two planes, rendered") {
   s.print("two markers");
   CHECK(s.flips == 0);
   CHECK(s.false_poses == 0);
+  CHECK(s.part_visible_worst_mm <= 1.0);
   CHECK(s.detected >= 0.95 * s.fully_visible);
   CHECK(both == s.detected);
   CHECK(s.quantile(0.5) <= 0.25);
@@ -269,5 +248,6 @@ TEST_CASE("aruco: an AprilTag tag36h11 tool (OpenCV's DICT_APRILTAG_36h11): no f
   CHECK(s.detected > 0);
   CHECK(s.flips == 0);
   CHECK(s.false_poses == 0);
+  CHECK(s.part_visible_worst_mm <= 1.0);
   CHECK(s.quantile(0.5) <= 0.25);
 }

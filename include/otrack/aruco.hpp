@@ -7,4 +7,5 @@
 #include <otrack/aruco/edge_refine.hpp>
 #include <otrack/aruco/marker_image.hpp>
 #include <otrack/aruco/marker_observations.hpp>
+#include <otrack/aruco/search_window.hpp>
 #include <otrack/aruco/track_state.hpp>

@@ -258,24 +258,15 @@ class ArucoExtract {
         ++out.foreign;
         continue;
       }
-      const int marker = g.markers[static_cast<std::size_t>(it - g.ids.begin())];
-      // The same tool id twice: one of them is not the tool's, and nothing says which.
-      auto dup = std::find_if(out.markers.begin(), out.markers.end(), [&](const MarkerCorners& m) { return m.marker == marker; });
-      if (dup != out.markers.end()) {
-        *dup = out.markers.back();
-        out.markers.pop_back();
-        ++out.duplicates;
-        continue;
-      }
       MarkerCorners mc;
       mc.id = ids_[j];
-      mc.marker = marker;
+      mc.marker = g.markers[static_cast<std::size_t>(it - g.ids.begin())];
       for (std::size_t k = 0; k < 4; ++k) {
         // Pixel centres: a corner at (x, y) of a shrunk image is at s*(x+0.5)-0.5 here.
         const cv::Point2f& c = found_[j][k];
         mc.corners[k] = {scale * (c.x + 0.5) - 0.5 + roi.x, scale * (c.y + 0.5) - 0.5 + roi.y};
       }
-      out.markers.push_back(mc);
+      add_decoded_marker(out, mc);
     }
   }
 

@@ -32,4 +32,17 @@ struct MarkerObservations {
   bool windowed = false; // found inside a search window (else: the full frame)
 };
 
+// Adds one decoded tool marker. The same tool marker decoded twice: one of them is not the
+// tool's and nothing says which, so it is dropped and counted, never guessed.
+inline void add_decoded_marker(MarkerObservations& out, const MarkerCorners& found) {
+  for (MarkerCorners& m : out.markers)
+    if (m.marker == found.marker) {
+      m = out.markers.back();
+      out.markers.pop_back();
+      ++out.duplicates;
+      return;
+    }
+  if (out.markers.size() < out.markers.capacity()) out.markers.push_back(found);
+}
+
 }  // namespace otrack

@@ -1,0 +1,6 @@
+#pragma once
+// AprilTag extraction over libapriltag, for the planar-marker method (ArucoPose, search
+// windows): link the otrack::apriltag CMake target. See docs/aruco.md.
+
+#include <otrack/apriltag/apriltag_extract.hpp>
+#include <otrack/aruco.hpp>
