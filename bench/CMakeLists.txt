@@ -9,3 +9,7 @@ target_compile_options(bench_spheres PRIVATE -Wno-old-style-cast -Wno-conversion
 
 add_executable(bench_aruco bench_aruco.cpp)
 target_link_libraries(bench_aruco PRIVATE otrack::otrack otrack_warnings benchmark::benchmark)
+if(TARGET otrack::apriltag)
+  target_link_libraries(bench_aruco PRIVATE otrack::apriltag)
+  target_compile_definitions(bench_aruco PRIVATE OTRACK_BENCH_APRILTAG)
+endif()

@@ -13,6 +13,9 @@
 //                      smallest marker at 5 % of the frame (ArucoExtractOptions' default)
 //   OtrackWindow       otrack's steady-state tracking: the window predicted from the last
 //                      poses (extract + pose), full frame only when the window fails
+// and, where libapriltag is found, on the same motion with a tag36h11:
+//   LibAprilTag        libapriltag's detector as a user calls it (its defaults)
+//   OtrackAprilTag*    AprilTagExtract, full frame and with search windows (edge-fit corners)
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
@@ -26,8 +29,12 @@
 
 #include <opencv2/aruco.hpp>
 #include <opencv2/core/utility.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include <otrack/aruco.hpp>
+#ifdef OTRACK_BENCH_APRILTAG
+#include <otrack/apriltag.hpp>
+#endif
 #include <otrack/synth.hpp>
 
 namespace {
@@ -36,19 +43,40 @@ struct Scene {
   otrack::Tool tool;
   otrack::CameraModel camera;
   std::vector<cv::Mat> frames;
+  std::vector<std::array<cv::Point2d, 4>> truth;  // the marker's corners in each frame
 };
 
+Scene make_scene(const char* dictionary, int id) {
+  otrack::SceneConfig cfg = otrack::scene_preset("aruco");
+  cfg.frame_count = 40;
+  cfg.tools.at(0).aruco.at(0).dictionary = dictionary;
+  cfg.tools.at(0).aruco.at(0).id = id;
+  Scene sc;
+  sc.tool = cfg.tools.at(0);
+  sc.camera = cfg.rig.at(0);
+  otrack::SyntheticSource source(cfg);
+  while (auto f = source.next()) sc.frames.push_back(f->image.mat().clone());
+  const double h = 0.5 * sc.tool.aruco[0].size;
+  const Eigen::Vector3d object[4] = {{-h, h, 0}, {h, h, 0}, {h, -h, 0}, {-h, -h, 0}};
+  for (std::uint64_t i = 0; i < cfg.frame_count; ++i) {
+    std::array<cv::Point2d, 4> c;
+    for (std::size_t k = 0; k < 4; ++k) {
+      const Eigen::Vector2d u = sc.camera.project(cfg.truth(i).tools[0].T_camera_tool * object[k]);
+      c[k] = {u.x(), u.y()};
+    }
+    sc.truth.push_back(c);
+  }
+  return sc;
+}
+
+// DICT_4X4_50 id 7, as scene_preset("aruco") has it.
 const Scene& scene() {
-  static const Scene s = [] {
-    otrack::SceneConfig cfg = otrack::scene_preset("aruco");
-    cfg.frame_count = 40;
-    Scene sc;
-    sc.tool = cfg.tools.at(0);
-    sc.camera = cfg.rig.at(0);
-    otrack::SyntheticSource source(cfg);
-    while (auto f = source.next()) sc.frames.push_back(f->image.mat().clone());
-    return sc;
-  }();
+  static const Scene s = make_scene("DICT_4X4_50", 7);
+  return s;
+}
+// The same motion with an AprilTag tag36h11, id 3.
+const Scene& tag_scene() {
+  static const Scene s = make_scene("DICT_APRILTAG_36h11", 3);
   return s;
 }
 
@@ -79,6 +107,7 @@ enum class Mode { standard, aruco3 };
 
 template <Mode M>
 struct OpenCv {
+  static const Scene& data() { return scene(); }
   static constexpr const char* kName = M == Mode::standard ? "OpenCV default mode" : "OpenCV aruco3 mode";
   cv::Ptr<cv::aruco::Dictionary> dict = cv::aruco::getPredefinedDictionary(cv::aruco::DICT_4X4_50);
   cv::Ptr<cv::aruco::DetectorParameters> params = subpix(M == Mode::aruco3);
@@ -118,6 +147,7 @@ otrack::ArucoExtractOptions options(otrack::CornerRefinement r) {
 
 template <otrack::CornerRefinement R>
 struct OtrackFull {
+  static const Scene& data() { return scene(); }
   static constexpr const char* kName = R == otrack::CornerRefinement::subpix ? "otrack full frame" : "otrack full frame, edges";
   otrack::ArucoExtract extract{scene().tool, scene().camera, options(R)};
   bool windowed = false;
@@ -130,6 +160,7 @@ struct OtrackFull {
 
 template <otrack::CornerRefinement R>
 struct OtrackWindow {
+  static const Scene& data() { return scene(); }
   static constexpr const char* kName = R == otrack::CornerRefinement::subpix ? "otrack windows" : "otrack windows, edges";
   std::unique_ptr<otrack::TrackState> state = std::make_unique<otrack::TrackState>();
   otrack::ArucoExtract extract{scene().tool, scene().camera, options(R), state.get()};
@@ -146,9 +177,83 @@ struct OtrackWindow {
   }
 };
 
+#ifdef OTRACK_BENCH_APRILTAG
+// libapriltag as a user would call it: grey frame, the library's defaults (quad_decimate 2,
+// refine_edges, 2 bits corrected), one thread; the tool's id kept.
+struct LibAprilTag {
+  static constexpr const char* kName = "libapriltag (defaults)";
+  static const Scene& data() { return tag_scene(); }
+  apriltag_family_t* family = tag36h11_create();
+  apriltag_detector_t* detector = [this] {
+    apriltag_detector_t* d = apriltag_detector_create();
+    apriltag_detector_add_family(d, family);
+    d->nthreads = 1;
+    return d;
+  }();
+  cv::Mat grey;
+  bool windowed = false;
+  LibAprilTag() = default;
+  LibAprilTag(const LibAprilTag&) = delete;
+  LibAprilTag& operator=(const LibAprilTag&) = delete;
+  ~LibAprilTag() {
+    apriltag_detector_destroy(detector);
+    tag36h11_destroy(family);
+  }
+  void run(cv::Mat& frame, std::size_t, Detected& out) {
+    cv::cvtColor(frame, grey, cv::COLOR_BGR2GRAY);
+    image_u8_t im{grey.cols, grey.rows, static_cast<std::int32_t>(grey.step[0]), grey.data};
+    zarray_t* found = apriltag_detector_detect(detector, &im);
+    out.ids.clear();
+    out.corners.clear();
+    for (int j = 0; j < zarray_size(found); ++j) {
+      apriltag_detection_t* d = nullptr;
+      zarray_get(found, j, &d);
+      if (d->id != 3) continue;
+      out.ids.push_back(d->id);
+      // libapriltag's order and pixel-corner convention, mapped to ArUco's (as otrack does).
+      constexpr int kOrder[4] = {1, 0, 3, 2};
+      std::array<cv::Point2d, 4> c;
+      for (std::size_t k = 0; k < 4; ++k) c[k] = {d->p[kOrder[k]][0] - 0.5, d->p[kOrder[k]][1] - 0.5};
+      out.corners.push_back(c);
+    }
+    apriltag_detections_destroy(found);
+  }
+};
+
+struct OtrackAprilTagFull {
+  static constexpr const char* kName = "otrack AprilTag full frame";
+  static const Scene& data() { return tag_scene(); }
+  otrack::AprilTagExtract extract{tag_scene().tool, tag_scene().camera};
+  bool windowed = false;
+  void run(cv::Mat& frame, std::size_t i, Detected& out) {
+    otrack::Frame<otrack::Bgr8> f{otrack::ImageView<otrack::Bgr8>::from(frame), {}};
+    f.stamp.sequence = i;
+    copy(extract.process(f), out);
+  }
+};
+
+struct OtrackAprilTagWindow {
+  static constexpr const char* kName = "otrack AprilTag windows";
+  static const Scene& data() { return tag_scene(); }
+  std::unique_ptr<otrack::TrackState> state = std::make_unique<otrack::TrackState>();
+  otrack::AprilTagExtract extract{tag_scene().tool, tag_scene().camera, {}, state.get()};
+  otrack::ArucoPose pose{tag_scene().tool, tag_scene().camera, {}, state.get()};
+  bool windowed = false;
+  void run(cv::Mat& frame, std::size_t i, Detected& out) {
+    otrack::Frame<otrack::Bgr8> f{otrack::ImageView<otrack::Bgr8>::from(frame), {}};
+    f.stamp.sequence = i;
+    f.stamp.timestamp = static_cast<double>(i) / 30.0;
+    const auto obs = extract.process(f);
+    windowed = obs.windowed;
+    benchmark::DoNotOptimize(pose.process(obs));
+    copy(obs, out);
+  }
+};
+#endif
+
 template <class Method>
 void BM_Aruco(benchmark::State& st) {
-  const Scene& sc = scene();
+  const Scene& sc = Method::data();
   std::vector<cv::Mat> frames = sc.frames;
   Method m;
   Detected out;
@@ -195,6 +300,33 @@ void agreement(std::vector<std::string>& lines) {
   lines.emplace_back(line);
 }
 
+// Corners against the scene's ground truth over two passes of the sequence.
+template <class Method>
+void against_truth(std::vector<std::string>& lines) {
+  const Scene& sc = Method::data();
+  std::vector<cv::Mat> frames = sc.frames;
+  Method m;
+  Detected b;
+  int missed = 0, compared = 0;
+  double worst = 0.0, sum = 0.0;
+  const std::size_t n = 2 * (2 * frames.size() - 2);
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::size_t f = ping_pong(i, frames.size());
+    m.run(frames[f], i, b);
+    if (b.ids.size() != 1) { ++missed; continue; }
+    for (std::size_t k = 0; k < 4; ++k) {
+      const double d = std::hypot(b.corners[0][k].x - sc.truth[f][k].x, b.corners[0][k].y - sc.truth[f][k].y);
+      worst = std::max(worst, d);
+      sum += d;
+      ++compared;
+    }
+  }
+  char line[256];
+  std::snprintf(line, sizeof line, "%-26s %5zu frames  missed %d  corner error mean %.4f max %.4f px", Method::kName, n,
+                missed, compared ? sum / compared : 0.0, worst);
+  lines.emplace_back(line);
+}
+
 class RatioReporter : public benchmark::ConsoleReporter {
  public:
   void ReportRuns(const std::vector<Run>& runs) override {
@@ -221,6 +353,12 @@ class RatioReporter : public benchmark::ConsoleReporter {
     std::printf("  OpenCV default / otrack windows            %7.2f   (steady state: the issue asks >= 20)\n",
                 ratio(standard, window));
     std::printf("  OpenCV default / otrack windows, edges     %7.2f\n", ratio(standard, window_edges));
+    const double lib = t("BM_Aruco<LibAprilTag>"), tag_full = t("BM_Aruco<OtrackAprilTagFull>"),
+                 tag_window = t("BM_Aruco<OtrackAprilTagWindow>");
+    if (lib > 0) {
+      std::printf("  libapriltag    / otrack AprilTag full      %7.2f\n", ratio(lib, tag_full));
+      std::printf("  libapriltag    / otrack AprilTag windows   %7.2f\n", ratio(lib, tag_window));
+    }
   }
 
  private:
@@ -237,6 +375,11 @@ BENCHMARK_TEMPLATE(BM_Aruco, OtrackFull<otrack::CornerRefinement::subpix>)->Appl
 BENCHMARK_TEMPLATE(BM_Aruco, OtrackFull<otrack::CornerRefinement::edges>)->Apply(rows);
 BENCHMARK_TEMPLATE(BM_Aruco, OtrackWindow<otrack::CornerRefinement::subpix>)->Apply(rows);
 BENCHMARK_TEMPLATE(BM_Aruco, OtrackWindow<otrack::CornerRefinement::edges>)->Apply(rows);
+#ifdef OTRACK_BENCH_APRILTAG
+BENCHMARK_TEMPLATE(BM_Aruco, LibAprilTag)->Apply(rows);
+BENCHMARK_TEMPLATE(BM_Aruco, OtrackAprilTagFull)->Apply(rows);
+BENCHMARK_TEMPLATE(BM_Aruco, OtrackAprilTagWindow)->Apply(rows);
+#endif
 
 int main(int argc, char** argv) {
   cv::setNumThreads(1);  // one thread, for every row
@@ -252,5 +395,15 @@ int main(int argc, char** argv) {
   std::printf("\nAgreement with OpenCV's default mode (cornerSubPix) on the same frames:\n");
   for (const auto& l : lines) std::printf("  %s\n", l.c_str());
   std::printf("  (edges moves the corners off cornerSubPix's inward bias on purpose: see docs/aruco.md)\n");
+  lines.clear();
+  against_truth<OpenCv<Mode::standard>>(lines);
+  against_truth<OtrackWindow<otrack::CornerRefinement::edges>>(lines);
+#ifdef OTRACK_BENCH_APRILTAG
+  against_truth<LibAprilTag>(lines);
+  against_truth<OtrackAprilTagFull>(lines);
+  against_truth<OtrackAprilTagWindow>(lines);
+#endif
+  std::printf("\nCorners against ground truth (the rendered marker's projected corners):\n");
+  for (const auto& l : lines) std::printf("  %s\n", l.c_str());
   benchmark::Shutdown();
 }

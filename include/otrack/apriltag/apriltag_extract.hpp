@@ -13,11 +13,12 @@
 // ArUco's detection order and otrack's pixel convention (integer coordinates at pixel
 // centres; libapriltag puts them at pixel corners), so the marker frame of formats.md holds.
 //
-// - Full frame (a cold start): libapriltag with `quad_decimate` (quads found on a shrunk
-//   frame, edges refined at full resolution).
+// - Full frame (a cold start): libapriltag finds quads on a frame shrunk for the smallest
+//   marker expected (`min_marker_share`, like OpenCV's ArUco 3 mode) and snaps their edges
+//   at full resolution; 4x faster than libapriltag's defaults at 1080p (bench_aruco).
 // - Search window (search_window.hpp): once tracked, the predicted region only, shrunk so
 //   that the smallest predicted marker is still `window_marker_px` a side.
-// - Corners: libapriltag's, then (refinement `edges`, the default) otrack's edge fit
+// - Corners: libapriltag's, then (`edge_refinement`, the default) otrack's edge fit
 //   (edge_refine.hpp), which measures every side of the black square along its length.
 // - Ghost markers: only codes within `max_hamming` bits (1 by default; tag36h11 codes are
 //   11 bits apart) and with `min_decision_margin` are kept, and only the tool's ids.
@@ -56,7 +57,12 @@
 namespace otrack {
 
 struct AprilTagExtractOptions {
-  float quad_decimate = 2.0f;      // full frame: quads searched on a frame shrunk by this (1.5 or whole)
+  // Full frame: quads are searched on a frame shrunk so that the smallest marker expected
+  // (this share of the frame's larger side) is still `marker_px` a side; quad_decimate
+  // (1.5 or whole) overrides that when set.
+  double min_marker_share = 0.05;
+  double marker_px = 24.0;
+  float quad_decimate = 0.0f;
   float quad_sigma = 0.0f;         // Gaussian blur before the quad search (noisy images)
   bool refine_edges = true;        // libapriltag's own edge snapping at full resolution
   double decode_sharpening = 0.25;
@@ -67,7 +73,7 @@ struct AprilTagExtractOptions {
   int threads = 1;
   bool search_windows = true;
   SearchWindowOptions window;
-  double window_marker_px = 60.0;  // in a window: shrink until the smallest marker is this big
+  double window_marker_px = 24.0;  // in a window: shrink until the smallest predicted marker is this big
 };
 
 class AprilTagExtract {
@@ -124,10 +130,7 @@ class AprilTagExtract {
         window_.predict(*state_, camera_, frame.stamp.timestamp, image.size())) {
       for (int attempt = 0; attempt < 2; ++attempt) {
         if (attempt == 1 && !window_.grow()) break;
-        // A whole factor: libapriltag shrinks by the integer part but scales the corners
-        // back by the factor given.
-        const double shrink = std::floor(std::clamp(window_.shortest_side() / options_.window_marker_px, 1.0, 8.0));
-        detect(image, window_.rect(), static_cast<float>(shrink), out);
+        detect(image, window_.rect(), whole_shrink(window_.shortest_side() / options_.window_marker_px), out);
         if (!out.markers.empty() && !window_.near_border(out)) {
           out.windowed = true;
           ++window_frames_;
@@ -140,7 +143,10 @@ class AprilTagExtract {
     }
     window_.clear();
     ++full_frames_;
-    detect(image, cv::Rect(0, 0, image.cols, image.rows), options_.quad_decimate, out);
+    const float shrink = options_.quad_decimate > 0.0f
+                             ? options_.quad_decimate
+                             : whole_shrink(options_.min_marker_share * std::max(image.cols, image.rows) / options_.marker_px);
+    detect(image, cv::Rect(0, 0, image.cols, image.rows), shrink, out);
     refine(image, out);
     return out;
   }
@@ -179,6 +185,10 @@ class AprilTagExtract {
   struct DetectionsDeleter {
     void operator()(zarray_t* z) const { apriltag_detections_destroy(z); }
   };
+
+  // A whole factor: libapriltag shrinks by the integer part of quad_decimate but scales the
+  // corners back by the factor itself.
+  static float whole_shrink(double factor) { return static_cast<float>(std::floor(std::clamp(factor, 1.0, 8.0))); }
 
   // libapriltag on the grey pixels of image(roi), keeping the tool's ids.
   void detect(const cv::Mat& image, const cv::Rect& roi, float decimate, MarkerObservations& out) {
