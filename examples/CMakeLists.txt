@@ -10,6 +10,10 @@ endfunction()
 
 otrack_add_example(otrack-evaluate otrack_evaluate.cpp)
 otrack_add_example(otrack-track otrack_track.cpp)
+if(TARGET otrack::apriltag)
+  target_link_libraries(otrack-track PRIVATE otrack::apriltag)
+  target_compile_definitions(otrack-track PRIVATE OTRACK_HAS_APRILTAG)
+endif()
 otrack_add_example(otrack-demo otrack_demo.cpp opencv_video)
 # The demo times otrack against the baseline the bench keeps.
 target_include_directories(otrack-demo PRIVATE ${PROJECT_SOURCE_DIR}/bench)

@@ -4,12 +4,15 @@
 //   otrack-make-scene --preset spheres --out scene/
 //   otrack-track --camera scene/camera.yaml --tool scene/tool.yaml
 //                --input scene/frames/frame_%05d.png --tum scene/estimate.tum
+//   otrack-make-scene --preset aruco --dictionary DICT_APRILTAG_36h11 --marker-id 3 --out tag/
 #include <cstdio>
 #include <exception>
+#include <stdexcept>
 #include <string>
 
 #include <CLI/CLI.hpp>
 
+#include <otrack/io/aruco_dictionary.hpp>
 #include <otrack/synth.hpp>
 #include <otrack/synth/scene_files.hpp>
 
@@ -23,9 +26,26 @@ int main(int argc, char** argv) {
   app.add_option("--out", out, "folder to write (created)")->required();
   app.add_option("--frames", options.max_frames, "write only the first N frames (0: all)");
   app.add_flag("--video", options.video, "write frames.avi (MJPG, lossy) instead of PNG frames");
+  std::string dictionary;
+  int marker_id = -1;
+  app.add_option("--dictionary", dictionary, "planar scenes: the marker's dictionary (e.g. DICT_APRILTAG_36h11)");
+  app.add_option("--marker-id", marker_id, "planar scenes: the marker's id");
   CLI11_PARSE(app, argc, argv);
   try {
-    const auto scene = otrack::scene_preset(preset);
+    auto scene = otrack::scene_preset(preset);
+    if (!dictionary.empty() || marker_id >= 0) {
+      if (scene.tools.empty() || scene.tools[0].aruco.empty())
+        throw std::invalid_argument("--dictionary and --marker-id apply to planar-marker scenes (--preset aruco), not '" + preset + "'");
+      otrack::ArucoMarker& m = scene.tools[0].aruco[0];
+      if (!dictionary.empty()) m.dictionary = dictionary;
+      if (marker_id >= 0) m.id = marker_id;
+      const otrack::ArucoDictionaryInfo* info = otrack::find_aruco_dictionary(m.dictionary);
+      if (info == nullptr)
+        throw std::invalid_argument("--dictionary: unknown dictionary '" + m.dictionary + "'; expected one of " +
+                                    otrack::aruco_dictionary_names());
+      if (m.id >= info->size)
+        throw std::invalid_argument("--marker-id: " + m.dictionary + " has ids 0.." + std::to_string(info->size - 1));
+    }
     otrack::write_scene(scene, out, options);
     std::printf("otrack-make-scene: '%s' written to %s (%zu camera(s), %zu tool(s), %llu frames at %.0f fps)\n",
                 preset.c_str(), out.c_str(), scene.rig.size(), scene.tools.size(),

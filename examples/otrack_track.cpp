@@ -3,7 +3,10 @@
 //   otrack-track --camera camera.yaml --tool tool.yaml --input session.mp4
 //                --tum out.tum --csv out.csv
 //
-// The method follows from the tool file's marker kind.
+// The method follows from the tool file's marker kind. Planar markers are found by OpenCV's
+// ArUco detector, or by libapriltag (--detector apriltag; the default for tools whose
+// markers are all AprilTag families, which OpenCV 4.6 decodes poorly).
+#include <algorithm>
 #include <cstdio>
 #include <exception>
 #include <string>
@@ -13,6 +16,9 @@
 
 #include <otrack/aruco.hpp>
 #include <otrack/otrack.hpp>
+#ifdef OTRACK_HAS_APRILTAG
+#include <otrack/apriltag.hpp>
+#endif
 
 #include "common/run_summary.hpp"
 
@@ -36,6 +42,33 @@ int track_spheres(const otrack::CameraModel& camera, const otrack::Tool& tool, o
   return 0;
 }
 
+// Extract is ArucoExtract or AprilTagExtract: the same pose stage, windows and sinks.
+template <class Extract>
+int track_planar(const otrack::CameraModel& camera, const otrack::Tool& tool, otrack::VideoSource source,
+                 const std::string& tum, const std::string& csv, std::uint64_t max_frames, const char* method) {
+  using otrack_examples::MaybeSink;
+  MaybeSink<otrack::TumWriter> tum_sink;
+  MaybeSink<otrack::CsvLog> csv_sink;
+  if (!tum.empty()) tum_sink.sink.emplace(tum);
+  if (!csv.empty()) csv_sink.sink.emplace(csv);
+  // The pose stage leaves the filter's prediction in `state`; the extractor searches the
+  // window it predicts and falls back to the whole frame.
+  otrack::TrackState state;
+  auto tracker = std::move(source) | Extract{tool, camera, {}, &state} | otrack::ArucoPose{tool, camera, {}, &state} |
+                 otrack::Kalman{} | std::move(csv_sink) | std::move(tum_sink) | otrack_examples::RunSummary{};
+  state.filter = &tracker.template stage<otrack::Kalman>();
+  const auto report = tracker.run({}, {.max_frames = max_frames});
+  std::printf("otrack-track: %s, %s: %llu frames in %.2f s (%s)\n", tool.name.c_str(), method,
+              static_cast<unsigned long long>(report.frames), report.seconds, otrack::to_string(report.reason));
+  tracker.template stage<otrack_examples::RunSummary>().print();
+  return 0;
+}
+
+bool all_apriltag(const otrack::Tool& tool) {
+  return std::all_of(tool.aruco.begin(), tool.aruco.end(),
+                     [](const otrack::ArucoMarker& m) { return m.dictionary.rfind("DICT_APRILTAG_", 0) == 0; });
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -50,6 +83,10 @@ int main(int argc, char** argv) {
   app.add_option("--tum", tum, "write the trajectory (TUM: timestamp tx ty tz qx qy qz qw)");
   app.add_option("--csv", csv, "write the per-frame log (CSV)");
   app.add_option("--max-frames", max_frames, "stop after this many frames (0: all)");
+  std::string detector = "auto";
+  app.add_option("--detector", detector,
+                 "planar markers: aruco (OpenCV), apriltag (libapriltag), or auto (apriltag for AprilTag families)")
+      ->check(CLI::IsMember({"auto", "aruco", "apriltag"}));
   CLI11_PARSE(app, argc, argv);
   // OpenCV warns when an image sequence ends; the end of the input is not a problem here.
   cv::utils::logging::setLogLevel(cv::utils::logging::LOG_LEVEL_ERROR);
@@ -62,23 +99,16 @@ int main(int argc, char** argv) {
       case otrack::MarkerKind::spheres:
         return track_spheres(camera, tool, std::move(source), tum, csv, max_frames);
       case otrack::MarkerKind::aruco: {
-        using otrack_examples::MaybeSink;
-        MaybeSink<otrack::TumWriter> tum_sink;
-        MaybeSink<otrack::CsvLog> csv_sink;
-        if (!tum.empty()) tum_sink.sink.emplace(tum);
-        if (!csv.empty()) csv_sink.sink.emplace(csv);
-        // The pose stage leaves the filter's prediction in `state`; the extractor searches
-        // the window it predicts and falls back to the whole frame.
-        otrack::TrackState state;
-        auto tracker = std::move(source) | otrack::ArucoExtract{tool, camera, {}, &state} |
-                       otrack::ArucoPose{tool, camera, {}, &state} | otrack::Kalman{} | std::move(csv_sink) |
-                       std::move(tum_sink) | otrack_examples::RunSummary{};
-        state.filter = &tracker.stage<otrack::Kalman>();
-        const auto report = tracker.run({}, {.max_frames = max_frames});
-        std::printf("otrack-track: %s, %s: %llu frames in %.2f s (%s)\n", tool.name.c_str(), "aruco",
-                    static_cast<unsigned long long>(report.frames), report.seconds, otrack::to_string(report.reason));
-        tracker.stage<otrack_examples::RunSummary>().print();
-        return 0;
+        const bool apriltag = detector == "apriltag" || (detector == "auto" && all_apriltag(tool));
+#ifdef OTRACK_HAS_APRILTAG
+        if (apriltag) return track_planar<otrack::AprilTagExtract>(camera, tool, std::move(source), tum, csv, max_frames, "apriltag");
+#else
+        if (apriltag && detector == "apriltag") {
+          std::fprintf(stderr, "otrack-track: --detector apriltag: this build has no libapriltag (apt-get install libapriltag-dev, then rebuild)\n");
+          return 2;
+        }
+#endif
+        return track_planar<otrack::ArucoExtract>(camera, tool, std::move(source), tum, csv, max_frames, "aruco");
       }
     }
   } catch (const std::exception& e) {

@@ -83,6 +83,15 @@ if(TARGET otrack-track)
 endif()
 otrack_add_test(test_threshold)
 otrack_add_test(test_aruco_method)
+if(TARGET otrack-track AND TARGET otrack-make-scene AND TARGET otrack-evaluate AND TARGET otrack::apriltag)
+  add_test(NAME "otrack-track: an AprilTag recording, against its ground truth"
+           COMMAND ${CMAKE_COMMAND} -DMAKE_SCENE=$<TARGET_FILE:otrack-make-scene> -DTRACK=$<TARGET_FILE:otrack-track>
+                   -DEVALUATE=$<TARGET_FILE:otrack-evaluate> -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/tag_recording
+                   "-DSCENE_ARGS=--preset;aruco;--dictionary;DICT_APRILTAG_36h11;--marker-id;3;--frames;40"
+                   "-DBOUNDS=--tip;0 -100 0;--min-matched;38;--max-tip-median;0.25;--max-tip-p95;0.6"
+                   "-DTRACK_SAYS=aruco_pointer, apriltag: 40 frames"
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/track_recording.cmake)
+endif()
 # otrack-calibrate / otrack-pivot as a user runs them.
 if(TARGET otrack-pivot)
   set(calib_data ${CMAKE_CURRENT_SOURCE_DIR}/data/calib)
