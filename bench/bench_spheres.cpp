@@ -85,10 +85,20 @@ struct Yuv {
   static constexpr const char* kName = "Yuv";
 };
 
-// Blob bounds from the tool: a 10 mm sphere seen from 200 mm or more, at this resolution.
+// The sphere method set up for the scene's working range (250-450 mm, with margin).
+otrack::SpherePoseOptions pose_options() {
+  otrack::SpherePoseOptions o;
+  o.min_depth_mm = 200.0;
+  o.max_depth_mm = 500.0;
+  return o;
+}
+
+// The method's blob bounds for this tool, camera and range (sizes, shape), with the row's
+// decimation (0: the method's own choice, sphere_blob_limits').
 otrack::BlobLimits limits(const Scene& s, int decimation) {
-  const double r_max = s.camera.fx() * s.tool.spheres.radius / 200.0;
-  return {.min_area = 30, .max_area = 3.2 * r_max * r_max, .decimation = decimation};
+  otrack::BlobLimits l = otrack::sphere_blob_limits(s.tool, s.camera, pose_options());
+  if (decimation > 0) l.decimation = decimation;
+  return l;
 }
 
 // A sink between threshold and blobs keeps them apart: the mask is written (unfused).
@@ -105,11 +115,11 @@ struct Otrack {
   static auto make(const Scene& s) {
     auto src = otrack::MemorySource<otrack::Bgr8>(std::vector<cv::Mat>{s.frames.front()});
     if constexpr (Fused)
-      return src | Threshold::make(s) | otrack::Blobs{limits(s, Decimation)} | otrack::SpherePose{s.tool, s.camera} |
+      return src | Threshold::make(s) | otrack::Blobs{limits(s, Decimation)} | otrack::SpherePose{s.tool, s.camera, pose_options()} |
              otrack::Kalman{};
     else
       return src | Threshold::make(s) | KeepMask{} | otrack::Blobs{limits(s, Decimation)} |
-             otrack::SpherePose{s.tool, s.camera} | otrack::Kalman{};
+             otrack::SpherePose{s.tool, s.camera, pose_options()} | otrack::Kalman{};
   }
 };
 
@@ -142,7 +152,7 @@ void BM_HandWritten(benchmark::State& state) {
   const Scene& sc = scene(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
   auto threshold = Threshold::make(sc);
   otrack::Blobs blobs{limits(sc, Decimation)};
-  otrack::SpherePose pose{sc.tool, sc.camera};
+  otrack::SpherePose pose{sc.tool, sc.camera, pose_options()};
   otrack::Kalman kalman;
   run_rows(state, sc, [&](const otrack::BgrFrame& f) {
     const otrack::ToolPose p = kalman.process(pose.process(blobs.process_fused(f, threshold)));
@@ -193,12 +203,12 @@ class RatioReporter : public benchmark::ConsoleReporter {
         auto it = ms_.find(name + res);
         return it == ms_.end() ? 0.0 : it->second;
       };
-      const double fused = t("BM_Spheres<Otrack<Hsv, 8, true>>");
+      const double fused = t("BM_Spheres<Otrack<Hsv, 0, true>>");
       auto ratio = [](double a, double b) { return b > 0 ? a / b : 0.0; };
       std::printf("%-11s %14.2f %14.2f %14.2f %14.3f %14.2f\n", (std::to_string(w) + "x" + std::to_string(h)).c_str(),
                   ratio(t("BM_MottBaseline"), fused), ratio(fused, t("BM_Memcpy")),
                   ratio(t("BM_Spheres<Otrack<Hsv, 1, false>>"), fused),
-                  ratio(fused, t("BM_HandWritten<Hsv, 8>")), ratio(t("BM_Spheres<Otrack<Yuv, 8, true>>"), fused));
+                  ratio(fused, t("BM_HandWritten<Hsv, 0>")), ratio(t("BM_Spheres<Otrack<Yuv, 0, true>>"), fused));
     }
   }
 
@@ -214,9 +224,11 @@ BENCHMARK_TEMPLATE(BM_Spheres, Otrack<Hsv, 1, false>)->Apply(resolutions);
 BENCHMARK_TEMPLATE(BM_Spheres, Otrack<Hsv, 1, true>)->Apply(resolutions);
 BENCHMARK_TEMPLATE(BM_Spheres, Otrack<Hsv, 4, true>)->Apply(resolutions);
 BENCHMARK_TEMPLATE(BM_Spheres, Otrack<Hsv, 8, true>)->Apply(resolutions);
+BENCHMARK_TEMPLATE(BM_Spheres, Otrack<Hsv, 16, true>)->Apply(resolutions);
+BENCHMARK_TEMPLATE(BM_Spheres, Otrack<Hsv, 0, true>)->Apply(resolutions);
 BENCHMARK_TEMPLATE(BM_Spheres, Otrack<Yuv, 1, false>)->Apply(resolutions);
-BENCHMARK_TEMPLATE(BM_Spheres, Otrack<Yuv, 8, true>)->Apply(resolutions);
-BENCHMARK_TEMPLATE(BM_HandWritten, Hsv, 8)->Apply(resolutions);
+BENCHMARK_TEMPLATE(BM_Spheres, Otrack<Yuv, 0, true>)->Apply(resolutions);
+BENCHMARK_TEMPLATE(BM_HandWritten, Hsv, 0)->Apply(resolutions);
 
 int main(int argc, char** argv) {
   cv::setNumThreads(1);  // one thread, for every row

@@ -201,6 +201,62 @@ TEST_CASE("blob moments: sub-pixel centroid, area and shape of a known disc") {
   }
 }
 
+TEST_CASE("blob kurtosis: 4/3 for ellipses, 1.4 for squares however turned; squares rejected on the grid and at full resolution alike") {
+  cv::Mat bgr(720, 1280, CV_8UC3, cv::Scalar(40, 40, 40));
+  const cv::Scalar yellow(0, 200, 230);
+  cv::ellipse(bgr, {200, 200}, {70, 50}, 30.0, 0, 360, yellow, cv::FILLED, cv::LINE_AA);  // a sphere seen off-axis
+  cv::circle(bgr, {200, 500}, 45, yellow, cv::FILLED, cv::LINE_AA);
+  const auto square = [&](cv::Point2f c, float side, float angle) {
+    cv::Point2f p[4];
+    cv::RotatedRect(c, {side, side}, angle).points(p);
+    cv::Point q[4];
+    for (int i = 0; i < 4; ++i) q[i] = cv::Point(cvRound(p[i].x * 16), cvRound(p[i].y * 16));
+    cv::fillConvexPoly(bgr, q, 4, yellow, cv::LINE_AA, 4);
+  };
+  square({600, 200}, 150, 0);
+  square({900, 250}, 140, 27);
+  square({700, 530}, 120, 45);
+  // A disc cut to half by an edge (a sphere half behind an occluder).
+  cv::circle(bgr, {1100, 550}, 60, yellow, cv::FILLED, cv::LINE_AA);
+  cv::rectangle(bgr, {1100, 450}, {1200, 650}, cv::Scalar(40, 40, 40), cv::FILLED);
+  const otrack::BgrFrame frame{otrack::ImageView<otrack::Bgr8>::from(bgr), {}};
+  otrack::HsvThreshold threshold{kYellow};
+
+  const auto all = otrack::Blobs{{.min_area = 100}}.process_fused(frame, threshold);
+  REQUIRE(all.blobs.size() == 6);
+  int ellipses = 0, squares = 0;
+  for (const auto& b : all.blobs) {
+    CAPTURE(b.centroid.x(), b.centroid.y(), b.kurtosis);
+    if (b.centroid.x() < 300) {
+      CHECK(b.kurtosis == Approx(4.0 / 3.0).margin(0.005));
+      ++ellipses;
+    } else if (b.centroid.x() > 1050) {
+      CHECK(b.kurtosis > 1.36);  // half a disc: about 1.41
+    } else {
+      CHECK(b.kurtosis == Approx(1.4).margin(0.01));
+      ++squares;
+    }
+  }
+  CHECK(ellipses == 2);
+  CHECK(squares == 3);
+
+  // With the sphere method's bound: only the ellipses, from the full pass, the mask, and the
+  // coarse-to-fine pass (which drops the squares before reading their pixels).
+  for (int k : {1, 8}) {
+    CAPTURE(k);
+    otrack::Blobs blobs{{.min_area = 100, .max_kurtosis = 1.36, .decimation = k}};
+    const auto fused = blobs.process_fused(frame, threshold);
+    const auto unfused = blobs.process(threshold.process(frame));
+    REQUIRE(fused.blobs.size() == 2);
+    REQUIRE(unfused.blobs.size() == 2);
+    for (std::size_t i = 0; i < 2; ++i) {
+      CHECK(fused.blobs[i].area == unfused.blobs[i].area);
+      CHECK(fused.blobs[i].centroid == unfused.blobs[i].centroid);
+      CHECK(fused.blobs[i].centroid.x() < 300);
+    }
+  }
+}
+
 TEST_CASE("8-connected runs join: a U shape and a diagonal are one blob each") {
   cv::Mat mask(20, 20, CV_8UC1, cv::Scalar(0));
   cv::rectangle(mask, {2, 2}, {3, 10}, cv::Scalar(255), cv::FILLED);

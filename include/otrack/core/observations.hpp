@@ -18,6 +18,10 @@ struct Blob {
   double roundness = 0.0;              // minor / major axis of the moment ellipse: 1 for a disc
   double fill = 0.0;                   // area / area of the moment ellipse: 1 when filled
   double radius = 0.0;                 // equivalent-disc radius, sqrt(area / pi)
+  // E[m^2] / E[m]^2 of the squared Mahalanobis distance m of the pixels from the centroid:
+  // 4/3 for any uniform ellipse (so for any sphere's image), 1.4 for any parallelogram (a
+  // square patch, however turned), higher for a disc cut by an edge.
+  double kurtosis = 0.0;
   int x_min = 0, y_min = 0, x_max = 0, y_max = 0;  // bounding box, inclusive
 };
 

@@ -29,6 +29,7 @@ struct BlobLimits {
   double max_area = 1e12;         // pixels
   double min_roundness = 0.0;     // minor / major axis of the moment ellipse (1: a disc)
   double min_fill = 0.0;          // area / area of the moment ellipse (1: a filled ellipse)
+  double max_kurtosis = 1e9;      // Blob::kurtosis (4/3: an ellipse; 1.4: a square)
   int decimation = 1;             // fused form: coarse grid step (1: classify every pixel)
 };
 
@@ -91,8 +92,10 @@ class Blobs {
     int x0, x1, y;  // x1 inclusive
     int parent;
   };
+  // Raw moments sum(x^p y^q) up to order 2, and those of order 3 and 4 for the kurtosis.
   struct Moments {
     double n = 0, sx = 0, sy = 0, sxx = 0, syy = 0, sxy = 0;
+    double s30 = 0, s21 = 0, s12 = 0, s03 = 0, s40 = 0, s31 = 0, s22 = 0, s13 = 0, s04 = 0;
     int x_min = 0, y_min = 0, x_max = 0, y_max = 0;
   };
   struct Region {
@@ -162,6 +165,10 @@ class Blobs {
       const double sxx = sum_sq(r.x1) - sum_sq(r.x0 - 1);
       if (m.n == 0) { m.x_min = r.x0; m.x_max = r.x1; m.y_min = r.y; m.y_max = r.y; }
       m.n += n; m.sx += sx; m.sy += n * y; m.sxx += sxx; m.syy += n * y * y; m.sxy += y * sx;
+      const double s3 = sum_cube(r.x1) - sum_cube(r.x0 - 1), s4 = sum_fourth(r.x1) - sum_fourth(r.x0 - 1);
+      const double yy = y * y;
+      m.s30 += s3; m.s21 += y * sxx; m.s12 += yy * sx; m.s03 += n * yy * y;
+      m.s40 += s4; m.s31 += y * s3; m.s22 += yy * sxx; m.s13 += yy * y * sx; m.s04 += n * yy * yy;
       m.x_min = std::min(m.x_min, r.x0); m.x_max = std::max(m.x_max, r.x1);
       m.y_max = std::max(m.y_max, r.y);
     }
@@ -183,7 +190,9 @@ class Blobs {
       const double ellipse_area = 4.0 * std::numbers::pi * std::sqrt(l_major * l_minor);
       b.fill = ellipse_area > 0 ? m.n / ellipse_area : 1.0;
       b.x_min = m.x_min; b.y_min = m.y_min; b.x_max = m.x_max; b.y_max = m.y_max;
+      b.kurtosis = kurtosis_of(m);
       if (b.roundness < limits_.min_roundness || b.fill < limits_.min_fill) continue;
+      if (b.kurtosis > limits_.max_kurtosis) continue;
       if (!out.blobs.push_back(b)) ++out.dropped;
     }
   }
@@ -218,6 +227,9 @@ class Blobs {
       // Clearly elongated already on the grid (a bar of marker colour): a round marker
       // cannot be in it. Only where the grid sees enough cells to tell, and with slack.
       if (cells >= 12.0 && limits_.min_roundness > 0.0 && roundness_of(m) < 0.6 * limits_.min_roundness) continue;
+      // Clearly no ellipse already on the grid (a square patch of marker colour): sampled
+      // ellipses 6+ cells across stay within 4/3 + 0.02, squares reach 1.4 (docs/spheres.md).
+      if (cells >= kKurtosisCells && kurtosis_of(m) > limits_.max_kurtosis + kGridKurtosisSlack) continue;
       Region r{std::max(0, m.x_min * k - margin), std::max(0, m.y_min * k - margin),
                std::min(img.width(), m.x_max * k + margin + 1), std::min(img.height(), m.y_max * k + margin + 1)};
       // Merge with every region it overlaps, repeatedly, until it overlaps none.
@@ -254,11 +266,48 @@ class Blobs {
     return major > 0 ? std::sqrt(minor / major) : 1.0;
   }
 
+  // E[m^2] / E[m]^2, m = d' C^-1 d the squared Mahalanobis distance of a pixel from the
+  // centroid (C the covariance): from the central moments of order 2 and 4.
+  static double kurtosis_of(const Moments& m) {
+    if (m.n < 3) return 0.0;
+    const double n = m.n, cx = m.sx / n, cy = m.sy / n;
+    const double mu20 = m.sxx / n - cx * cx, mu02 = m.syy / n - cy * cy, mu11 = m.sxy / n - cx * cy;
+    const double det = mu20 * mu02 - mu11 * mu11;
+    if (det <= 0.0) return 0.0;
+    // Raw to central moments of order 4 (E[(x - cx)^p (y - cy)^q], p + q = 4).
+    const double e20 = m.sxx / n, e11 = m.sxy / n, e02 = m.syy / n;
+    const double e30 = m.s30 / n, e21 = m.s21 / n, e12 = m.s12 / n, e03 = m.s03 / n;
+    const double e40 = m.s40 / n, e31 = m.s31 / n, e22 = m.s22 / n, e13 = m.s13 / n, e04 = m.s04 / n;
+    const double c40 = e40 - 4 * cx * e30 + 6 * cx * cx * e20 - 3 * cx * cx * cx * cx;
+    const double c04 = e04 - 4 * cy * e03 + 6 * cy * cy * e02 - 3 * cy * cy * cy * cy;
+    const double c31 = e31 - 3 * cx * e21 - cy * e30 + 3 * cx * cx * e11 + 3 * cx * cy * e20 - 3 * cx * cx * cx * cy;
+    const double c13 = e13 - 3 * cy * e12 - cx * e03 + 3 * cy * cy * e11 + 3 * cx * cy * e02 - 3 * cy * cy * cy * cx;
+    const double c22 = e22 - 2 * cx * e12 - 2 * cy * e21 + cx * cx * e02 + cy * cy * e20 + 4 * cx * cy * e11 -
+                       3 * cx * cx * cy * cy;
+    // C^-1 = [a b; b c]; m = a dx^2 + 2b dx dy + c dy^2, E[m] = 2.
+    const double a = mu02 / det, b = -mu11 / det, c = mu20 / det;
+    const double em2 = a * a * c40 + 4 * a * b * c31 + (4 * b * b + 2 * a * c) * c22 + 4 * b * c * c13 + c * c * c04;
+    return em2 / 4.0;
+  }
+
   static double sum_sq(int k) {  // 0^2 + 1^2 + ... + k^2 (0 for k < 0)
     if (k < 0) return 0.0;
     const double kk = k;
     return kk * (kk + 1) * (2 * kk + 1) / 6.0;
   }
+  static double sum_cube(int k) {  // 0^3 + ... + k^3
+    if (k < 0) return 0.0;
+    const double t = 0.5 * k * (k + 1.0);
+    return t * t;
+  }
+  static double sum_fourth(int k) {  // 0^4 + ... + k^4
+    if (k < 0) return 0.0;
+    const double kk = k;
+    return kk * (kk + 1) * (2 * kk + 1) * (3 * kk * kk + 3 * kk - 1) / 30.0;
+  }
+
+  static constexpr double kKurtosisCells = 30.0;
+  static constexpr double kGridKurtosisSlack = 0.015;
 
   BlobLimits limits_{};
   std::vector<Run> runs_;

@@ -32,7 +32,9 @@ inline BlobLimits sphere_blob_limits(const Tool& tool, const CameraModel& camera
   limits.max_area = std::numbers::pi * (1.5 * r_near) * (1.5 * r_near);
   limits.min_roundness = options.min_roundness;
   limits.min_fill = options.min_fill;
-  limits.decimation = std::clamp(static_cast<int>(r_far), 1, 8);
+  limits.max_kurtosis = options.max_kurtosis;
+  // Capped where the coarse pass no longer gains: its margins grow with the step.
+  limits.decimation = std::clamp(static_cast<int>(r_far), 1, 16);
   return limits;
 }
 

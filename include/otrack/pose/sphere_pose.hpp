@@ -42,6 +42,9 @@ struct SpherePoseOptions {
   double max_depth_mm = 2000.0;
   double min_roundness = 0.6;          // blob shape bounds (Blob::roundness, Blob::fill)
   double min_fill = 0.8;
+  // Blob::kurtosis: a sphere's image is an ellipse (4/3); a square patch is 1.4, a sphere
+  // cut to half by an edge 1.37 (its centroid would be off).
+  double max_kurtosis = 1.36;
   double size_tolerance = 0.25;        // blob radius vs the sphere's predicted image radius
   double distance_tolerance = 0.2;     // relative, pairwise distances from blob sizes
   double distance_tolerance_mm = 12.0;
@@ -112,7 +115,7 @@ class SpherePose {
     const double r_max = f * radius_ / std::sqrt(std::max(1.0, options_.min_depth_mm * options_.min_depth_mm - radius_ * radius_));
     const double r_min = f * radius_ / options_.max_depth_mm;
     for (const Blob& b : obs.blobs) {
-      if (b.roundness < options_.min_roundness || b.fill < options_.min_fill) continue;
+      if (b.roundness < options_.min_roundness || b.fill < options_.min_fill || b.kurtosis > options_.max_kurtosis) continue;
       if (b.radius < r_min * (1.0 - options_.size_tolerance) || b.radius > r_max * (1.0 + options_.size_tolerance))
         continue;
       if (m_ == options_.max_candidates || m_ == kMaxBlobs) break;
