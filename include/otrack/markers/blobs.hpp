@@ -69,6 +69,10 @@ class Blobs {
     BlobObservations out;
     out.stamp = frame.stamp;
     auto classify = [&](int y, int x0, int x1, auto&& emit) {
+      // A region's rows are short and a frame's stride apart, too short for the hardware
+      // prefetcher to follow; asking for a row a few ahead hides the memory latency that
+      // otherwise dominates the region scan.
+      if (y + kPrefetchRows < img.height()) prefetch_row(img.row(y + kPrefetchRows), x0 * F::kChannels, x1 * F::kChannels);
       const std::uint8_t* row = img.row(y);
       find_runs(x0, x1, [row, &threshold](int x) { return threshold.classify(row + x * F::kChannels); }, emit);
     };
@@ -101,6 +105,12 @@ class Blobs {
   struct Region {
     int x0, y0, x1, y1;  // half-open
   };
+
+  static constexpr int kPrefetchRows = 3;
+  static void prefetch_row(const std::uint8_t* row, int begin, int end) {
+    for (int b = begin; b < end; b += 64) __builtin_prefetch(row + b);
+    __builtin_prefetch(row + end - 1);
+  }
 
   int find(int i) {
     while (runs_[static_cast<std::size_t>(i)].parent != i) {
@@ -206,6 +216,7 @@ class Blobs {
     const int gw = (img.width() + k - 1) / k, gh = (img.height() + k - 1) / k;
     grid_.resize(static_cast<std::size_t>(gw) * static_cast<std::size_t>(gh));
     for (int gy = 0; gy < gh; ++gy) {
+      if ((gy + 1) * k < img.height()) prefetch_row(img.row((gy + 1) * k), 0, img.width() * F::kChannels);
       const std::uint8_t* row = img.row(gy * k);
       Cls* g = grid_.data() + static_cast<std::size_t>(gy) * static_cast<std::size_t>(gw);
       for (int gx = 0; gx < gw; ++gx) g[gx] = threshold.classify(row + gx * k * F::kChannels) ? Cls::in : Cls::out;
