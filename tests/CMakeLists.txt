@@ -14,17 +14,13 @@ if(CMAKE_BUILD_TYPE STREQUAL "Release")
   target_compile_options(otrack_test_settings INTERFACE -O1)
 endif()
 
-# otrack is header-only, so every test file would parse all of it again: one precompiled
-# header of otrack and Catch, shared by every test, saves most of the build time.
-add_library(otrack_test_pch OBJECT pch.cpp)
-target_link_libraries(otrack_test_pch PRIVATE otrack_test_settings)
-target_precompile_headers(otrack_test_pch PRIVATE <catch2/catch.hpp> <otrack/otrack.hpp> <otrack/synth.hpp>)
-
+# No precompiled header: one of otrack.hpp + synth.hpp was tried, and GCC re-instantiates
+# every template its inline functions need in every file that loads it (~50 s each, even
+# for a file that needs only the camera model); each test includes what it tests instead.
 # One executable per test file keeps rebuilds small on a 2-core machine.
 function(otrack_add_test name)
   add_executable(${name} ${name}.cpp)
   target_link_libraries(${name} PRIVATE otrack_test_settings otrack_catch_main ${ARGN})
-  target_precompile_headers(${name} REUSE_FROM otrack_test_pch)
   catch_discover_tests(${name} TEST_PREFIX "${name}: ")
 endfunction()
 
