@@ -60,12 +60,21 @@ struct TruthScore {
   }
 };
 
+// The working range of the built-in scenes (250-450 mm), with margin: the method sizes its
+// blob bounds and coarse grid for it.
+otrack::SpherePoseOptions working_range() {
+  otrack::SpherePoseOptions o;
+  o.min_depth_mm = 200.0;
+  o.max_depth_mm = 500.0;
+  return o;
+}
+
 // The sphere method, written down as a type.
 auto sphere_tracker(otrack::SceneConfig scene) {
   const otrack::Tool tool = scene.tools.at(0);
   const otrack::CameraModel camera = scene.rig.at(0);
   return otrack::SyntheticSource{scene} | otrack::HsvThreshold{tool.spheres.color} |
-         otrack::Blobs{otrack::sphere_blob_limits(tool, camera)} | otrack::SpherePose{tool, camera} | otrack::Kalman{};
+         otrack::Blobs{otrack::sphere_blob_limits(tool, camera, working_range())} | otrack::SpherePose{tool, camera, working_range()} | otrack::Kalman{};
 }
 
 void accuracy(const char* preset, const char* what) {
@@ -107,7 +116,7 @@ void speed(int repeats) {
   const auto& camera = scene.rig[0];
 
   auto tracker = otrack::MemorySource<otrack::Bgr8>(frames, scene.fps) | otrack::HsvThreshold{tool.spheres.color} |
-                 otrack::Blobs{otrack::sphere_blob_limits(tool, camera)} | otrack::SpherePose{tool, camera} | otrack::Kalman{};
+                 otrack::Blobs{otrack::sphere_blob_limits(tool, camera, working_range())} | otrack::SpherePose{tool, camera, working_range()} | otrack::Kalman{};
   mott::Pipeline baseline(tool, camera, 4.0f);
   using clock = std::chrono::steady_clock;
   std::vector<double> ours, theirs;
@@ -156,8 +165,8 @@ int main(int argc, char** argv) {
     const otrack::CameraModel& camera = scene.rig.at(0);
     otrack::OverlayFeed feed;
     auto shown = otrack::SyntheticSource{scene} | otrack::FrameTap{&feed} | otrack::HsvThreshold{tool.spheres.color} |
-                 otrack::Blobs{otrack::sphere_blob_limits(tool, camera)} | otrack::BlobTap{&feed} |
-                 otrack::SpherePose{tool, camera} | otrack::Kalman{} |
+                 otrack::Blobs{otrack::sphere_blob_limits(tool, camera, working_range())} | otrack::BlobTap{&feed} |
+                 otrack::SpherePose{tool, camera, working_range()} | otrack::Kalman{} |
                  otrack::Overlay{camera, &feed, {.output = otrack::OverlayOutput::memory, .label = "otrack fused"}};
     shown.run({}, {.max_frames = 45});
     otrack::write_png(out_dir / "overlay.png", shown.stage<otrack::Overlay>().image());
@@ -190,8 +199,8 @@ int main(int argc, char** argv) {
     report.methods.push_back(otrack::measure_method(
         "otrack fused", "HsvThreshold | Blobs (fused) | SpherePose | Kalman",
         otrack::timed("source (render)", otrack::SyntheticSource{short_scene}) | otrack::HsvThreshold{tool.spheres.color} |
-            otrack::timed("threshold+blobs", otrack::Blobs{otrack::sphere_blob_limits(tool, camera)}) |
-            otrack::timed("pose", otrack::SpherePose{tool, camera}) | otrack::timed("filter", otrack::Kalman{}),
+            otrack::timed("threshold+blobs", otrack::Blobs{otrack::sphere_blob_limits(tool, camera, working_range())}) |
+            otrack::timed("pose", otrack::SpherePose{tool, camera, working_range()}) | otrack::timed("filter", otrack::Kalman{}),
         truths));
     report.methods.push_back(otrack::measure_method(
         "MOTT-style", "cvtColor+inRange | findContours | solvePnPRansac | cv::KalmanFilter",

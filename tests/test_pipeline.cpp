@@ -242,7 +242,7 @@ TEST_CASE("blob kurtosis: 4/3 for ellipses, 1.4 for squares however turned; squa
 
   // With the sphere method's bound: only the ellipses, from the full pass, the mask, and the
   // coarse-to-fine pass (which drops the squares before reading their pixels).
-  for (int k : {1, 8}) {
+  for (int k : {1, 8, 16}) {
     CAPTURE(k);
     otrack::Blobs blobs{{.min_area = 100, .max_kurtosis = 1.36, .decimation = k}};
     const auto fused = blobs.process_fused(frame, threshold);

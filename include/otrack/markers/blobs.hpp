@@ -239,7 +239,7 @@ class Blobs {
       // cannot be in it. Only where the grid sees enough cells to tell, and with slack.
       if (cells >= 12.0 && limits_.min_roundness > 0.0 && roundness_of(m) < 0.6 * limits_.min_roundness) continue;
       // Clearly no ellipse already on the grid (a square patch of marker colour): sampled
-      // ellipses 6+ cells across stay within 4/3 + 0.02, squares reach 1.4 (docs/spheres.md).
+      // ellipses 6+ cells across stay within 4/3 + 0.02, squares reach 1.4 (docs/results.md).
       if (cells >= kKurtosisCells && kurtosis_of(m) > limits_.max_kurtosis + kGridKurtosisSlack) continue;
       Region r{std::max(0, m.x_min * k - margin), std::max(0, m.y_min * k - margin),
                std::min(img.width(), m.x_max * k + margin + 1), std::min(img.height(), m.y_max * k + margin + 1)};
