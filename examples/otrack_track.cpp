@@ -1,7 +1,7 @@
 // otrack-track: tracks a tool through a recording and writes its trajectory and a log.
 //
 //   otrack-track --camera camera.yaml --tool tool.yaml --input session.mp4
-//                --tum out.tum --csv out.csv
+//                --tum out.tum --csv out.csv [--range 200 500]
 //
 // The method follows from the tool file's marker kind. Planar markers are found by OpenCV's
 // ArUco detector, or by libapriltag (--detector apriltag; the default for tools whose
@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <exception>
 #include <string>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 #include <opencv2/core/utils/logger.hpp>
@@ -24,16 +25,29 @@
 
 namespace {
 
+// The tool's working range (mm from the camera) for the pose stages; empty: their defaults.
+struct Range {
+  double min_mm = 0.0, max_mm = 0.0;
+  [[nodiscard]] bool set() const { return max_mm > 0.0; }
+};
+
 int track_spheres(const otrack::CameraModel& camera, const otrack::Tool& tool, otrack::VideoSource source,
-                  const std::string& tum, const std::string& csv, std::uint64_t max_frames) {
+                  const std::string& tum, const std::string& csv, std::uint64_t max_frames, Range range) {
   using otrack_examples::MaybeSink;
   MaybeSink<otrack::TumWriter> tum_sink;
   MaybeSink<otrack::CsvLog> csv_sink;
   if (!tum.empty()) tum_sink.sink.emplace(tum);
   if (!csv.empty()) csv_sink.sink.emplace(csv);
 
+  // The range sizes the blob bounds and the coarse grid: the nearer the far end, the
+  // coarser the grid and the faster the frame.
+  otrack::SpherePoseOptions options;
+  if (range.set()) {
+    options.min_depth_mm = range.min_mm;
+    options.max_depth_mm = range.max_mm;
+  }
   auto tracker = std::move(source) | otrack::HsvThreshold{tool.spheres.color} |
-                 otrack::Blobs{otrack::sphere_blob_limits(tool, camera)} | otrack::SpherePose{tool, camera} |
+                 otrack::Blobs{otrack::sphere_blob_limits(tool, camera, options)} | otrack::SpherePose{tool, camera, options} |
                  otrack::Kalman{} | std::move(csv_sink) | std::move(tum_sink) | otrack_examples::RunSummary{};
   const auto report = tracker.run({}, {.max_frames = max_frames});
   std::printf("otrack-track: %s, %s: %llu frames in %.2f s (%s)\n", tool.name.c_str(), "spheres",
@@ -45,7 +59,7 @@ int track_spheres(const otrack::CameraModel& camera, const otrack::Tool& tool, o
 // Extract is ArucoExtract or AprilTagExtract: the same pose stage, windows and sinks.
 template <class Extract>
 int track_planar(const otrack::CameraModel& camera, const otrack::Tool& tool, otrack::VideoSource source,
-                 const std::string& tum, const std::string& csv, std::uint64_t max_frames, const char* method) {
+                 const std::string& tum, const std::string& csv, std::uint64_t max_frames, Range range, const char* method) {
   using otrack_examples::MaybeSink;
   MaybeSink<otrack::TumWriter> tum_sink;
   MaybeSink<otrack::CsvLog> csv_sink;
@@ -54,7 +68,12 @@ int track_planar(const otrack::CameraModel& camera, const otrack::Tool& tool, ot
   // The pose stage leaves the filter's prediction in `state`; the extractor searches the
   // window it predicts and falls back to the whole frame.
   otrack::TrackState state;
-  auto tracker = std::move(source) | Extract{tool, camera, {}, &state} | otrack::ArucoPose{tool, camera, {}, &state} |
+  otrack::ArucoPoseOptions options;
+  if (range.set()) {
+    options.min_depth_mm = range.min_mm;
+    options.max_depth_mm = range.max_mm;
+  }
+  auto tracker = std::move(source) | Extract{tool, camera, {}, &state} | otrack::ArucoPose{tool, camera, options, &state} |
                  otrack::Kalman{} | std::move(csv_sink) | std::move(tum_sink) | otrack_examples::RunSummary{};
   state.filter = &tracker.template stage<otrack::Kalman>();
   const auto report = tracker.run({}, {.max_frames = max_frames});
@@ -87,7 +106,20 @@ int main(int argc, char** argv) {
   app.add_option("--detector", detector,
                  "planar markers: aruco (OpenCV), apriltag (libapriltag), or auto (apriltag for AprilTag families)")
       ->check(CLI::IsMember({"auto", "aruco", "apriltag"}));
+  std::vector<double> range_mm;
+  app.add_option("--range", range_mm,
+                 "the tool's working range, mm from the camera: MIN MAX (sizes the sphere method's blob bounds and "
+                 "coarse grid; default 100 2000)")
+      ->expected(2);
   CLI11_PARSE(app, argc, argv);
+  Range range;
+  if (!range_mm.empty()) {
+    range = {range_mm[0], range_mm[1]};
+    if (!(range.min_mm > 0.0 && range.min_mm < range.max_mm)) {
+      std::fprintf(stderr, "otrack-track: --range %g %g: expected 0 < MIN < MAX (millimetres)\n", range.min_mm, range.max_mm);
+      return 2;
+    }
+  }
   // OpenCV warns when an image sequence ends; the end of the input is not a problem here.
   cv::utils::logging::setLogLevel(cv::utils::logging::LOG_LEVEL_ERROR);
 
@@ -97,18 +129,18 @@ int main(int argc, char** argv) {
     otrack::VideoSource source(input, fps);
     switch (tool.kind) {
       case otrack::MarkerKind::spheres:
-        return track_spheres(camera, tool, std::move(source), tum, csv, max_frames);
+        return track_spheres(camera, tool, std::move(source), tum, csv, max_frames, range);
       case otrack::MarkerKind::aruco: {
         const bool apriltag = detector == "apriltag" || (detector == "auto" && all_apriltag(tool));
 #ifdef OTRACK_HAS_APRILTAG
-        if (apriltag) return track_planar<otrack::AprilTagExtract>(camera, tool, std::move(source), tum, csv, max_frames, "apriltag");
+        if (apriltag) return track_planar<otrack::AprilTagExtract>(camera, tool, std::move(source), tum, csv, max_frames, range, "apriltag");
 #else
         if (apriltag && detector == "apriltag") {
           std::fprintf(stderr, "otrack-track: --detector apriltag: this build has no libapriltag (apt-get install libapriltag-dev, then rebuild)\n");
           return 2;
         }
 #endif
-        return track_planar<otrack::ArucoExtract>(camera, tool, std::move(source), tum, csv, max_frames, "aruco");
+        return track_planar<otrack::ArucoExtract>(camera, tool, std::move(source), tum, csv, max_frames, range, "aruco");
       }
     }
   } catch (const std::exception& e) {

@@ -73,6 +73,9 @@ if(TARGET otrack-track)
                         ${track} --camera /nonexistent/cam.yaml --tool ${data}/sphere_pointer.yaml --input x.mp4)
   otrack_expect_failure("otrack-track: bad tool file" "bad_tool.yaml:[0-9]+: key 'markers.radius'"
                         ${track} --camera ${data}/left_intrinsics.yml --tool ${data}/bad_tool.yaml --input x.mp4)
+  otrack_expect_failure("otrack-track: a range with MIN >= MAX" "--range 500 200: expected 0 < MIN < MAX"
+                        ${track} --camera ${data}/left_intrinsics.yml --tool ${data}/sphere_pointer.yaml --input x.mp4
+                        --range 500 200)
   otrack_expect_failure("otrack-track: missing input" "/nonexistent/clip.mp4"
                         ${track} --camera ${data}/left_intrinsics.yml --tool ${data}/sphere_pointer.yaml
                         --input /nonexistent/clip.mp4)
