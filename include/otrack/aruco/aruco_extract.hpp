@@ -147,7 +147,7 @@ class ArucoExtract {
           in_shrunk_window_->minMarkerLengthRatioOriginalImg = static_cast<float>(
               std::clamp(0.25 * window_.shortest_side() / std::max(roi.width, roi.height), 0.0, 1.0));
         detect_in(image, roi, shrunk_window_ ? in_shrunk_window_ : in_window_, out);
-        if (shrunk_window_ && (out.markers.size() < window_.facing_markers() || !subpix_in(image, roi, out))) {
+        if (shrunk_window_ && (out.markers.size() < window_.facing_markers() || !subpix_in(roi, out))) {
           // A marker facing the camera missed in the shrunk copy, or a corner far from
           // where the copy put it (cornerSubPix may have found a bit's corner): search the
           // window at full resolution instead.
@@ -193,16 +193,15 @@ class ArucoExtract {
     std::vector<int> markers;  // and their indices in Tool::aruco
   };
 
-  // cornerSubPix with the settings OpenCV's default mode uses, on the window's grey copy.
-  // False when a corner moved further than the shrunk copy's pixels can explain.
-  bool subpix_in(const cv::Mat& image, const cv::Rect& roi, MarkerObservations& out) {
+  // cornerSubPix with the settings OpenCV's default mode uses, on the grey copy of `roi` that
+  // detect_in() just made. False when a corner moved further than the shrunk copy's pixels
+  // can explain.
+  bool subpix_in(const cv::Rect& roi, MarkerObservations& out) {
     if (out.markers.empty()) return true;
     const double copy_px = 1.0 + (std::max(roi.width, roi.height) *
                                   static_cast<double>(in_shrunk_window_->minMarkerLengthRatioOriginalImg)) /
                                      in_shrunk_window_->minSideLengthCanonicalImg;  // OpenCV's shrink, inverted
     const double limit = 1.0 + copy_px;
-    if (image.channels() == 3) cv::cvtColor(image(roi), grey_, cv::COLOR_BGR2GRAY);
-    else grey_ = image(roi);
     const cv::TermCriteria stop(cv::TermCriteria::MAX_ITER | cv::TermCriteria::EPS, options_.subpix_max_iterations,
                                 options_.subpix_min_accuracy);
     for (MarkerCorners& m : out.markers) {
@@ -244,9 +243,13 @@ class ArucoExtract {
   // Runs the detector on image(roi) for every dictionary, keeping the tool's ids.
   void detect_in(const cv::Mat& image, const cv::Rect& roi, const cv::Ptr<cv::aruco::DetectorParameters>& params,
                  MarkerObservations& out, double scale = 1.0) {
+    // One grey copy of the searched region, for every dictionary and for subpix_in()
+    // (detectMarkers would make its own, with the same cvtColor, on every call).
     const cv::Mat view = roi.area() == image.size().area() ? image : image(roi);
+    if (view.channels() == 3) cv::cvtColor(view, grey_, cv::COLOR_BGR2GRAY);
+    else grey_ = view;
     for (const Group& g : groups_) {
-      cv::aruco::detectMarkers(view, g.dictionary, found_, ids_, params);
+      cv::aruco::detectMarkers(grey_, g.dictionary, found_, ids_, params);
       collect(g, roi, scale, out);
     }
   }
