@@ -10,7 +10,10 @@
 //   OpenCv<standard>   cv::aruco::detectMarkers on the whole frame, default mode
 //   OpenCv<aruco3>     the same with useAruco3Detection (OpenCV's fast mode)
 //   OtrackFull         otrack's full-frame search (a cold start): ArUco 3 mode with the
-//                      smallest marker at 5 % of the frame (ArucoExtractOptions' default)
+//                      smallest marker at 5 % of the frame, then the default mode when
+//                      ArUco 3 misses one of the tool's markers (ArucoExtractOptions' default)
+//   *Absent            the same frames with the marker painted over: ArUco 3 finds nothing,
+//                      so otrack's cold start falls back (what a lost tool costs per frame)
 //   OtrackWindow       otrack's steady-state tracking: the window predicted from the last
 //                      poses (extract + pose), full frame only when the window fails
 // and, where libapriltag is found, on the same motion with a tag36h11:
@@ -80,6 +83,23 @@ const Scene& tag_scene() {
   return s;
 }
 
+// The same frames with the marker painted over (a grey quad a quarter larger than it).
+const Scene& absent_scene() {
+  static const Scene s = [] {
+    Scene sc = scene();
+    for (std::size_t i = 0; i < sc.frames.size(); ++i) {
+      sc.frames[i] = sc.frames[i].clone();
+      cv::Point2d centre(0, 0);
+      for (const auto& c : sc.truth[i]) centre += c / 4.0;
+      std::array<cv::Point, 4> quad;
+      for (std::size_t k = 0; k < 4; ++k) quad[k] = centre + 1.25 * (sc.truth[i][k] - centre);
+      cv::fillConvexPoly(sc.frames[i], quad.data(), 4, cv::Scalar(128, 128, 128));
+    }
+    return sc;
+  }();
+  return s;
+}
+
 // Frame i of an endless play, forward then backward, so the motion never jumps.
 std::size_t ping_pong(std::size_t i, std::size_t n) {
   const std::size_t k = i % (2 * n - 2);
@@ -105,9 +125,9 @@ cv::Ptr<cv::aruco::DetectorParameters> subpix(bool aruco3) {
 
 enum class Mode { standard, aruco3 };
 
-template <Mode M>
+template <Mode M, bool Absent = false>
 struct OpenCv {
-  static const Scene& data() { return scene(); }
+  static const Scene& data() { return Absent ? absent_scene() : scene(); }
   static constexpr const char* kName = M == Mode::standard ? "OpenCV default mode" : "OpenCV aruco3 mode";
   cv::Ptr<cv::aruco::Dictionary> dict = cv::aruco::getPredefinedDictionary(cv::aruco::DICT_4X4_50);
   cv::Ptr<cv::aruco::DetectorParameters> params = subpix(M == Mode::aruco3);
@@ -145,9 +165,9 @@ otrack::ArucoExtractOptions options(otrack::CornerRefinement r) {
   return o;
 }
 
-template <otrack::CornerRefinement R>
+template <otrack::CornerRefinement R, bool Absent = false>
 struct OtrackFull {
-  static const Scene& data() { return scene(); }
+  static const Scene& data() { return Absent ? absent_scene() : scene(); }
   static constexpr const char* kName = R == otrack::CornerRefinement::subpix ? "otrack full frame" : "otrack full frame, edges";
   otrack::ArucoExtract extract{scene().tool, scene().camera, options(R)};
   bool windowed = false;
@@ -350,6 +370,14 @@ class RatioReporter : public benchmark::ConsoleReporter {
     std::printf("  OpenCV aruco3  / otrack full frame         %7.2f   (cold start: >= 1 is no slower than aruco3)\n",
                 ratio(aruco3, full));
     std::printf("  OpenCV default / otrack full frame         %7.2f\n", ratio(standard, full));
+    // The marker painted over: ArUco 3 misses, the cold start runs the default mode too.
+    const double absent_standard = t("BM_Aruco<OpenCv<Mode::standard, true>>"),
+                 absent_aruco3 = t("BM_Aruco<OpenCv<Mode::aruco3, true>>"),
+                 absent_full = t("BM_Aruco<OtrackFull<otrack::CornerRefinement::subpix, true>>");
+    std::printf("  tool absent: otrack full frame %.2f ms = OpenCV aruco3 %.2f + default %.2f ms (x %.2f of their sum);\n"
+                "               the fallback costs %.2f ms over ArUco 3 alone, %.2f ms over the default mode alone\n",
+                absent_full, absent_aruco3, absent_standard, ratio(absent_full, absent_aruco3 + absent_standard),
+                absent_full - absent_aruco3, absent_full - absent_standard);
     std::printf("  OpenCV default / otrack windows            %7.2f   (steady state: the issue asks >= 20)\n",
                 ratio(standard, window));
     std::printf("  OpenCV default / otrack windows, edges     %7.2f\n", ratio(standard, window_edges));
@@ -373,6 +401,9 @@ BENCHMARK_TEMPLATE(BM_Aruco, OpenCv<Mode::standard>)->Apply(rows);
 BENCHMARK_TEMPLATE(BM_Aruco, OpenCv<Mode::aruco3>)->Apply(rows);
 BENCHMARK_TEMPLATE(BM_Aruco, OtrackFull<otrack::CornerRefinement::subpix>)->Apply(rows);
 BENCHMARK_TEMPLATE(BM_Aruco, OtrackFull<otrack::CornerRefinement::edges>)->Apply(rows);
+BENCHMARK_TEMPLATE(BM_Aruco, OpenCv<Mode::standard, true>)->Apply(rows);
+BENCHMARK_TEMPLATE(BM_Aruco, OpenCv<Mode::aruco3, true>)->Apply(rows);
+BENCHMARK_TEMPLATE(BM_Aruco, OtrackFull<otrack::CornerRefinement::subpix, true>)->Apply(rows);
 BENCHMARK_TEMPLATE(BM_Aruco, OtrackWindow<otrack::CornerRefinement::subpix>)->Apply(rows);
 BENCHMARK_TEMPLATE(BM_Aruco, OtrackWindow<otrack::CornerRefinement::edges>)->Apply(rows);
 #ifdef OTRACK_BENCH_APRILTAG

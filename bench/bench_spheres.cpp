@@ -164,7 +164,7 @@ void BM_HandWritten(benchmark::State& state) {
 void BM_MottBaseline(benchmark::State& state) {
   const Scene& sc = scene(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
   mott::Pipeline pipeline(sc.tool, sc.camera, 4.0f);
-  run_rows(state, sc, [&](const otrack::BgrFrame& f) { return pipeline.execute(f.image.mat()).found; });
+  run_rows(state, sc, [&](const otrack::BgrFrame& f) { return pipeline.execute(f.image.mat(), f.stamp.timestamp).found; });
 }
 
 // The memory floor: one copy of the frame.

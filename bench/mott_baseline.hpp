@@ -14,6 +14,7 @@
 #include <opencv2/video/tracking.hpp>
 
 #include <otrack/core/camera.hpp>
+#include <otrack/core/pose.hpp>
 #include <otrack/core/tool.hpp>
 
 namespace mott {
@@ -117,25 +118,51 @@ class PnpRansacPose : public Module {
   cv::Mat K_, D_;
 };
 
+// MOTT's filter: a constant-velocity cv::KalmanFilter on the translation and the rotation
+// vector (state t, r and their rates; the measurement t, r), with the noise of a hand-held
+// tool: white-noise acceleration (500 mm/s², 5 rad/s², the same model as otrack's Kalman)
+// over the frames' own time steps, and the measurement noise of a PnP pose (1 mm, 0.01 rad).
+// Three things a correct one needs that a naive one lacks: the rotation vector is
+// continuous only away from |r| = pi (past it the same rotation is written with the
+// opposite axis), so each measured r is taken on the branch r/|r| (|r| + 2 pi k) nearest
+// the prediction; the state starts at the first measurement (and again after a loss of
+// more than `max_gap_s`), not at zero; and noise in physical units, not a fixed identity
+// that makes the filter lag a moving tool by centimetres.
 class KalmanFiltering : public Module {
  public:
-  KalmanFiltering() : kf_(12, 6, 0, CV_64F) {
+  explicit KalmanFiltering(double max_gap_s = 0.5) : kf_(12, 6, 0, CV_64F), max_gap_s_(max_gap_s) {
     cv::setIdentity(kf_.transitionMatrix);
     kf_.measurementMatrix = cv::Mat::zeros(6, 12, CV_64F);
     for (int i = 0; i < 6; ++i) kf_.measurementMatrix.at<double>(i, i) = 1.0;
-    cv::setIdentity(kf_.processNoiseCov, cv::Scalar::all(1e-2));
-    cv::setIdentity(kf_.measurementNoiseCov, cv::Scalar::all(1e-1));
-    cv::setIdentity(kf_.errorCovPost, cv::Scalar::all(1));
+    kf_.measurementNoiseCov = cv::Mat::zeros(6, 6, CV_64F);
+    for (int i = 0; i < 3; ++i) {
+      kf_.measurementNoiseCov.at<double>(i, i) = kTranslationSigma * kTranslationSigma;
+      kf_.measurementNoiseCov.at<double>(i + 3, i + 3) = kRotationSigma * kRotationSigma;
+    }
   }
   void execute(FrameData& d) override {
-    const double dt = 1.0 / 30.0;
+    if (!started_ || d.timestamp - seen_ > max_gap_s_) {
+      if (!d.found) return;
+      start(d);
+      return;
+    }
+    const double dt = d.timestamp > state_time_ ? d.timestamp - state_time_ : 1.0 / 30.0;
+    state_time_ = d.timestamp;
     for (int i = 0; i < 6; ++i) kf_.transitionMatrix.at<double>(i, i + 6) = dt;
-    kf_.predict();
-    if (!d.found) return;
+    set_process_noise(dt);
+    const cv::Mat predicted = kf_.predict();
+    if (!d.found) {  // the prediction becomes the state; no pose is reported
+      predicted.copyTo(kf_.statePost);
+      kf_.errorCovPre.copyTo(kf_.errorCovPost);
+      return;
+    }
+    seen_ = d.timestamp;
+    const cv::Vec3d r = nearest_branch(cv::Vec3d(d.rvec.at<double>(0), d.rvec.at<double>(1), d.rvec.at<double>(2)),
+                                       cv::Vec3d(predicted.at<double>(3), predicted.at<double>(4), predicted.at<double>(5)));
     cv::Mat z(6, 1, CV_64F);
     for (int i = 0; i < 3; ++i) {
       z.at<double>(i) = d.tvec.at<double>(i);
-      z.at<double>(i + 3) = d.rvec.at<double>(i);
+      z.at<double>(i + 3) = r[i];
     }
     const cv::Mat x = kf_.correct(z);
     for (int i = 0; i < 3; ++i) {
@@ -144,8 +171,52 @@ class KalmanFiltering : public Module {
     }
   }
 
+  // The rotation vector equivalent to r (same rotation) nearest to `near`.
+  static cv::Vec3d nearest_branch(const cv::Vec3d& r, const cv::Vec3d& near) {
+    const double angle = cv::norm(r);
+    if (angle < 1e-9) return r;
+    const cv::Vec3d axis = r / angle;
+    cv::Vec3d best = r;
+    for (int k = -2; k <= 2; ++k) {
+      const cv::Vec3d c = axis * (angle + 2.0 * CV_PI * k);
+      if (cv::norm(c - near) < cv::norm(best - near)) best = c;
+    }
+    return best;
+  }
+
  private:
+  void start(const FrameData& d) {
+    kf_.statePost = cv::Mat::zeros(12, 1, CV_64F);
+    for (int i = 0; i < 3; ++i) {
+      kf_.statePost.at<double>(i) = d.tvec.at<double>(i);
+      kf_.statePost.at<double>(i + 3) = d.rvec.at<double>(i);
+    }
+    // Known to the measurement noise; the rates unknown (about 1 m/s, a few rad/s).
+    kf_.errorCovPost = cv::Mat::zeros(12, 12, CV_64F);
+    for (int i = 0; i < 6; ++i) kf_.errorCovPost.at<double>(i, i) = kf_.measurementNoiseCov.at<double>(i, i);
+    for (int i = 6; i < 9; ++i) kf_.errorCovPost.at<double>(i, i) = 1e6;
+    for (int i = 9; i < 12; ++i) kf_.errorCovPost.at<double>(i, i) = 10.0;
+    started_ = true;
+    seen_ = state_time_ = d.timestamp;
+  }
+
+  // White-noise acceleration over dt, per axis: [dt^3/3 dt^2/2; dt^2/2 dt] * sigma^2.
+  void set_process_noise(double dt) {
+    kf_.processNoiseCov = cv::Mat::zeros(12, 12, CV_64F);
+    for (int i = 0; i < 6; ++i) {
+      const double a = i < 3 ? kTranslationAccel : kRotationAccel, q = a * a;
+      kf_.processNoiseCov.at<double>(i, i) = q * dt * dt * dt / 3.0;
+      kf_.processNoiseCov.at<double>(i, i + 6) = kf_.processNoiseCov.at<double>(i + 6, i) = q * dt * dt / 2.0;
+      kf_.processNoiseCov.at<double>(i + 6, i + 6) = q * dt;
+    }
+  }
+
+  static constexpr double kTranslationSigma = 1.0, kRotationSigma = 0.01;     // mm, rad
+  static constexpr double kTranslationAccel = 500.0, kRotationAccel = 5.0;    // mm/s², rad/s²
   cv::KalmanFilter kf_;
+  double max_gap_s_;
+  bool started_ = false;
+  double seen_ = 0.0, state_time_ = 0.0;  // of the last measurement, of the state
 };
 
 // MOTT's pipeline: a list of modules called in order, through virtual functions.
@@ -164,8 +235,9 @@ class Pipeline {
   Pipeline(const Pipeline&) = delete;
   Pipeline& operator=(const Pipeline&) = delete;
 
-  const FrameData& execute(const cv::Mat& image) {
+  const FrameData& execute(const cv::Mat& image, double timestamp) {
     data_.image = image;
+    data_.timestamp = timestamp;
     for (auto& m : modules_) m->execute(data_);
     return data_;
   }
@@ -174,5 +246,25 @@ class Pipeline {
   std::vector<std::unique_ptr<Module>> modules_;
   FrameData data_;
 };
+
+// The baseline's answer as otrack reports a pose, so that both run under the same metrics.
+inline otrack::ToolPose to_tool_pose(const FrameData& d, const otrack::Tool& tool, const otrack::Stamp& stamp) {
+  const int seen = static_cast<int>(d.centres.size());
+  const int needed = static_cast<int>(tool.spheres.points.size());
+  if (!d.found)
+    return otrack::ToolPose::lost(
+        stamp, seen < needed ? otrack::LostReason::too_few_markers : otrack::LostReason::no_consistent_match, seen);
+  otrack::ToolPose pose;
+  pose.stamp = stamp;
+  cv::Mat R;
+  cv::Rodrigues(d.rvec, R);
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) pose.T_camera_tool.matrix()(r, c) = R.at<double>(r, c);
+  pose.T_camera_tool.translation() = Eigen::Vector3d(d.tvec.at<double>(0), d.tvec.at<double>(1), d.tvec.at<double>(2));
+  pose.tip_camera = pose.T_camera_tool * tool.tip;
+  pose.markers_used = needed;
+  pose.lost_reason = otrack::LostReason::none;
+  return pose;
+}
 
 }  // namespace mott

@@ -85,26 +85,7 @@ class MottStage {
     time(m.contours, 1);
     time(m.pose, 2);
     time(m.filter, 3);
-    const mott::FrameData& d = m.data;
-    if (!d.found) {
-      const int seen = static_cast<int>(d.centres.size());
-      return otrack::ToolPose::lost(frame.stamp,
-                                    seen < 4 ? otrack::LostReason::too_few_markers : otrack::LostReason::no_consistent_match,
-                                    seen);
-    }
-    otrack::ToolPose pose;
-    pose.stamp = frame.stamp;
-    cv::Mat R;
-    cv::Rodrigues(d.rvec, R);
-    Eigen::Matrix3d rot;
-    for (int r = 0; r < 3; ++r)
-      for (int c = 0; c < 3; ++c) rot(r, c) = R.at<double>(r, c);
-    pose.T_camera_tool.linear() = rot;
-    pose.T_camera_tool.translation() = Eigen::Vector3d(d.tvec.at<double>(0), d.tvec.at<double>(1), d.tvec.at<double>(2));
-    pose.tip_camera = pose.T_camera_tool * tool_.tip;
-    pose.markers_used = static_cast<int>(tool_.spheres.points.size());
-    pose.lost_reason = otrack::LostReason::none;
-    return pose;
+    return mott::to_tool_pose(m.data, tool_, frame.stamp);
   }
 
   [[nodiscard]] std::vector<otrack::StageTiming> stage_timings() const {

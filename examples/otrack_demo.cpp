@@ -128,7 +128,7 @@ void speed(int repeats) {
       auto t0 = clock::now();
       tracker.process(f, [](const otrack::ToolPose&) {});
       auto t1 = clock::now();
-      baseline.execute(frames[i]);
+      baseline.execute(frames[i], f.stamp.timestamp);
       auto t2 = clock::now();
       ours.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
       theirs.push_back(std::chrono::duration<double, std::milli>(t2 - t1).count());
@@ -176,19 +176,7 @@ int main(int argc, char** argv) {
       std::shared_ptr<mott::Pipeline> pipeline;
       otrack::Tool tool;
       otrack::ToolPose process(const otrack::BgrFrame& f) {
-        const mott::FrameData& d = pipeline->execute(f.image.mat());
-        if (!d.found) return otrack::ToolPose::lost(f.stamp, otrack::LostReason::no_consistent_match);
-        otrack::ToolPose pose;
-        pose.stamp = f.stamp;
-        cv::Mat R;
-        cv::Rodrigues(d.rvec, R);
-        for (int r = 0; r < 3; ++r)
-          for (int c = 0; c < 3; ++c) pose.T_camera_tool.matrix()(r, c) = R.at<double>(r, c);
-        pose.T_camera_tool.translation() = Eigen::Vector3d(d.tvec.at<double>(0), d.tvec.at<double>(1), d.tvec.at<double>(2));
-        pose.tip_camera = pose.T_camera_tool * tool.tip;
-        pose.markers_used = 4;
-        pose.lost_reason = otrack::LostReason::none;
-        return pose;
+        return mott::to_tool_pose(pipeline->execute(f.image.mat(), f.stamp.timestamp), tool, f.stamp);
       }
     };
     otrack::SceneConfig short_scene = scene;  // half the scene keeps the demo quick

@@ -82,6 +82,13 @@ if(TARGET otrack-track)
 endif()
 otrack_add_test(test_threshold)
 otrack_add_test(test_aruco_method)
+# Real photographs of printed markers, from Debian's opencv-doc (scripts/deps installs it).
+otrack_add_test(test_real_images)
+# The MOTT-style baseline the demo and the benches compare against (bench/mott_baseline.hpp).
+otrack_add_test(test_mott_baseline opencv_video)
+target_include_directories(test_mott_baseline PRIVATE ${PROJECT_SOURCE_DIR}/bench)
+target_compile_options(test_mott_baseline PRIVATE -Wno-old-style-cast -Wno-conversion -Wno-shadow)
+target_compile_definitions(test_real_images PRIVATE OTRACK_OPENCV_DOC_DIR="/usr/share/doc/opencv-doc")
 if(TARGET otrack-track AND TARGET otrack-make-scene AND TARGET otrack-evaluate AND TARGET otrack::apriltag)
   add_test(NAME "otrack-track: an AprilTag recording, against its ground truth"
            COMMAND ${CMAKE_COMMAND} -DMAKE_SCENE=$<TARGET_FILE:otrack-make-scene> -DTRACK=$<TARGET_FILE:otrack-track>

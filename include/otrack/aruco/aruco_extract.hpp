@@ -9,12 +9,16 @@
 //   For `subpix` and `edges` the window is searched on a copy shrunk for the predicted
 //   marker size (OpenCV's ArUco 3 mode) and cornerSubPix places the corners on the
 //   full-resolution window with the default mode's settings.
-// - Full frame (a cold start, or the window found nothing): `FullFrame::aruco3` (the
-//   default) is OpenCV's ArUco 3 mode, thresholding a frame shrunk for the smallest marker
-//   expected and refining corners at full resolution (its corners match the default mode's
-//   to 0.006 px in bench_aruco); `standard` is the default mode; `decimated` finds
-//   candidates on a frame shrunk by `decimation`, then runs the default detector in a
-//   window around each (exact, but slower than aruco3 as measured).
+// - Full frame (a cold start, or the window found nothing): `FullFrame::aruco3_then_standard`
+//   (the default) is OpenCV's ArUco 3 mode first (a frame shrunk for the smallest marker
+//   expected, corners refined at full resolution: they match the default mode's to
+//   0.006 px in bench_aruco), then OpenCV's default mode whenever ArUco 3 found fewer of the
+//   tool's markers than the tool has. ArUco 3 alone misses real markers that the default
+//   mode finds, at any share (OpenCV's tutorial photographs: tests/test_real_images.cpp),
+//   so the fallback is what makes the cold start's recall the default mode's. `aruco3`
+//   alone and `standard` alone are there to compare; `decimated` finds candidates on a
+//   frame shrunk by `decimation`, then runs the default detector in a window around each
+//   (exact on rendered frames, slower than aruco3 as measured).
 //
 // Allocation: OpenCV's detectMarkers allocates internally (its candidate lists, the grey
 // and thresholded images); that is accepted. otrack's own buffers are kept in the stage
@@ -47,7 +51,7 @@ namespace otrack {
 // none, subpix, contour: OpenCV's own (CORNER_REFINE_*). edges: cornerSubPix, then the
 // corners from lines fitted to the square's edges (edge_refine.hpp), free of its bias.
 enum class CornerRefinement : std::uint8_t { none, subpix, contour, edges };
-enum class FullFrame : std::uint8_t { standard, aruco3, decimated };
+enum class FullFrame : std::uint8_t { standard, aruco3, aruco3_then_standard, decimated };
 
 struct ArucoExtractOptions {
   CornerRefinement refinement = CornerRefinement::edges;
@@ -70,8 +74,8 @@ struct ArucoExtractOptions {
   // the corners on the full-resolution window with the default mode's settings (so they
   // agree with it: bench_aruco).
   bool window_aruco3 = true;
-  FullFrame full_frame = FullFrame::aruco3;
-  // FullFrame::aruco3: the smallest marker expected, as a share of the frame's larger side
+  FullFrame full_frame = FullFrame::aruco3_then_standard;
+  // ArUco 3 mode: the smallest marker expected, as a share of the frame's larger side
   // (OpenCV's minMarkerLengthRatioOriginalImg; 0 would threshold the full frame, no faster).
   float aruco3_min_marker_share = 0.05f;
   int decimation = 3;              // FullFrame::decimated: shrink factor of the candidate search
@@ -105,6 +109,9 @@ class ArucoExtract {
     window_ = SearchWindow(tool, {options_.window_margin_px, options_.window_guard_px, options_.motion_margin,
                                   options_.max_window_share});
     fine_ = make_parameters(false);
+    // The default-mode passes leave corners unrefined, for subpix_relative() to refine them.
+    own_subpix_ = fine_->cornerRefinementMethod == cv::aruco::CORNER_REFINE_SUBPIX;
+    if (own_subpix_) fine_->cornerRefinementMethod = cv::aruco::CORNER_REFINE_NONE;
     in_window_ = make_parameters(false);
     if (options_.window_threshold_px > 0)
       in_window_->adaptiveThreshWinSizeMin = in_window_->adaptiveThreshWinSizeMax = options_.window_threshold_px;
@@ -114,7 +121,9 @@ class ArucoExtract {
     in_shrunk_window_->adaptiveThreshWinSizeMin = in_window_->adaptiveThreshWinSizeMin;
     in_shrunk_window_->adaptiveThreshWinSizeMax = in_window_->adaptiveThreshWinSizeMax;
     in_shrunk_window_->cornerRefinementMethod = cv::aruco::CORNER_REFINE_NONE;
-    coarse_ = make_parameters(options_.full_frame == FullFrame::aruco3);
+    coarse_ = make_parameters(options_.full_frame == FullFrame::aruco3 ||
+                              options_.full_frame == FullFrame::aruco3_then_standard);
+    tool_markers_ = tool.aruco.size();
     if (options_.full_frame == FullFrame::decimated) coarse_->cornerRefinementMethod = cv::aruco::CORNER_REFINE_NONE;
   }
 
@@ -123,9 +132,11 @@ class ArucoExtract {
   [[nodiscard]] cv::aruco::DetectorParameters& parameters() { return *fine_; }
   void set_track_state(const TrackState* state) { state_ = state; }
 
-  // Counters since construction: frames answered from a window, from the full frame.
+  // Counters since construction: frames answered from a window, from the full frame, and
+  // full-frame searches that fell back from ArUco 3 to the default mode.
   [[nodiscard]] std::size_t window_frames() const { return window_frames_; }
   [[nodiscard]] std::size_t full_frames() const { return full_frames_; }
+  [[nodiscard]] std::size_t fallback_frames() const { return fallback_frames_; }
   // The last window searched (empty when the full frame was).
   [[nodiscard]] const cv::Rect& last_window() const { return window_.rect(); }
 
@@ -275,9 +286,25 @@ class ArucoExtract {
 
   void detect_full(const cv::Mat& image, MarkerObservations& out) {
     const cv::Rect full(0, 0, image.cols, image.rows);
-    if (options_.full_frame != FullFrame::decimated || options_.decimation <= 1) {
-      detect_in(image, full, options_.full_frame == FullFrame::aruco3 ? coarse_ : fine_, out);
-      return;
+    switch (options_.full_frame) {
+      case FullFrame::standard: detect_fine(image, full, out); return;
+      case FullFrame::aruco3: detect_in(image, full, coarse_, out); return;
+      case FullFrame::aruco3_then_standard:
+        detect_in(image, full, coarse_, out);
+        if (out.markers.size() < tool_markers_) {
+          const Stamp stamp = out.stamp;
+          out = MarkerObservations{};
+          out.stamp = stamp;
+          ++fallback_frames_;
+          detect_fine(image, full, out);
+        }
+        return;
+      case FullFrame::decimated:
+        if (options_.decimation <= 1) {
+          detect_fine(image, full, out);
+          return;
+        }
+        break;
     }
     // Candidates on the shrunk frame, then the default detector around each one.
     const double s = options_.decimation;
@@ -300,12 +327,7 @@ class ArucoExtract {
                                     cv::Point(static_cast<int>(std::ceil(x1 + m)), static_cast<int>(std::ceil(y1 + m)))) &
                            full;
       MarkerObservations fine;
-      const cv::Mat view = image(roi);
-      for (const Group& g : groups_) {
-        if (g.dictionary_id != groups_[group_of(c.marker)].dictionary_id) continue;
-        cv::aruco::detectMarkers(view, g.dictionary, found_, ids_, fine_);
-        collect(g, roi, 1.0, fine);
-      }
+      detect_fine(image, roi, fine);
       for (const MarkerCorners& f : fine.markers)
         if (f.marker == c.marker) {
           out.markers.push_back(f);
@@ -313,6 +335,30 @@ class ArucoExtract {
         }
     }
   }
+
+  // The default mode, corners refined by cornerSubPix in a window sized for each marker,
+  // as OpenCV 4.7 does (relativeCornerRefinmentWinSize): a fixed 11 px window on a 15 px
+  // marker reaches across it and pulls corners onto the neighbouring squares of a ChArUco
+  // board (OpenCV's screen_charuco.jpg: up to 2.7 px RMS against 0.3 px).
+  void detect_fine(const cv::Mat& image, const cv::Rect& roi, MarkerObservations& out) {
+    detect_in(image, roi, fine_, out);
+    if (!own_subpix_) return;
+    const cv::TermCriteria stop(cv::TermCriteria::MAX_ITER | cv::TermCriteria::EPS, options_.subpix_max_iterations,
+                                options_.subpix_min_accuracy);
+    for (MarkerCorners& m : out.markers) {
+      double perimeter = 0.0;
+      for (std::size_t k = 0; k < 4; ++k) perimeter += (m.corners[(k + 1) % 4] - m.corners[k]).norm();
+      const double module_px = 0.25 * perimeter / cells_[static_cast<std::size_t>(m.marker)];
+      const int w = std::clamp(static_cast<int>(kRelativeSubpixWindow * module_px), 1, options_.subpix_window);
+      for (std::size_t k = 0; k < 4; ++k)
+        points_[k] = cv::Point2f(static_cast<float>(m.corners[k].x() - roi.x), static_cast<float>(m.corners[k].y() - roi.y));
+      cv::Mat pts(4, 1, CV_32FC2, points_.data());
+      cv::cornerSubPix(grey_, pts, cv::Size(w, w), cv::Size(-1, -1), stop);
+      for (std::size_t k = 0; k < 4; ++k) m.corners[k] = {double{points_[k].x} + roi.x, double{points_[k].y} + roi.y};
+    }
+  }
+  // OpenCV 4.7's default: the half window, in marker modules (cells).
+  static constexpr double kRelativeSubpixWindow = 0.3;
 
   [[nodiscard]] std::size_t group_of(int marker) const {
     for (std::size_t g = 0; g < groups_.size(); ++g)
@@ -332,8 +378,10 @@ class ArucoExtract {
   cv::Mat small_, grey_;
   std::array<cv::Point2f, 4> points_{};
   bool shrunk_window_ = false;
+  bool own_subpix_ = false;
   SearchWindow window_;
-  std::size_t window_frames_ = 0, full_frames_ = 0;
+  std::size_t tool_markers_ = 0;
+  std::size_t window_frames_ = 0, full_frames_ = 0, fallback_frames_ = 0;
 };
 static_assert(MarkerExtractor<ArucoExtract, Frame<Bgr8>>);
 static_assert(MarkerExtractor<ArucoExtract, Frame<Gray8>>);

@@ -140,18 +140,29 @@ class ArucoPose {
       solutions = 0;
     }
     if (solutions <= 0) return ToolPose::lost(obs.stamp, LostReason::no_consistent_match, seen);
-    for (int s = 0; s < std::min(solutions, 2); ++s) {
-      const auto su = static_cast<std::size_t>(s);
-      const cv::Vec3d r(rvecs_[su].ptr<double>()), t(tvecs_[su].ptr<double>());
-      Eigen::Isometry3d T_camera_marker = Eigen::Isometry3d::Identity();
-      T_camera_marker.linear() = detail::so3_exp(Eigen::Vector3d(r[0], r[1], r[2]));
-      T_camera_marker.translation() = Eigen::Vector3d(t[0], t[1], t[2]);
-      Candidate& c = cand_[su];
-      c.T = T_camera_marker * T_tool_marker_[bi].inverse();
-      c.rms = refine(c.T, c.JtJ);
-      c.valid = std::isfinite(c.rms);
-    }
+    for (int s = 0; s < std::min(solutions, 2); ++s) start_candidate(cand_[static_cast<std::size_t>(s)], bi, s);
     if (cand_[1].valid && cand_[1].rms < cand_[0].rms) std::swap(cand_[0], cand_[1]);
+    // OpenCV 4.6's IPPE_SQUARE fails on a square seen exactly face-on, where its two
+    // solutions meet: NaN, or poses pixels off that no refinement repairs (OpenCV's
+    // rendered tutorial boards are such squares). SQPnP is exact there: when IPPE's best
+    // does not fit, SQPnP's solution, refined, takes its place if it fits better.
+    if (!cand_[0].valid || cand_[0].rms > 0.5 * options_.max_rms_px) {
+      rvecs_.clear();
+      tvecs_.clear();
+      int sq = 0;
+      try {
+        sq = cv::solvePnPGeneric(obj_mat, img_mat, cv::Matx33d::eye(), cv::noArray(), rvecs_, tvecs_, false,
+                                 cv::SOLVEPNP_SQPNP);
+      } catch (const cv::Exception&) {
+        sq = 0;
+      }
+      Candidate c;
+      if (sq > 0) start_candidate(c, bi, 0);
+      if (c.valid && c.rms < cand_[0].rms) {
+        cand_[1] = cand_[0];
+        cand_[0] = c;
+      }
+    }
     if (!cand_[0].valid) return ToolPose::lost(obs.stamp, LostReason::no_consistent_match, seen);
 
     int chosen = choose(obs.stamp.timestamp);
@@ -175,6 +186,19 @@ class ArucoPose {
     const double sigma = std::max(options_.pixel_sigma, best.rms * std::sqrt(2.0 * n_pts / dof));
     pose.covariance = (best.JtJ + 1e-12 * Eigen::Matrix<double, 6, 6>::Identity()).inverse() * sigma * sigma;
     return pose;
+  }
+
+  // Candidate from solution s of rvecs_/tvecs_ (marker bi's pose), refined on every corner.
+  void start_candidate(Candidate& c, std::size_t bi, int s) {
+    const auto su = static_cast<std::size_t>(s);
+    if (!cv::checkRange(rvecs_[su]) || !cv::checkRange(tvecs_[su])) return;  // NaN: not a candidate
+    const cv::Vec3d r(rvecs_[su].ptr<double>()), t(tvecs_[su].ptr<double>());
+    Eigen::Isometry3d T_camera_marker = Eigen::Isometry3d::Identity();
+    T_camera_marker.linear() = detail::so3_exp(Eigen::Vector3d(r[0], r[1], r[2]));
+    T_camera_marker.translation() = Eigen::Vector3d(t[0], t[1], t[2]);
+    c.T = T_camera_marker * T_tool_marker_[bi].inverse();
+    c.rms = refine(c.T, c.JtJ);
+    c.valid = std::isfinite(c.rms);
   }
 
   static double angle_between(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b) {
