@@ -13,6 +13,7 @@
 #include <vector>
 
 #include <opencv2/core/utility.hpp>
+#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include <otrack/otrack.hpp>
@@ -167,6 +168,33 @@ void BM_MottBaseline(benchmark::State& state) {
   run_rows(state, sc, [&](const otrack::BgrFrame& f) { return pipeline.execute(f.image.mat(), f.stamp.timestamp).found; });
 }
 
+// The hand-written row as otrack-track meets it: each frame is first decoded from PNG (as
+// otrack-make-scene writes recordings), untimed, as VideoSource does before the frame's
+// arrival. The decoder's working set (its buffers, zlib's window, the frame it writes)
+// evicts the tracker's tables and state from the caches between frames.
+void BM_AfterDecode(benchmark::State& state) {
+  const Scene& sc = scene(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
+  std::vector<std::vector<std::uint8_t>> png(sc.frames.size());
+  for (std::size_t i = 0; i < sc.frames.size(); ++i) cv::imencode(".png", sc.frames[i], png[i]);
+  auto threshold = Hsv::make(sc);
+  otrack::Blobs blobs{limits(sc, 0)};
+  otrack::SpherePose pose{sc.tool, sc.camera, pose_options()};
+  otrack::Kalman kalman;
+  cv::Mat image;
+  std::uint64_t i = 0, tracked = 0;
+  for (auto _ : state) {
+    state.PauseTiming();
+    cv::imdecode(png[i % png.size()], cv::IMREAD_COLOR, &image);
+    state.ResumeTiming();
+    const otrack::ToolPose p = kalman.process(pose.process(blobs.process_fused(frame_of(image, i), threshold)));
+    benchmark::DoNotOptimize(p);
+    tracked += p.tracked() ? 1 : 0;
+    ++i;
+  }
+  state.counters["tracked_%"] = 100.0 * static_cast<double>(tracked) / static_cast<double>(std::max<std::uint64_t>(i, 1));
+  state.SetLabel(std::to_string(sc.camera.width()) + "x" + std::to_string(sc.camera.height()));
+}
+
 // The memory floor: one copy of the frame.
 void BM_Memcpy(benchmark::State& state) {
   const Scene& sc = scene(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
@@ -205,6 +233,10 @@ class RatioReporter : public benchmark::ConsoleReporter {
       };
       const double fused = t("BM_Spheres<Otrack<Hsv, 0, true>>");
       auto ratio = [](double a, double b) { return b > 0 ? a / b : 0.0; };
+      if (const double after = t("BM_AfterDecode"); after > 0)
+        std::printf("%-11s after a PNG decode / hot: %.2f (%.3f ms against %.3f ms: otrack-track's situation)\n",
+                    (std::to_string(w) + "x" + std::to_string(h)).c_str(), ratio(after, t("BM_HandWritten<Hsv, 0>")),
+                    after, t("BM_HandWritten<Hsv, 0>"));
       std::printf("%-11s %14.2f %14.2f %14.2f %14.3f %14.2f\n", (std::to_string(w) + "x" + std::to_string(h)).c_str(),
                   ratio(t("BM_MottBaseline"), fused), ratio(fused, t("BM_Memcpy")),
                   ratio(t("BM_Spheres<Otrack<Hsv, 1, false>>"), fused),
@@ -229,6 +261,7 @@ BENCHMARK_TEMPLATE(BM_Spheres, Otrack<Hsv, 0, true>)->Apply(resolutions);
 BENCHMARK_TEMPLATE(BM_Spheres, Otrack<Yuv, 1, false>)->Apply(resolutions);
 BENCHMARK_TEMPLATE(BM_Spheres, Otrack<Yuv, 0, true>)->Apply(resolutions);
 BENCHMARK_TEMPLATE(BM_HandWritten, Hsv, 0)->Apply(resolutions);
+BENCHMARK(BM_AfterDecode)->Args({1920, 1080})->Unit(benchmark::kMillisecond);
 
 int main(int argc, char** argv) {
   cv::setNumThreads(1);  // one thread, for every row
