@@ -35,6 +35,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include <otrack/aruco.hpp>
+#include <otrack/sources/memory_source.hpp>
 #ifdef OTRACK_BENCH_APRILTAG
 #include <otrack/apriltag.hpp>
 #endif
@@ -182,18 +183,51 @@ template <otrack::CornerRefinement R>
 struct OtrackWindow {
   static const Scene& data() { return scene(); }
   static constexpr const char* kName = R == otrack::CornerRefinement::subpix ? "otrack windows" : "otrack windows, edges";
-  std::unique_ptr<otrack::TrackState> state = std::make_unique<otrack::TrackState>();
-  otrack::ArucoExtract extract{scene().tool, scene().camera, options(R), state.get()};
-  otrack::ArucoPose pose{scene().tool, scene().camera, {}, state.get()};
+  otrack::ArucoExtract extract{scene().tool, scene().camera, options(R)};
+  otrack::ArucoPose pose{scene().tool, scene().camera};
   bool windowed = false;
   void run(cv::Mat& frame, std::size_t i, Detected& out) {
     otrack::Frame<otrack::Bgr8> f{otrack::ImageView<otrack::Bgr8>::from(frame), {}};
     f.stamp.sequence = i;
     f.stamp.timestamp = static_cast<double>(i) / 30.0;
-    const auto obs = extract.process(f);
+    const auto obs = extract.process(f, pose);  // feedback: the pose stage's last poses
     windowed = obs.windowed;
     benchmark::DoNotOptimize(pose.process(obs));
     copy(obs, out);
+  }
+};
+
+// The whole method with feedback, extract | pose | Kalman, the filter's prediction fed to
+// the extractor's windows and the pose stage's choice: as a pipeline (aruco_tracker), and
+// the same three stages called by hand. The ratio is what the pipeline's feedback costs.
+struct OtrackMethodPipeline {
+  static const Scene& data() { return scene(); }
+  static constexpr const char* kName = "otrack method, pipeline";
+  decltype(otrack::aruco_tracker(otrack::MemorySource<otrack::Bgr8>{{}}, scene().camera, scene().tool)) tracker =
+      otrack::aruco_tracker(otrack::MemorySource<otrack::Bgr8>{{}}, scene().camera, scene().tool);
+  bool windowed = false;
+  void run(cv::Mat& frame, std::size_t i, Detected& out) {
+    otrack::Frame<otrack::Bgr8> f{otrack::ImageView<otrack::Bgr8>::from(frame), {}};
+    f.stamp.sequence = i;
+    f.stamp.timestamp = static_cast<double>(i) / 30.0;
+    tracker.process(f, [](const otrack::ToolPose& p) { benchmark::DoNotOptimize(p); });
+    out.ids.assign(1, 7);
+  }
+};
+struct OtrackMethodByHand {
+  static const Scene& data() { return scene(); }
+  static constexpr const char* kName = "otrack method, by hand";
+  otrack::ArucoExtract extract{scene().tool, scene().camera};
+  otrack::ArucoPose pose{scene().tool, scene().camera};  // its default range is aruco_tracker's
+  otrack::Kalman kalman;
+  bool windowed = false;
+  void run(cv::Mat& frame, std::size_t i, Detected& out) {
+    otrack::Frame<otrack::Bgr8> f{otrack::ImageView<otrack::Bgr8>::from(frame), {}};
+    f.stamp.sequence = i;
+    f.stamp.timestamp = static_cast<double>(i) / 30.0;
+    const auto obs = extract.process(f, kalman);
+    benchmark::DoNotOptimize(kalman.process(pose.process(obs, kalman)));
+    out.ids.assign(1, 7);
   }
 };
 
@@ -255,15 +289,14 @@ struct OtrackAprilTagFull {
 struct OtrackAprilTagWindow {
   static constexpr const char* kName = "otrack AprilTag windows";
   static const Scene& data() { return tag_scene(); }
-  std::unique_ptr<otrack::TrackState> state = std::make_unique<otrack::TrackState>();
-  otrack::AprilTagExtract extract{tag_scene().tool, tag_scene().camera, {}, state.get()};
-  otrack::ArucoPose pose{tag_scene().tool, tag_scene().camera, {}, state.get()};
+  otrack::AprilTagExtract extract{tag_scene().tool, tag_scene().camera};
+  otrack::ArucoPose pose{tag_scene().tool, tag_scene().camera};
   bool windowed = false;
   void run(cv::Mat& frame, std::size_t i, Detected& out) {
     otrack::Frame<otrack::Bgr8> f{otrack::ImageView<otrack::Bgr8>::from(frame), {}};
     f.stamp.sequence = i;
     f.stamp.timestamp = static_cast<double>(i) / 30.0;
-    const auto obs = extract.process(f);
+    const auto obs = extract.process(f, pose);  // feedback: the pose stage's last poses
     windowed = obs.windowed;
     benchmark::DoNotOptimize(pose.process(obs));
     copy(obs, out);
@@ -381,6 +414,9 @@ class RatioReporter : public benchmark::ConsoleReporter {
     std::printf("  OpenCV default / otrack windows            %7.2f   (steady state: the issue asks >= 20)\n",
                 ratio(standard, window));
     std::printf("  OpenCV default / otrack windows, edges     %7.2f\n", ratio(standard, window_edges));
+    const double by_pipeline = t("BM_Aruco<OtrackMethodPipeline>"), by_hand = t("BM_Aruco<OtrackMethodByHand>");
+    std::printf("  method with feedback: pipeline / by hand  %7.3f   (what the pipeline's feedback costs: the issue asks within 2 %%)\n",
+                ratio(by_pipeline, by_hand));
     const double lib = t("BM_Aruco<LibAprilTag>"), tag_full = t("BM_Aruco<OtrackAprilTagFull>"),
                  tag_window = t("BM_Aruco<OtrackAprilTagWindow>");
     if (lib > 0) {
@@ -406,6 +442,8 @@ BENCHMARK_TEMPLATE(BM_Aruco, OpenCv<Mode::aruco3, true>)->Apply(rows);
 BENCHMARK_TEMPLATE(BM_Aruco, OtrackFull<otrack::CornerRefinement::subpix, true>)->Apply(rows);
 BENCHMARK_TEMPLATE(BM_Aruco, OtrackWindow<otrack::CornerRefinement::subpix>)->Apply(rows);
 BENCHMARK_TEMPLATE(BM_Aruco, OtrackWindow<otrack::CornerRefinement::edges>)->Apply(rows);
+BENCHMARK_TEMPLATE(BM_Aruco, OtrackMethodByHand)->Apply(rows);
+BENCHMARK_TEMPLATE(BM_Aruco, OtrackMethodPipeline)->Apply(rows);
 #ifdef OTRACK_BENCH_APRILTAG
 BENCHMARK_TEMPLATE(BM_Aruco, LibAprilTag)->Apply(rows);
 BENCHMARK_TEMPLATE(BM_Aruco, OtrackAprilTagFull)->Apply(rows);

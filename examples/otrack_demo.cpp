@@ -69,12 +69,11 @@ otrack::SpherePoseOptions working_range() {
   return o;
 }
 
-// The sphere method, written down as a type.
+// The sphere method (otrack::sphere_tracker: HsvThreshold | Blobs | SpherePose | Kalman)
+// on a scene, for the scenes' working range.
 auto sphere_tracker(otrack::SceneConfig scene) {
-  const otrack::Tool tool = scene.tools.at(0);
-  const otrack::CameraModel camera = scene.rig.at(0);
-  return otrack::SyntheticSource{scene} | otrack::HsvThreshold{tool.spheres.color} |
-         otrack::Blobs{otrack::sphere_blob_limits(tool, camera, working_range())} | otrack::SpherePose{tool, camera, working_range()} | otrack::Kalman{};
+  return otrack::sphere_tracker(otrack::SyntheticSource{scene}, scene.rig.at(0), scene.tools.at(0),
+                                {.range = {200.0, 500.0}});
 }
 
 void accuracy(const char* preset, const char* what) {
@@ -93,11 +92,8 @@ void accuracy_aruco() {
   const otrack::SceneConfig scene = otrack::scene_preset("aruco");
   const otrack::Tool tool = scene.tools.at(0);
   const otrack::CameraModel camera = scene.rig.at(0);
-  otrack::TrackState state;
-  auto tracker = otrack::SyntheticSource{scene} | otrack::ArucoExtract{tool, camera, {}, &state} |
-                 otrack::ArucoPose{tool, camera, {}, &state} | otrack::Kalman{} | TruthScore(&scene) |
+  auto tracker = otrack::aruco_tracker(otrack::SyntheticSource{scene}, camera, tool) | TruthScore(&scene) |
                  otrack_examples::RunSummary{};
-  state.filter = &tracker.stage<otrack::Kalman>();
   tracker.run();
   std::printf("\nscene 'aruco' (a 50 mm ArUco marker, tracked by ArucoExtract | ArucoPose | Kalman): %dx%d, %llu frames\n",
               camera.width(), camera.height(), static_cast<unsigned long long>(scene.frame_count));

@@ -3,9 +3,10 @@
 //   otrack-track --camera camera.yaml --tool tool.yaml --input session.mp4
 //                --tum out.tum --csv out.csv [--range 200 500]
 //
-// The method follows from the tool file's marker kind. Planar markers are found by OpenCV's
-// ArUco detector, or by libapriltag (--detector apriltag; the default for tools whose
-// markers are all AprilTag families, which OpenCV 4.6 decodes poorly).
+// The method follows from the tool file's marker kind: otrack::sphere_tracker, or for
+// planar markers otrack::aruco_tracker (OpenCV's ArUco detector) or otrack::apriltag_tracker
+// (libapriltag: --detector apriltag, and the default where otrack::planar_detector_for says
+// so, for tools whose markers are all AprilTag families, which OpenCV 4.6 decodes poorly).
 #include <algorithm>
 #include <cstdio>
 #include <exception>
@@ -25,57 +26,15 @@
 
 namespace {
 
-// The tool's working range (mm from the camera) for the pose stages; empty: their defaults.
+// The tool's working range (mm from the camera); unset: the method's default.
 struct Range {
   double min_mm = 0.0, max_mm = 0.0;
   [[nodiscard]] bool set() const { return max_mm > 0.0; }
 };
 
-int track_spheres(const otrack::CameraModel& camera, const otrack::Tool& tool, otrack::VideoSource source,
-                  const std::string& tum, const std::string& csv, std::uint64_t max_frames, Range range) {
-  using otrack_examples::MaybeSink;
-  MaybeSink<otrack::TumWriter> tum_sink;
-  MaybeSink<otrack::CsvLog> csv_sink;
-  if (!tum.empty()) tum_sink.sink.emplace(tum);
-  if (!csv.empty()) csv_sink.sink.emplace(csv);
-
-  // The range sizes the blob bounds and the coarse grid: the nearer the far end, the
-  // coarser the grid and the faster the frame.
-  otrack::SpherePoseOptions options;
-  if (range.set()) {
-    options.min_depth_mm = range.min_mm;
-    options.max_depth_mm = range.max_mm;
-  }
-  auto tracker = std::move(source) | otrack::HsvThreshold{tool.spheres.color} |
-                 otrack::Blobs{otrack::sphere_blob_limits(tool, camera, options)} | otrack::SpherePose{tool, camera, options} |
-                 otrack::Kalman{} | std::move(csv_sink) | std::move(tum_sink) | otrack_examples::RunSummary{};
-  const auto report = tracker.run({}, {.max_frames = max_frames});
-  std::printf("otrack-track: %s, %s: %llu frames in %.2f s (%s)\n", tool.name.c_str(), "spheres",
-              static_cast<unsigned long long>(report.frames), report.seconds, otrack::to_string(report.reason));
-  tracker.stage<otrack_examples::RunSummary>().print();
-  return 0;
-}
-
-// Extract is ArucoExtract or AprilTagExtract: the same pose stage, windows and sinks.
-template <class Extract>
-int track_planar(const otrack::CameraModel& camera, const otrack::Tool& tool, otrack::VideoSource source,
-                 const std::string& tum, const std::string& csv, std::uint64_t max_frames, Range range, const char* method) {
-  using otrack_examples::MaybeSink;
-  MaybeSink<otrack::TumWriter> tum_sink;
-  MaybeSink<otrack::CsvLog> csv_sink;
-  if (!tum.empty()) tum_sink.sink.emplace(tum);
-  if (!csv.empty()) csv_sink.sink.emplace(csv);
-  // The pose stage leaves the filter's prediction in `state`; the extractor searches the
-  // window it predicts and falls back to the whole frame.
-  otrack::TrackState state;
-  otrack::ArucoPoseOptions options;
-  if (range.set()) {
-    options.min_depth_mm = range.min_mm;
-    options.max_depth_mm = range.max_mm;
-  }
-  auto tracker = std::move(source) | Extract{tool, camera, {}, &state} | otrack::ArucoPose{tool, camera, options, &state} |
-                 otrack::Kalman{} | std::move(csv_sink) | std::move(tum_sink) | otrack_examples::RunSummary{};
-  state.filter = &tracker.template stage<otrack::Kalman>();
+// Any tracker (a method from otrack/methods/, then the sinks): runs it and prints its summary.
+template <class Tracker>
+int run(Tracker tracker, const otrack::Tool& tool, const char* method, std::uint64_t max_frames) {
   const auto report = tracker.run({}, {.max_frames = max_frames});
   std::printf("otrack-track: %s, %s: %llu frames in %.2f s (%s)\n", tool.name.c_str(), method,
               static_cast<unsigned long long>(report.frames), report.seconds, otrack::to_string(report.reason));
@@ -83,9 +42,17 @@ int track_planar(const otrack::CameraModel& camera, const otrack::Tool& tool, ot
   return 0;
 }
 
-bool all_apriltag(const otrack::Tool& tool) {
-  return std::all_of(tool.aruco.begin(), tool.aruco.end(),
-                     [](const otrack::ArucoMarker& m) { return m.dictionary.rfind("DICT_APRILTAG_", 0) == 0; });
+// The method's pipeline followed by the sinks the command line asked for.
+template <class Method>
+int track(Method method, const otrack::Tool& tool, const char* name, const std::string& tum, const std::string& csv,
+          std::uint64_t max_frames) {
+  using otrack_examples::MaybeSink;
+  MaybeSink<otrack::TumWriter> tum_sink;
+  MaybeSink<otrack::CsvLog> csv_sink;
+  if (!tum.empty()) tum_sink.sink.emplace(tum);
+  if (!csv.empty()) csv_sink.sink.emplace(csv);
+  return run(std::move(method) | std::move(csv_sink) | std::move(tum_sink) | otrack_examples::RunSummary{}, tool, name,
+             max_frames);
 }
 
 }  // namespace
@@ -128,19 +95,33 @@ int main(int argc, char** argv) {
     const auto tool = otrack::load_tool(tool_path);
     otrack::VideoSource source(input, fps);
     switch (tool.kind) {
-      case otrack::MarkerKind::spheres:
-        return track_spheres(camera, tool, std::move(source), tum, csv, max_frames, range);
+      case otrack::MarkerKind::spheres: {
+        // The range sizes the blob bounds and the coarse grid: the nearer the far end, the
+        // coarser the grid and the faster the frame.
+        otrack::SphereMethodOptions options;
+        if (range.set()) options.range = {range.min_mm, range.max_mm};
+        return track(otrack::sphere_tracker(std::move(source), camera, tool, options), tool, "spheres", tum, csv,
+                     max_frames);
+      }
       case otrack::MarkerKind::aruco: {
-        const bool apriltag = detector == "apriltag" || (detector == "auto" && all_apriltag(tool));
+        const bool apriltag = detector == "apriltag" ||
+                              (detector == "auto" && otrack::planar_detector_for(tool) == otrack::PlanarDetector::apriltag);
 #ifdef OTRACK_HAS_APRILTAG
-        if (apriltag) return track_planar<otrack::AprilTagExtract>(camera, tool, std::move(source), tum, csv, max_frames, range, "apriltag");
+        if (apriltag) {
+          otrack::AprilTagMethodOptions options;
+          if (range.set()) options.range = {range.min_mm, range.max_mm};
+          return track(otrack::apriltag_tracker(std::move(source), camera, tool, options), tool, "apriltag", tum, csv,
+                       max_frames);
+        }
 #else
         if (apriltag && detector == "apriltag") {
           std::fprintf(stderr, "otrack-track: --detector apriltag: this build has no libapriltag (apt-get install libapriltag-dev, then rebuild)\n");
           return 2;
         }
 #endif
-        return track_planar<otrack::ArucoExtract>(camera, tool, std::move(source), tum, csv, max_frames, range, "aruco");
+        otrack::ArucoMethodOptions options;
+        if (range.set()) options.range = {range.min_mm, range.max_mm};
+        return track(otrack::aruco_tracker(std::move(source), camera, tool, options), tool, "aruco", tum, csv, max_frames);
       }
     }
   } catch (const std::exception& e) {

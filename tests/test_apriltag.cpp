@@ -27,19 +27,17 @@ otrack::SceneConfig tag_scene(int id = 3) {
   return scene;
 }
 
-auto tracker(const otrack::SceneConfig& scene, otrack::TrackState* state, otrack::AprilTagExtractOptions xo = {}) {
+auto tracker(const otrack::SceneConfig& scene, otrack::AprilTagExtractOptions xo = {}) {
   const auto& tool = scene.tools[0];
   const auto& cam = scene.rig[0];
-  return otrack::SyntheticSource{scene} | otrack::AprilTagExtract{tool, cam, xo, state} |
-         otrack::ArucoPose{tool, cam, {}, state};
+  return otrack::SyntheticSource{scene} | otrack::AprilTagExtract{tool, cam, xo} | otrack::ArucoPose{tool, cam};
 }
 
 }  // namespace
 
 TEST_CASE("apriltag: tag36h11 at 1080p, noise sigma 2: tip median <= 0.25 mm, p95 <= 0.6 mm, no flips, no false poses") {
   const otrack::SceneConfig scene = tag_scene();
-  otrack::TrackState state;
-  auto p = tracker(scene, &state) | Score(&scene, "apriltag");
+  auto p = tracker(scene) | Score(&scene, "apriltag");
   p.run();
   const auto& s = p.stage<Score>();
   s.print("tag36h11, edge corners");
@@ -109,13 +107,12 @@ TEST_CASE("apriltag: a search window gives the full frame's corners (within 0.05
   otrack::SyntheticSource source(scene);
   const auto& tool = scene.tools[0];
   const auto& cam = scene.rig[0];
-  otrack::TrackState state;
-  otrack::AprilTagExtract windowed(tool, cam, {}, &state), full(tool, cam);
-  otrack::ArucoPose pose(tool, cam, {}, &state);
+  otrack::AprilTagExtract windowed(tool, cam), full(tool, cam);
+  otrack::ArucoPose pose(tool, cam);
   double worst = 0.0;
   for (std::uint64_t f = 0; f < 40; ++f) {
     const auto frame = source.render(f);
-    const auto a = windowed.process(frame);
+    const auto a = windowed.process(frame, pose);  // the pose stage's prediction as feedback
     const auto b = full.process(frame);
     pose.process(a);
     REQUIRE(a.markers.size() == b.markers.size());
@@ -137,8 +134,7 @@ TEST_CASE("apriltag: occluded and out of view: zero false poses") {
   disc.radius = 30.0;
   scene.occluders = {disc};
   scene.leave_view = {{70, 90}};
-  otrack::TrackState state;
-  auto p = tracker(scene, &state) | Score(&scene, "apriltag");
+  auto p = tracker(scene) | Score(&scene, "apriltag");
   p.run();
   const auto& s = p.stage<Score>();
   s.print("occluded + leaving the view");

@@ -18,11 +18,12 @@ namespace {
 
 using planar_test::Score;
 
-auto tracker(const otrack::SceneConfig& scene, otrack::TrackState* state, otrack::ArucoExtractOptions xo = {}) {
+// Extract and pose, the pose stage's last poses feeding the extractor's windows (feedback
+// through the pipeline: the pose stage is the last Predictor after the extractor).
+auto tracker(const otrack::SceneConfig& scene, otrack::ArucoExtractOptions xo = {}) {
   const auto& tool = scene.tools[0];
   const auto& cam = scene.rig[0];
-  return otrack::SyntheticSource{scene} | otrack::ArucoExtract{tool, cam, xo, state} |
-         otrack::ArucoPose{tool, cam, {}, state};
+  return otrack::SyntheticSource{scene} | otrack::ArucoExtract{tool, cam, xo} | otrack::ArucoPose{tool, cam};
 }
 
 }  // namespace
@@ -31,8 +32,7 @@ TEST_CASE("aruco at 1080p, noise sigma 2: tip median <= 0.25 mm, p95 <= 0.6 mm, 
   const otrack::SceneConfig scene = otrack::scene_preset("aruco");
   REQUIRE(scene.rig[0].width() == 1920);
   REQUIRE(scene.noise_sigma == 2.0);
-  otrack::TrackState state;
-  auto p = tracker(scene, &state) | Score(&scene);
+  auto p = tracker(scene) | Score(&scene);
   p.run();
   const auto& s = p.stage<Score>();
   s.print("scene_preset(aruco), edge corners");
@@ -50,10 +50,9 @@ TEST_CASE("aruco at 1080p, noise sigma 2: tip median <= 0.25 mm, p95 <= 0.6 mm, 
 TEST_CASE("aruco: OpenCV's own corner refinements, for comparison (printed)") {
   const otrack::SceneConfig scene = otrack::scene_preset("aruco");
   for (const auto r : {otrack::CornerRefinement::subpix, otrack::CornerRefinement::none}) {
-    otrack::TrackState state;
     otrack::ArucoExtractOptions xo;
     xo.refinement = r;
-    auto p = tracker(scene, &state, xo) | Score(&scene);
+    auto p = tracker(scene, xo) | Score(&scene);
     p.run();
     const auto& s = p.stage<Score>();
     s.print(r == otrack::CornerRefinement::subpix ? "CORNER_REFINE_SUBPIX" : "no corner refinement");
@@ -65,12 +64,9 @@ TEST_CASE("aruco: OpenCV's own corner refinements, for comparison (printed)") {
 TEST_CASE("aruco: the Kalman-filtered pipeline, its prediction driving the windows") {
   otrack::SceneConfig scene = otrack::scene_preset("aruco");
   scene.frame_count = 60;
-  otrack::TrackState state;
   const auto& tool = scene.tools[0];
   const auto& cam = scene.rig[0];
-  auto p = otrack::SyntheticSource{scene} | otrack::ArucoExtract{tool, cam, {}, &state} |
-           otrack::ArucoPose{tool, cam, {}, &state} | otrack::Kalman{} | Score(&scene);
-  state.filter = &p.stage<otrack::Kalman>();
+  auto p = otrack::aruco_tracker(otrack::SyntheticSource{scene}, cam, tool) | Score(&scene);
   p.run();
   const auto& s = p.stage<Score>();
   s.print("with Kalman");
@@ -124,17 +120,16 @@ TEST_CASE("aruco: a search window gives the full frame's ids and corners (within
   const auto& tool = scene.tools[0];
   const auto& cam = scene.rig[0];
   for (const auto r : {otrack::CornerRefinement::subpix, otrack::CornerRefinement::edges}) {
-    otrack::TrackState state;
     otrack::ArucoExtractOptions xo;
     xo.refinement = r;
     xo.full_frame = otrack::FullFrame::standard;
-    otrack::ArucoExtract windowed(tool, cam, xo, &state), full(tool, cam, xo);
-    otrack::ArucoPose pose(tool, cam, {}, &state);
+    otrack::ArucoExtract windowed(tool, cam, xo), full(tool, cam, xo);
+    otrack::ArucoPose pose(tool, cam);
     double worst = 0.0;
     int compared = 0;
     for (std::uint64_t f = 0; f < 40; ++f) {
       const auto frame = source.render(f);
-      const auto a = windowed.process(frame);
+      const auto a = windowed.process(frame, pose);  // the pose stage's prediction as feedback
       const auto b = full.process(frame);
       pose.process(a);
       REQUIRE(a.markers.size() == b.markers.size());
@@ -156,10 +151,9 @@ TEST_CASE("aruco: when the tool jumps out of its window, the full-frame fallback
   otrack::SyntheticSource source(scene);
   const auto& tool = scene.tools[0];
   const auto& cam = scene.rig[0];
-  otrack::TrackState state;
-  otrack::ArucoExtract extract(tool, cam, {}, &state);
-  otrack::ArucoPose pose(tool, cam, {}, &state);
-  for (std::uint64_t f = 0; f < 10; ++f) REQUIRE(pose.process(extract.process(source.render(f))).tracked());
+  otrack::ArucoExtract extract(tool, cam);
+  otrack::ArucoPose pose(tool, cam);
+  for (std::uint64_t f = 0; f < 10; ++f) REQUIRE(pose.process(extract.process(source.render(f), pose)).tracked());
   // The frame whose marker is farthest from frame 9's, handed over as the very next frame.
   const Eigen::Vector2d last = cam.project(scene.truth(9).tools[0].T_camera_tool.translation());
   std::uint64_t far = 0;
@@ -173,7 +167,7 @@ TEST_CASE("aruco: when the tool jumps out of its window, the full-frame fallback
   const std::uint64_t truth_frame = frame.stamp.sequence;
   frame.stamp.timestamp = scene.timestamp(10);
   const auto windows_before = extract.window_frames();
-  const auto obs = extract.process(frame);
+  const auto obs = extract.process(frame, pose);
   CHECK(extract.window_frames() == windows_before);  // the window was tried and found nothing
   REQUIRE(obs.markers.size() == 1);
   CHECK_FALSE(obs.windowed);
@@ -192,8 +186,7 @@ TEST_CASE("aruco: occluded and out of view: zero false poses") {
   disc.radius = 30.0;
   scene.occluders = {disc};
   scene.leave_view = {{70, 90}};
-  otrack::TrackState state;
-  auto p = tracker(scene, &state) | Score(&scene);
+  auto p = tracker(scene) | Score(&scene);
   p.run();
   const auto& s = p.stage<Score>();
   s.print("occluded + leaving the view");
@@ -218,8 +211,7 @@ TEST_CASE("aruco: a tool with two markers in two planes, rendered") {
   tool.aruco.push_back(b);
   scene.tools = {tool};
   scene.frame_count = 60;
-  otrack::TrackState state;
-  auto p = tracker(scene, &state) | Score(&scene);
+  auto p = tracker(scene) | Score(&scene);
   int both = 0;
   p.run([&](const otrack::ToolPose& pose) { both += pose.tracked() && pose.markers_used == 2; });
   const auto& s = p.stage<Score>();
@@ -240,8 +232,7 @@ TEST_CASE("aruco: an AprilTag tag36h11 tool (OpenCV's DICT_APRILTAG_36h11): no f
   scene.frame_count = 40;
   scene.tools[0].aruco[0].dictionary = "DICT_APRILTAG_36h11";
   scene.tools[0].aruco[0].id = 3;
-  otrack::TrackState state;
-  auto p = tracker(scene, &state) | Score(&scene);
+  auto p = tracker(scene) | Score(&scene);
   p.run();
   const auto& s = p.stage<Score>();
   s.print("tag36h11");
@@ -250,4 +241,27 @@ TEST_CASE("aruco: an AprilTag tag36h11 tool (OpenCV's DICT_APRILTAG_36h11): no f
   CHECK(s.false_poses == 0);
   CHECK(s.part_visible_worst_mm <= 1.0);
   CHECK(s.quantile(0.5) <= 0.25);
+}
+
+namespace {
+// A whole tracker made and returned by a function: its feedback is part of its type, so
+// nothing is left pointing into the function's frame.
+auto make_aruco_tracker(const otrack::SceneConfig& scene) {
+  return otrack::aruco_tracker(otrack::SyntheticSource{scene}, scene.rig[0], scene.tools[0]);
+}
+}  // namespace
+
+TEST_CASE("aruco: a tracker is a plain value: returned, moved into a container and out of it, and its windows still work") {
+  otrack::SceneConfig scene = otrack::scene_preset("aruco");
+  scene.frame_count = 30;
+  std::vector<decltype(make_aruco_tracker(scene))> trackers;
+  trackers.push_back(make_aruco_tracker(scene));
+  trackers.push_back(make_aruco_tracker(scene));
+  auto moved = std::move(trackers[1]);
+  for (auto* t : {&trackers[0], &moved}) {
+    int tracked = 0;
+    t->run([&](const otrack::ToolPose& p) { tracked += p.tracked(); });
+    CHECK(tracked == 30);
+    CHECK(t->stage<otrack::ArucoExtract>().window_frames() >= 25);  // the filter's prediction reached the extractor
+  }
 }

@@ -63,8 +63,7 @@ double angle_deg(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b) {
 TEST_CASE("aruco pose: 600 frames through fronto-parallel views, no flips") {
   const otrack::Tool tool = otrack::aruco_pointer_tool();
   const otrack::CameraModel cam = camera();
-  otrack::TrackState state;
-  otrack::ArucoPose pose(tool, cam, {}, &state);
+  otrack::ArucoPose pose(tool, cam);  // its own last poses predict the next
   std::mt19937 rng(5);
   int tracked = 0, flips = 0, ambiguous = 0, fronto_tracked = 0, fronto = 0;
   for (int f = 0; f < 600; ++f) {
@@ -97,7 +96,7 @@ TEST_CASE("aruco pose: without a prediction, a near fronto-parallel marker is am
   for (int trial = 0; trial < 50; ++trial) {
     otrack::ArucoPoseOptions o;
     o.pixel_sigma = 0.3;  // the corner noise of this test
-    otrack::ArucoPose pose(tool, cam, o);  // no TrackState: every frame a cold start
+    otrack::ArucoPose pose(tool, cam, o);  // a new stage: no last poses, a cold start
     const Eigen::Isometry3d T = marker_pose(900.0, 6.0 * kDeg, 2.0 * kDeg);
     const auto p = pose.process(observe(tool, cam, T, 0.0, rng, 0.3));
     ambiguous += p.lost_reason == otrack::LostReason::ambiguous;
@@ -134,8 +133,7 @@ TEST_CASE("aruco pose: a prediction that the image clearly contradicts gives amb
   const otrack::Tool tool = otrack::aruco_pointer_tool();
   const otrack::CameraModel cam = camera();
   std::mt19937 rng(9);
-  otrack::TrackState state;
-  otrack::ArucoPose pose(tool, cam, {}, &state);
+  otrack::ArucoPose pose(tool, cam);  // its own last poses predict the next
   REQUIRE(pose.process(observe(tool, cam, marker_pose(350.0, 30.0 * kDeg, 0.0), 0.0, rng, 0.1)).tracked());
   // One frame later the marker shows the mirror tilt: the prediction points at the wrong
   // IPPE solution, the image at the other.

@@ -269,3 +269,73 @@ TEST_CASE("8-connected runs join: a U shape and a diagonal are one blob each") {
   REQUIRE(obs.blobs[0].area == 2 * 18 + 16);
   REQUIRE(obs.blobs[1].area == 5);
 }
+
+namespace {
+
+// Feedback: a Predictor that "predicts" the sequence number of the last frame it saw (in
+// the translation's x), and a stage before it that records what it is told.
+struct LastSeen {
+  double seen = -1.0;
+  double time = 0.0;
+  int process(const int& frame) {
+    seen = frame;
+    time = frame;
+    return frame;
+  }
+  [[nodiscard]] std::optional<otrack::PosePrediction> predict(double) const {
+    if (seen < 0.0) return std::nullopt;
+    otrack::PosePrediction p;
+    p.T_camera_tool.translation().x() = seen;
+    return p;
+  }
+};
+static_assert(otrack::Predictor<LastSeen>);
+struct Scaled : LastSeen {  // a second Predictor: 1000 times the frame
+  int process(const int& frame) {
+    LastSeen::process(frame * 1000);
+    return frame;
+  }
+};
+
+// Takes feedback when there is some; told, on each frame, what the predictor said.
+struct Listener {
+  std::vector<double> heard;  // -1: no prediction
+  int process(const otrack::GrayFrame& f) { return static_cast<int>(f.stamp.sequence); }
+  template <otrack::Predictor P>
+  int process(const otrack::GrayFrame& f, const P& predictor) {
+    const auto p = predictor.predict(0.0);
+    heard.push_back(p ? p->T_camera_tool.translation().x() : -1.0);
+    return static_cast<int>(f.stamp.sequence);
+  }
+};
+
+}  // namespace
+
+TEST_CASE("feedback: a stage hears the last Predictor after it, as it stood after the previous frame") {
+  std::vector<const char*> log;
+  auto p = otrack::make_pipeline(CountingSource{4, 0, &log}, Listener{}, LastSeen{});
+  p.run();
+  CHECK(p.stage<Listener>().heard == std::vector<double>{-1.0, 0.0, 1.0, 2.0});
+
+  // With two Predictors after it, the last one (the filter's place) is the feedback.
+  auto q = otrack::make_pipeline(CountingSource{3, 0, &log}, Listener{}, LastSeen{}, Scaled{});
+  q.run();
+  CHECK(q.stage<Listener>().heard == std::vector<double>{-1.0, 0.0, 1000.0});
+
+  // No Predictor after it: the stage runs without feedback (its process(frame)).
+  auto r = otrack::make_pipeline(CountingSource{3, 0, &log}, Listener{});
+  r.run();
+  CHECK(r.stage<Listener>().heard.empty());
+}
+
+TEST_CASE("feedback: a pipeline moved, or kept in a container, still feeds its own stages") {
+  std::vector<const char*> log;
+  std::vector<otrack::Pipeline<CountingSource, Listener, LastSeen>> pipelines;
+  for (int i = 0; i < 3; ++i) pipelines.push_back(otrack::make_pipeline(CountingSource{3, 0, &log}, Listener{}, LastSeen{}));
+  auto moved = std::move(pipelines[2]);
+  moved.run();
+  pipelines[0].run();
+  CHECK(moved.stage<Listener>().heard == std::vector<double>{-1.0, 0.0, 1.0});
+  CHECK(pipelines[0].stage<Listener>().heard == std::vector<double>{-1.0, 0.0, 1.0});
+  CHECK(pipelines[1].stage<Listener>().heard.empty());  // not run: nothing shared between them
+}

@@ -223,10 +223,8 @@ TEST_CASE("overlay: the ArUco method with FrameTap and MarkerTap draws the detec
   const otrack::Tool& tool = scene.tools.at(0);
   const otrack::CameraModel& cam = scene.rig.at(0);
   otrack::OverlayFeed feed;
-  otrack::TrackState state;
   auto tracker = otrack::SyntheticSource{scene} | otrack::FrameTap{&feed} |
-                 otrack::ArucoExtract{tool, cam, {}, &state} | otrack::MarkerTap{&feed} |
-                 otrack::ArucoPose{tool, cam, {}, &state} |
+                 otrack::ArucoExtract{tool, cam} | otrack::MarkerTap{&feed} | otrack::ArucoPose{tool, cam} |
                  otrack::Overlay{cam, &feed, {.output = otrack::OverlayOutput::memory}};
   tracker.run();
   CHECK(tracker.stage<otrack::Overlay>().frames_drawn() == 3);

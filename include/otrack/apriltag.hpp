@@ -3,4 +3,5 @@
 // windows): link the otrack::apriltag CMake target. See docs/aruco.md.
 
 #include <otrack/apriltag/apriltag_extract.hpp>
+#include <otrack/apriltag/apriltag_method.hpp>
 #include <otrack/aruco.hpp>

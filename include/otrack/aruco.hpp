@@ -9,3 +9,4 @@
 #include <otrack/aruco/marker_observations.hpp>
 #include <otrack/aruco/search_window.hpp>
 #include <otrack/aruco/track_state.hpp>
+#include <otrack/methods/planar_method.hpp>

@@ -3,9 +3,8 @@
 // otherwise pick, behind the same MarkerExtractor concept as ArucoExtract, so ArucoPose,
 // the search windows and the overlay work with either.
 //
-//   otrack::TrackState state;
-//   auto tracker = source | otrack::AprilTagExtract{tool, camera, {}, &state}
-//                | otrack::ArucoPose{tool, camera, {}, &state};
+//   auto tracker = source | otrack::AprilTagExtract{tool, camera}
+//                | otrack::ArucoPose{tool, camera} | otrack::Kalman{};  // feedback: the filter's
 //
 // The tool file names the family the OpenCV way (formats.md: `dictionary:
 // DICT_APRILTAG_36h11`; also 16h5, 25h9, 36h10): OpenCV draws these tags with the same
@@ -31,6 +30,7 @@
 #include <cmath>
 #include <cstddef>
 #include <memory>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <string_view>
@@ -48,10 +48,10 @@
 #include <otrack/aruco/edge_refine.hpp>
 #include <otrack/aruco/marker_observations.hpp>
 #include <otrack/aruco/search_window.hpp>
-#include <otrack/aruco/track_state.hpp>
 #include <otrack/core/camera.hpp>
 #include <otrack/core/concepts.hpp>
 #include <otrack/core/frame.hpp>
+#include <otrack/core/prediction.hpp>
 #include <otrack/core/tool.hpp>
 
 namespace otrack {
@@ -78,11 +78,8 @@ struct AprilTagExtractOptions {
 
 class AprilTagExtract {
  public:
-  // `state` (optional, not owned) gives the prediction for search windows; without it
-  // every frame is searched whole.
-  AprilTagExtract(const Tool& tool, const CameraModel& camera, AprilTagExtractOptions options = {},
-                  const TrackState* state = nullptr)
-      : camera_(camera), options_(options), state_(state), detector_(apriltag_detector_create()) {
+  AprilTagExtract(const Tool& tool, const CameraModel& camera, AprilTagExtractOptions options = {})
+      : camera_(camera), options_(options), detector_(apriltag_detector_create()) {
     if (tool.kind != MarkerKind::aruco || tool.aruco.empty())
       throw std::invalid_argument("otrack::AprilTagExtract: tool '" + tool.name + "' carries no planar marker");
     if (tool.aruco.size() > kMaxToolMarkers)
@@ -114,20 +111,31 @@ class AprilTagExtract {
   }
 
   [[nodiscard]] const AprilTagExtractOptions& options() const { return options_; }
-  void set_track_state(const TrackState* state) { state_ = state; }
   [[nodiscard]] std::size_t window_frames() const { return window_frames_; }
   [[nodiscard]] std::size_t full_frames() const { return full_frames_; }
   [[nodiscard]] const cv::Rect& last_window() const { return window_.rect(); }
 
+  // Without feedback: every frame searched whole (a cold start).
   template <PixelFormat F>
     requires(std::is_same_v<F, Bgr8> || std::is_same_v<F, Gray8>)
   MarkerObservations process(const Frame<F>& frame) {
+    return search(frame, std::optional<PosePrediction>{});
+  }
+  // With feedback: the window around the predicted markers, else the whole frame.
+  template <PixelFormat F, Predictor P>
+    requires(std::is_same_v<F, Bgr8> || std::is_same_v<F, Gray8>)
+  MarkerObservations process(const Frame<F>& frame, const P& predictor) {
+    return search(frame, options_.search_windows ? predictor.predict(frame.stamp.timestamp) : std::nullopt);
+  }
+
+ private:
+  template <PixelFormat F>
+  MarkerObservations search(const Frame<F>& frame, const std::optional<PosePrediction>& prediction) {
     MarkerObservations out;
     out.stamp = frame.stamp;
     if (frame.image.empty()) return out;
     const cv::Mat image = frame.image.mat();
-    if (options_.search_windows && state_ != nullptr &&
-        window_.predict(*state_, camera_, frame.stamp.timestamp, image.size())) {
+    if (prediction && window_.predict(*prediction, camera_, image.size())) {
       for (int attempt = 0; attempt < 2; ++attempt) {
         if (attempt == 1 && !window_.grow()) break;
         detect(image, window_.rect(), whole_shrink(window_.shortest_side() / options_.window_marker_px), out);
@@ -151,7 +159,6 @@ class AprilTagExtract {
     return out;
   }
 
- private:
   struct FamilyInfo {
     std::string_view dictionary;
     apriltag_family_t* (*create)();
@@ -234,7 +241,6 @@ class AprilTagExtract {
 
   CameraModel camera_;
   AprilTagExtractOptions options_;
-  const TrackState* state_ = nullptr;
   // The families outlive the detector (declared first), which unregisters them when it goes.
   std::vector<Family> families_;
   std::unique_ptr<apriltag_detector_t, DetectorDeleter> detector_;

@@ -4,7 +4,7 @@
 // searched.
 //
 // - Search window (search_window.hpp): the tool's markers' region predicted from the
-//   TrackState. Detection there gives the full frame's corners, as every step of the
+//   feedback (process(frame, predictor): in a pipeline, the filter or pose stage after it). Detection there gives the full frame's corners, as every step of the
 //   detector is local, as long as the marker keeps a few pixels from the window's border.
 //   For `subpix` and `edges` the window is searched on a copy shrunk for the predicted
 //   marker size (OpenCV's ArUco 3 mode) and cornerSubPix places the corners on the
@@ -28,6 +28,7 @@
 #include <array>
 #include <cmath>
 #include <cstddef>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <type_traits>
@@ -40,9 +41,9 @@
 #include <otrack/aruco/edge_refine.hpp>
 #include <otrack/aruco/marker_observations.hpp>
 #include <otrack/aruco/search_window.hpp>
-#include <otrack/aruco/track_state.hpp>
 #include <otrack/core/camera.hpp>
 #include <otrack/core/concepts.hpp>
+#include <otrack/core/prediction.hpp>
 #include <otrack/core/tool.hpp>
 #include <otrack/io/aruco_dictionary.hpp>
 
@@ -84,11 +85,8 @@ struct ArucoExtractOptions {
 
 class ArucoExtract {
  public:
-  // `state` (optional, not owned) gives the prediction for search windows; without it
-  // every frame is searched whole.
-  ArucoExtract(const Tool& tool, const CameraModel& camera, ArucoExtractOptions options = {},
-               const TrackState* state = nullptr)
-      : camera_(camera), options_(options), state_(state) {
+  ArucoExtract(const Tool& tool, const CameraModel& camera, ArucoExtractOptions options = {})
+      : camera_(camera), options_(options) {
     if (tool.kind != MarkerKind::aruco || tool.aruco.empty())
       throw std::invalid_argument("otrack::ArucoExtract: tool '" + tool.name + "' carries no ArUco marker");
     if (tool.aruco.size() > kMaxToolMarkers)
@@ -130,7 +128,6 @@ class ArucoExtract {
   [[nodiscard]] const ArucoExtractOptions& options() const { return options_; }
   // The detector parameters used at full resolution (tune them here).
   [[nodiscard]] cv::aruco::DetectorParameters& parameters() { return *fine_; }
-  void set_track_state(const TrackState* state) { state_ = state; }
 
   // Counters since construction: frames answered from a window, from the full frame, and
   // full-frame searches that fell back from ArUco 3 to the default mode.
@@ -140,15 +137,39 @@ class ArucoExtract {
   // The last window searched (empty when the full frame was).
   [[nodiscard]] const cv::Rect& last_window() const { return window_.rect(); }
 
+  // Without feedback: every frame searched whole (a cold start).
   template <PixelFormat F>
     requires(std::is_same_v<F, Bgr8> || std::is_same_v<F, Gray8>)
   MarkerObservations process(const Frame<F>& frame) {
+    return search(frame, std::optional<PosePrediction>{});
+  }
+  // With feedback: the window around the predicted markers, else the whole frame.
+  template <PixelFormat F, Predictor P>
+    requires(std::is_same_v<F, Bgr8> || std::is_same_v<F, Gray8>)
+  MarkerObservations process(const Frame<F>& frame, const P& predictor) {
+    return search(frame, options_.search_windows ? predictor.predict(frame.stamp.timestamp) : std::nullopt);
+  }
+
+  // The full-frame search alone (a cold start), whatever the state predicts.
+  template <PixelFormat F>
+  MarkerObservations process_full(const Frame<F>& frame) {
     MarkerObservations out;
     out.stamp = frame.stamp;
     if (frame.image.empty()) return out;
     const cv::Mat image = frame.image.mat();
-    if (options_.search_windows && state_ != nullptr &&
-        window_.predict(*state_, camera_, frame.stamp.timestamp, image.size())) {
+    detect_full(image, out);
+    refine_edges(image, out);
+    return out;
+  }
+
+ private:
+  template <PixelFormat F>
+  MarkerObservations search(const Frame<F>& frame, const std::optional<PosePrediction>& prediction) {
+    MarkerObservations out;
+    out.stamp = frame.stamp;
+    if (frame.image.empty()) return out;
+    const cv::Mat image = frame.image.mat();
+    if (prediction && window_.predict(*prediction, camera_, image.size())) {
       // The window, then (when the tool moved more than predicted) the window grown by
       // half its size, then the full frame.
       for (int attempt = 0; attempt < 2; ++attempt) {
@@ -184,19 +205,6 @@ class ArucoExtract {
     return out;
   }
 
-  // The full-frame search alone (a cold start), whatever the state predicts.
-  template <PixelFormat F>
-  MarkerObservations process_full(const Frame<F>& frame) {
-    MarkerObservations out;
-    out.stamp = frame.stamp;
-    if (frame.image.empty()) return out;
-    const cv::Mat image = frame.image.mat();
-    detect_full(image, out);
-    refine_edges(image, out);
-    return out;
-  }
-
- private:
   struct Group {
     int dictionary_id;
     cv::Ptr<cv::aruco::Dictionary> dictionary;
@@ -368,7 +376,6 @@ class ArucoExtract {
 
   CameraModel camera_;
   ArucoExtractOptions options_;
-  const TrackState* state_ = nullptr;
   std::vector<Group> groups_;
   std::array<int, kMaxToolMarkers> cells_{};  // black square side in cells, per marker
   cv::Ptr<cv::aruco::DetectorParameters> fine_, coarse_, in_window_, in_shrunk_window_;
@@ -385,6 +392,7 @@ class ArucoExtract {
 };
 static_assert(MarkerExtractor<ArucoExtract, Frame<Bgr8>>);
 static_assert(MarkerExtractor<ArucoExtract, Frame<Gray8>>);
+static_assert(TakesFeedback<ArucoExtract, Frame<Bgr8>, detail::any_predictor>);
 static_assert(!std::is_polymorphic_v<ArucoExtract>);
 
 }  // namespace otrack

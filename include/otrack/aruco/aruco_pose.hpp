@@ -10,7 +10,7 @@
 //    (with the camera's distortion): two candidate tool poses. With markers in several
 //    planes the wrong one stops fitting; with one plane both may fit.
 // 3. The choice: candidates whose tips agree within `same_tip_mm` are one answer. Else the
-//    prediction (TrackState: the filter, or the last poses) picks the candidate nearer to
+//    prediction (the feedback: a filter after it, else its own last poses) picks the candidate nearer to
 //    it when it is clearly nearer; without a usable prediction the reprojection-error
 //    ratio must be at least `ambiguity_ratio`. When the prediction and a clear image
 //    disagree, or neither decides, the pose is lost with LostReason::ambiguous: a flipped
@@ -24,6 +24,7 @@
 #include <cmath>
 #include <cstddef>
 #include <limits>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -39,6 +40,7 @@
 #include <otrack/core/camera.hpp>
 #include <otrack/core/concepts.hpp>
 #include <otrack/core/tool.hpp>
+#include <otrack/filter/kalman.hpp>
 #include <otrack/pose/rigid_fit.hpp>
 
 namespace otrack {
@@ -59,9 +61,8 @@ class ArucoPose {
  public:
   static constexpr std::size_t kMaxCorners = 4 * kMaxToolMarkers;
 
-  // `state` (optional, not owned): read for the prediction, updated with every pose returned.
-  ArucoPose(const Tool& tool, const CameraModel& camera, ArucoPoseOptions options = {}, TrackState* state = nullptr)
-      : camera_(camera), options_(options), state_(state), tip_(tool.tip) {
+  ArucoPose(const Tool& tool, const CameraModel& camera, ArucoPoseOptions options = {})
+      : camera_(camera), options_(options), tip_(tool.tip) {
     if (tool.kind != MarkerKind::aruco || tool.aruco.empty())
       throw std::invalid_argument("otrack::ArucoPose: tool '" + tool.name + "' carries no ArUco marker");
     if (tool.aruco.size() > kMaxToolMarkers)
@@ -80,7 +81,6 @@ class ArucoPose {
 
   [[nodiscard]] const ArucoPoseOptions& options() const { return options_; }
   ArucoPoseOptions& options() { return options_; }
-  void set_track_state(TrackState* state) { state_ = state; }
 
   // The candidates of the last frame (for tests and diagnostics).
   struct Candidate {
@@ -91,14 +91,22 @@ class ArucoPose {
   };
   [[nodiscard]] const std::array<Candidate, 2>& candidates() const { return cand_; }
 
-  ToolPose process(const MarkerObservations& obs) {
-    ToolPose pose = estimate(obs);
-    if (state_ != nullptr) state_->update(pose);
+  // Without feedback the prediction that breaks a tie is its own: the last poses it returned.
+  ToolPose process(const MarkerObservations& obs) { return process(obs, history_); }
+  // With feedback (a filter after it in a pipeline): that prediction.
+  template <Predictor P>
+  ToolPose process(const MarkerObservations& obs, const P& predictor) {
+    ToolPose pose = estimate(obs, predictor.predict(obs.stamp.timestamp));
+    history_.update(pose);
     return pose;
   }
 
+  // A Predictor itself (its last poses, constant velocity): the feedback for an extractor
+  // before it when no filter follows.
+  [[nodiscard]] std::optional<PosePrediction> predict(double t) const { return history_.predict(t); }
+
  private:
-  ToolPose estimate(const MarkerObservations& obs) {
+  ToolPose estimate(const MarkerObservations& obs, const std::optional<PosePrediction>& predicted) {
     cand_ = {};
     if (obs.markers.empty()) return ToolPose::lost(obs.stamp, LostReason::no_markers);
     m_ = 0;
@@ -165,7 +173,7 @@ class ArucoPose {
     }
     if (!cand_[0].valid) return ToolPose::lost(obs.stamp, LostReason::no_consistent_match, seen);
 
-    int chosen = choose(obs.stamp.timestamp);
+    int chosen = choose(predicted);
     if (chosen < 0) return ToolPose::lost(obs.stamp, LostReason::ambiguous, seen);
     const Candidate& best = cand_[static_cast<std::size_t>(chosen)];
     if (best.rms > options_.max_rms_px) return ToolPose::lost(obs.stamp, LostReason::reprojection_error, seen);
@@ -206,7 +214,7 @@ class ArucoPose {
   }
 
   // Index of the candidate to return, or -1 when the choice is unsafe.
-  int choose(double t) const {
+  int choose(const std::optional<PosePrediction>& prediction) const {
     const Candidate& a = cand_[0];
     const Candidate& b = cand_[1];
     if (!b.valid || b.rms > 4.0 * options_.max_rms_px + 10.0) return 0;  // only one fits at all
@@ -214,9 +222,9 @@ class ArucoPose {
     // Four corners leave two degrees of freedom of residual, so a.rms alone is a poor
     // noise estimate: the assumed corner noise is its floor.
     const bool image_clear = b.rms >= options_.ambiguity_ratio * std::max(a.rms, options_.pixel_sigma);
-    const auto predicted = state_ != nullptr ? state_->predict(t) : std::nullopt;
-    if (predicted) {
-      const double da = angle_between(*predicted, a.T), db = angle_between(*predicted, b.T);
+    if (prediction) {
+      const Eigen::Isometry3d& predicted = prediction->T_camera_tool;
+      const double da = angle_between(predicted, a.T), db = angle_between(predicted, b.T);
       const double limit = options_.prediction_max_deg * 3.14159265358979323846 / 180.0;
       int near = -1;
       if (da < limit && db > options_.prediction_gap * da) near = 0;
@@ -296,7 +304,7 @@ class ArucoPose {
 
   CameraModel camera_;
   ArucoPoseOptions options_;
-  TrackState* state_ = nullptr;
+  TrackState history_;
   Eigen::Vector3d tip_;
   std::size_t n_ = 0;
   std::array<std::array<Eigen::Vector3d, 4>, kMaxToolMarkers> local_{};         // marker frame
@@ -311,6 +319,8 @@ class ArucoPose {
   std::vector<cv::Mat> rvecs_, tvecs_;
 };
 static_assert(PoseEstimator<ArucoPose, MarkerObservations>);
+static_assert(Predictor<ArucoPose>);
+static_assert(TakesFeedback<ArucoPose, MarkerObservations, Kalman>);
 static_assert(!std::is_polymorphic_v<ArucoPose>);
 
 }  // namespace otrack

@@ -2,7 +2,7 @@
 // Where a tracked tool's planar markers will be in the next frame: the image region a
 // marker detector searches instead of the whole frame (ArucoExtract, AprilTagExtract).
 //
-// From the TrackState's prediction the tool's marker corners are projected; their bounding
+// From the prediction (feedback: core/prediction.hpp) the tool's marker corners are projected; their bounding
 // box, grown by a fixed margin plus the corners' predicted motion since the last pose, is
 // the window. A detector that finds a corner near the window's border must not trust it (a
 // marker cut by the border can decode from the inner contour of its black border, a ghost
@@ -19,7 +19,7 @@
 #include <opencv2/core.hpp>
 
 #include <otrack/aruco/marker_observations.hpp>
-#include <otrack/aruco/track_state.hpp>
+#include <otrack/core/prediction.hpp>
 #include <otrack/core/camera.hpp>
 #include <otrack/core/tool.hpp>
 
@@ -53,12 +53,11 @@ class SearchWindow {
   // The window for time t in a frame of `size`, or false (no recent pose, a marker at or
   // behind the camera, a window too small or covering more than max_share of the frame):
   // then the frame is searched whole.
-  bool predict(const TrackState& state, const CameraModel& camera, double t, cv::Size size) {
+  bool predict(const PosePrediction& prediction, const CameraModel& camera, cv::Size size) {
     rect_ = cv::Rect();
     frame_ = size;
-    const auto T = state.predict(t);
-    if (!T) return false;
-    const Eigen::Isometry3d& T_last = state.last();
+    const Eigen::Isometry3d* T = &prediction.T_camera_tool;
+    const Eigen::Isometry3d& T_last = prediction.T_camera_tool_last;
     double x0 = 1e18, y0 = 1e18, x1 = -1e18, y1 = -1e18, motion = 0.0;
     shortest_side_ = 1e18;
     facing_ = 0;

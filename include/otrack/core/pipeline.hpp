@@ -4,6 +4,11 @@
 // Each frame flows through the stages by direct calls (no virtual dispatch, no type
 // erasure, no heap). Where a thresholder is followed by an extractor that can consume its
 // pixel classes (FusesWith), both run as one pass and the mask is never written.
+//
+// Feedback (prediction.hpp): a stage that takes a Predictor beside its input gets the last
+// Predictor stage after it (a filter, or a pose stage that remembers its poses), as that
+// stage stands after the previous frame. The link is resolved at compile time, by index
+// into the pipeline's own tuple, so the pipeline can be moved and copied freely.
 
 #include <atomic>
 #include <chrono>
@@ -14,6 +19,7 @@
 #include <utility>
 
 #include <otrack/core/concepts.hpp>
+#include <otrack/core/prediction.hpp>
 
 namespace otrack {
 
@@ -56,7 +62,13 @@ struct link_output<Next, In> {
   using type = stage_output_t<Next, In>;
 };
 template <class Next, class In>
-  requires(!StageFor<Next, In> && Sink<Next, In>)
+  requires NeedsFeedback<Next, In>
+struct link_output<Next, In> {
+  using type = std::remove_cvref_t<decltype(std::declval<Next&>().process(std::declval<const In&>(),
+                                                                          std::declval<const any_predictor&>()))>;
+};
+template <class Next, class In>
+  requires(!StageFor<Next, In> && !NeedsFeedback<Next, In> && Sink<Next, In>)
 struct link_output<Next, In> {
   using type = In;
 };
@@ -65,7 +77,7 @@ template <class Prev, class Next, class In>
 struct link {
   // To fix this: the stage `Next` named below needs `process(const In&)` (or, for a sink,
   // `consume(const In&)`), where `In` is what the stage `Prev` before it returns.
-  static_assert(StageFor<Next, In> || Sink<Next, In>,
+  static_assert(StageFor<Next, In> || NeedsFeedback<Next, In> || Sink<Next, In>,
                 "otrack::Pipeline: broken link: stage Next cannot take the output of stage "
                 "Prev (type In) as its input");
   using output = typename link_output<Next, In>::type;
@@ -124,6 +136,15 @@ struct source_output {
 template <Source S>
 struct source_output<S> {
   using type = source_frame_t<S>;
+};
+
+template <class S, bool Provided>
+struct feedback_provided {
+  // To fix this: the stage S named below takes only process(input, predictor), and no stage
+  // after it is a Predictor: add one after it (otrack::Kalman, or a pose stage such as
+  // otrack::ArucoPose), or give S a process(input) that works without feedback.
+  static_assert(Provided, "otrack::Pipeline: stage S needs feedback, but no later stage is a Predictor");
+  static constexpr bool value = Provided;
 };
 
 struct ignore_result {
@@ -216,6 +237,21 @@ class Pipeline {
     if constexpr (HasFinalize<S>) s.finalize();
   }
 
+  // The last stage after I that is a Predictor (kCount: none): the feedback stage I gets.
+  template <std::size_t I>
+  static constexpr std::size_t predictor_after() {
+    std::size_t found = kCount;
+    [&]<std::size_t... K>(std::index_sequence<K...>) {
+      ((found = (K > I && Predictor<stage_t<K>>) ? K : found), ...);
+    }(std::make_index_sequence<kCount>{});
+    return found;
+  }
+
+  // Stage P, or (P == kCount: no Predictor follows) a type that is no Predictor.
+  template <std::size_t P>
+  using predictor_t = typename std::conditional_t<(P < kCount), std::tuple_element<(P < kCount ? P : 0), std::tuple<Stages...>>,
+                                                  std::type_identity<detail::broken_link>>::type;
+
   // Does stage I+1 take stage I's pixel classes directly?
   template <std::size_t I, class In>
   static constexpr bool fuses_at() {
@@ -229,8 +265,14 @@ class Pipeline {
       on_result(in);
     } else {
       auto& s = std::get<I>(stages_);
+      constexpr std::size_t P = predictor_after<I>();
       if constexpr (fuses_at<I, In>()) {
         step<I + 2>(std::get<I + 1>(stages_).process_fused(in, s), on_result);
+      } else if constexpr (NeedsFeedback<stage_t<I>, In>) {
+        static_assert(detail::feedback_provided<stage_t<I>, (P < kCount)>::value);
+        if constexpr (P < kCount) step<I + 1>(s.process(in, std::as_const(std::get<P>(stages_))), on_result);
+      } else if constexpr (TakesFeedback<stage_t<I>, In, predictor_t<P>>) {
+        step<I + 1>(s.process(in, std::as_const(std::get<P>(stages_))), on_result);
       } else if constexpr (StageFor<stage_t<I>, In>) {
         step<I + 1>(s.process(in), on_result);
       } else {

@@ -7,6 +7,11 @@
 // is the pose estimator's own covariance, so a pose that is less certain in depth is
 // trusted less in depth. A lost pose passes through unchanged and resets the filter:
 // a filter must not coast a tool that is no longer seen into an invented pose.
+//
+// It is a Predictor (core/prediction.hpp): earlier stages that search a window around the
+// tool get its prediction for their frame through the pipeline. After a loss the last
+// state still predicts, for up to max_gap_s, so a brief loss keeps its window; it never
+// reports a pose from it.
 
 #include <cmath>
 
@@ -14,7 +19,10 @@
 #include <Eigen/Geometry>
 #include <Eigen/LU>
 
+#include <optional>
+
 #include <otrack/core/concepts.hpp>
+#include <otrack/core/prediction.hpp>
 #include <otrack/pose/rigid_fit.hpp>
 
 namespace otrack {
@@ -48,9 +56,10 @@ class Kalman {
       start(in);
       return in;
     }
-    predict(dt);
+    propagate(dt);
     update(in);
     last_time_ = in.stamp.timestamp;
+    ++updates_;
 
     ToolPose out = in;
     out.T_camera_tool.linear() = R_;
@@ -70,6 +79,25 @@ class Kalman {
     T.linear() = detail::so3_exp(w_ * dt) * R_;
     return T;
   }
+  // Feedback: the pose expected at time t, with its covariance, from the last tracked pose
+  // if that is at most max_gap_s old.
+  [[nodiscard]] std::optional<PosePrediction> predict(double t) const {
+    if (!has_state_ || t < last_time_ || t - last_time_ > options_.max_gap_s) return std::nullopt;
+    const double dt = t - last_time_;
+    PosePrediction p;
+    p.T_camera_tool = predict_pose(t);
+    p.T_camera_tool_last.linear() = R_;
+    p.T_camera_tool_last.translation() = xt_.head<3>();
+    p.last_time = last_time_;
+    p.has_velocity = updates_ >= 2;
+    const Mat6 F = transition(dt);
+    p.covariance.topLeftCorner<3, 3>() =
+        (F * Pt_ * F.transpose() + process_noise(dt, options_.translation_accel_sigma)).topLeftCorner<3, 3>();
+    p.covariance.bottomRightCorner<3, 3>() =
+        (F * Pr_ * F.transpose() + process_noise(dt, options_.rotation_accel_sigma)).topLeftCorner<3, 3>();
+    p.has_covariance = true;
+    return p;
+  }
   [[nodiscard]] Eigen::Vector3d velocity() const { return xt_.tail<3>(); }          // mm/s
   [[nodiscard]] Eigen::Vector3d angular_velocity() const { return w_; }             // rad/s
   [[nodiscard]] const Mat6& translation_covariance() const { return Pt_; }         // (p, v)
@@ -78,6 +106,8 @@ class Kalman {
  private:
   void start(const ToolPose& in) {
     initialized_ = true;
+    has_state_ = true;
+    updates_ = 1;
     last_time_ = in.stamp.timestamp;
     xt_.head<3>() = in.T_camera_tool.translation();
     xt_.tail<3>().setZero();
@@ -107,7 +137,7 @@ class Kalman {
     return Q;
   }
 
-  void predict(double dt) {
+  void propagate(double dt) {
     const Mat6 F = transition(dt);
     xt_ = F * xt_;
     Pt_ = F * Pt_ * F.transpose() + process_noise(dt, options_.translation_accel_sigma);
@@ -136,6 +166,8 @@ class Kalman {
 
   KalmanOptions options_{};
   bool initialized_ = false;
+  bool has_state_ = false;  // a tracked pose was seen (the state survives a reset, for predict())
+  int updates_ = 0;         // poses since the last start
   double last_time_ = 0.0;
   Vec6 xt_ = Vec6::Zero();                     // p (mm), v (mm/s)
   Eigen::Matrix3d R_ = Eigen::Matrix3d::Identity();
@@ -144,6 +176,7 @@ class Kalman {
   Mat6 Pr_ = Mat6::Identity();
 };
 static_assert(PoseFilter<Kalman>);
+static_assert(Predictor<Kalman>);
 static_assert(!std::is_polymorphic_v<Kalman>);
 
 }  // namespace otrack

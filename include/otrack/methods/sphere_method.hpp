@@ -1,6 +1,13 @@
 #pragma once
-// The sphere method's settings that follow from the tool and the camera, so that a user
-// writes the pipeline and otrack works out the numbers:
+// The sphere method as a value: a whole tracker from a source, a camera, a tool and one
+// options struct with one working range,
+//
+//   auto tracker = otrack::sphere_tracker(otrack::VideoSource{"session.mp4"}, camera, tool,
+//                                         {.range = {200, 500}})
+//                | otrack::CsvLog{"session.csv"};
+//
+// which is the same pipeline as writing the stages out, with the numbers that follow from
+// the tool and the camera worked out by otrack:
 //
 //   auto tracker = source | otrack::HsvThreshold{tool.spheres.color}
 //                | otrack::Blobs{otrack::sphere_blob_limits(tool, camera)}
@@ -10,10 +17,18 @@
 #include <cmath>
 #include <numbers>
 
+#include <stdexcept>
+#include <string>
+
 #include <otrack/core/camera.hpp>
+#include <otrack/core/concepts.hpp>
+#include <otrack/core/pipeline.hpp>
 #include <otrack/core/tool.hpp>
+#include <otrack/filter/kalman.hpp>
 #include <otrack/markers/blobs.hpp>
+#include <otrack/methods/working_range.hpp>
 #include <otrack/pose/sphere_pose.hpp>
+#include <otrack/threshold/hsv_threshold.hpp>
 
 namespace otrack {
 
@@ -36,6 +51,26 @@ inline BlobLimits sphere_blob_limits(const Tool& tool, const CameraModel& camera
   // Capped where the coarse pass no longer gains: its margins grow with the step.
   limits.decimation = std::clamp(static_cast<int>(r_far), 1, 16);
   return limits;
+}
+
+struct SphereMethodOptions {
+  WorkingRange range{};
+  // The pose stage's other settings; its min/max_depth_mm are taken from `range`.
+  SpherePoseOptions pose{};
+  KalmanOptions filter{};
+};
+
+// HsvThreshold | Blobs (fused with it) | SpherePose | Kalman after `source`.
+template <Source S>
+auto sphere_tracker(S source, const CameraModel& camera, const Tool& tool, SphereMethodOptions options = {}) {
+  if (tool.kind != MarkerKind::spheres)
+    throw std::invalid_argument("otrack::sphere_tracker: tool '" + tool.name + "' carries no spheres");
+  options.range.check();
+  SpherePoseOptions pose = options.pose;
+  pose.min_depth_mm = options.range.min_mm;
+  pose.max_depth_mm = options.range.max_mm;
+  return std::move(source) | HsvThreshold{tool.spheres.color} | Blobs{sphere_blob_limits(tool, camera, pose)} |
+         SpherePose{tool, camera, pose} | Kalman{options.filter};
 }
 
 }  // namespace otrack
