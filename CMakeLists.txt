@@ -20,6 +20,7 @@ endif()
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(OpenCV 4.6 REQUIRED COMPONENTS core imgproc imgcodecs videoio calib3d aruco)
 find_package(yaml-cpp REQUIRED)
+find_package(TBB REQUIRED)  # oneTBB: parallel branches (core/branches.hpp)
 
 add_library(otrack INTERFACE)
 add_library(otrack::otrack ALIAS otrack)
@@ -28,7 +29,7 @@ target_include_directories(otrack INTERFACE
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 # Imported targets: their headers reach users as SYSTEM headers, so their warnings are not ours.
-target_link_libraries(otrack INTERFACE Eigen3::Eigen yaml-cpp
+target_link_libraries(otrack INTERFACE Eigen3::Eigen yaml-cpp TBB::tbb
   opencv_core opencv_imgproc opencv_imgcodecs opencv_videoio opencv_calib3d opencv_aruco)
 
 # AprilTag extraction (otrack/apriltag.hpp) needs libapriltag: otrack::apriltag where found.

@@ -7,6 +7,7 @@
 #include <benchmark/benchmark.h>
 
 #include <cstdio>
+#include <array>
 #include <cstring>
 #include <map>
 #include <string>
@@ -16,6 +17,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include <otrack/core/branches.hpp>
 #include <otrack/otrack.hpp>
 #include <otrack/filter/kalman.hpp>
 #include <otrack/pose/sphere_pose.hpp>
@@ -195,6 +197,29 @@ void BM_AfterDecode(benchmark::State& state) {
   state.SetLabel(std::to_string(sc.camera.width()) + "x" + std::to_string(sc.camera.height()));
 }
 
+// A two-camera bundle (the scene's frames i and i+1 stand for two cameras' views), each
+// camera's threshold + blobs + pose in its own branch (BranchArray, core/branches.hpp),
+// with `Threads` threads of oneTBB. Wall time per bundle: the point is the two cores.
+template <int Threads>
+void BM_TwoBranches(benchmark::State& state) {
+  const Scene& sc = scene(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
+  auto per_camera = otrack::chain(Hsv::make(sc), otrack::Blobs{limits(sc, 0)},
+                                  otrack::SpherePose{sc.tool, sc.camera, pose_options()});
+  otrack::BranchArray<decltype(per_camera), 2> rig{per_camera, {Threads}};
+  auto& frames = const_cast<std::vector<cv::Mat>&>(sc.frames);
+  std::uint64_t i = 0, tracked = 0;
+  for (auto _ : state) {
+    const std::array<otrack::BgrFrame, 2> bundle{frame_of(frames[i % frames.size()], i),
+                                                 frame_of(frames[(i + 1) % frames.size()], i)};
+    const auto poses = rig.process(bundle);
+    benchmark::DoNotOptimize(poses);
+    tracked += poses[0].tracked() && poses[1].tracked();
+    ++i;
+  }
+  state.counters["tracked_%"] = 100.0 * static_cast<double>(tracked) / static_cast<double>(std::max<std::uint64_t>(i, 1));
+  state.SetLabel(std::to_string(sc.camera.width()) + "x" + std::to_string(sc.camera.height()));
+}
+
 // The memory floor: one copy of the frame.
 void BM_Memcpy(benchmark::State& state) {
   const Scene& sc = scene(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
@@ -218,7 +243,10 @@ class RatioReporter : public benchmark::ConsoleReporter {
  public:
   void ReportRuns(const std::vector<Run>& runs) override {
     for (const auto& r : runs)
-      if (r.run_type == Run::RT_Iteration) ms_[r.benchmark_name()] = r.GetAdjustedCPUTime();  // in the row's unit
+      if (r.run_type == Run::RT_Iteration) {
+        ms_[r.benchmark_name()] = r.GetAdjustedCPUTime();  // in the row's unit
+        wall_[r.benchmark_name()] = r.GetAdjustedRealTime();
+      }
     ConsoleReporter::ReportRuns(runs);
   }
   void print_ratios() const {
@@ -242,10 +270,21 @@ class RatioReporter : public benchmark::ConsoleReporter {
                   ratio(t("BM_Spheres<Otrack<Hsv, 1, false>>"), fused),
                   ratio(fused, t("BM_HandWritten<Hsv, 0>")), ratio(t("BM_Spheres<Otrack<Yuv, 0, true>>"), fused));
     }
+    // Parallel branches: wall time per bundle (the rows use real time).
+    auto wall = [&](const std::string& name) {
+      for (const auto& [k, v] : wall_)
+        if (k.rfind(name, 0) == 0) return v;
+      return 0.0;
+    };
+    const double one = wall("BM_TwoBranches<1>"), two = wall("BM_TwoBranches<2>");
+    if (one > 0 && two > 0)
+      std::printf("two branches over a 1280x720 bundle, wall time per bundle: 1 thread %.3f ms, 2 threads %.3f ms: "
+                  "%.2fx (the issue asks >= 1.8 on 2 cores)\n",
+                  one, two, one / two);
   }
 
  private:
-  std::map<std::string, double> ms_;
+  std::map<std::string, double> ms_, wall_;
 };
 
 }  // namespace
@@ -262,6 +301,8 @@ BENCHMARK_TEMPLATE(BM_Spheres, Otrack<Yuv, 1, false>)->Apply(resolutions);
 BENCHMARK_TEMPLATE(BM_Spheres, Otrack<Yuv, 0, true>)->Apply(resolutions);
 BENCHMARK_TEMPLATE(BM_HandWritten, Hsv, 0)->Apply(resolutions);
 BENCHMARK(BM_AfterDecode)->Args({1920, 1080})->Unit(benchmark::kMillisecond);
+BENCHMARK_TEMPLATE(BM_TwoBranches, 1)->Args({1280, 720})->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK_TEMPLATE(BM_TwoBranches, 2)->Args({1280, 720})->Unit(benchmark::kMillisecond)->UseRealTime();
 
 int main(int argc, char** argv) {
   cv::setNumThreads(1);  // one thread, for every row

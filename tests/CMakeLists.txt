@@ -26,6 +26,7 @@ endfunction()
 
 otrack_add_test(test_image)
 otrack_add_test(test_pipeline)
+otrack_add_test(test_branches)
 otrack_add_test(test_camera)
 otrack_add_test(test_allocations)
 add_subdirectory(compile_fail)

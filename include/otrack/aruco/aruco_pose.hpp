@@ -137,16 +137,8 @@ class ArucoPose {
       const Eigen::Vector2d n = camera_.undistort(big.corners[k]);
       image[k] = {n.x(), n.y()};
     }
-    rvecs_.clear();
-    tvecs_.clear();
     const cv::Mat obj_mat(4, 1, CV_64FC3, object.data()), img_mat(4, 1, CV_64FC2, image.data());
-    int solutions = 0;
-    try {
-      solutions = cv::solvePnPGeneric(obj_mat, img_mat, cv::Matx33d::eye(), cv::noArray(), rvecs_, tvecs_, false,
-                                      cv::SOLVEPNP_IPPE_SQUARE);
-    } catch (const cv::Exception&) {
-      solutions = 0;
-    }
+    const int solutions = solve(obj_mat, img_mat, cv::SOLVEPNP_IPPE_SQUARE);
     if (solutions <= 0) return ToolPose::lost(obs.stamp, LostReason::no_consistent_match, seen);
     for (int s = 0; s < std::min(solutions, 2); ++s) start_candidate(cand_[static_cast<std::size_t>(s)], bi, s);
     if (cand_[1].valid && cand_[1].rms < cand_[0].rms) std::swap(cand_[0], cand_[1]);
@@ -155,17 +147,8 @@ class ArucoPose {
     // rendered tutorial boards are such squares). SQPnP is exact there: when IPPE's best
     // does not fit, SQPnP's solution, refined, takes its place if it fits better.
     if (!cand_[0].valid || cand_[0].rms > 0.5 * options_.max_rms_px) {
-      rvecs_.clear();
-      tvecs_.clear();
-      int sq = 0;
-      try {
-        sq = cv::solvePnPGeneric(obj_mat, img_mat, cv::Matx33d::eye(), cv::noArray(), rvecs_, tvecs_, false,
-                                 cv::SOLVEPNP_SQPNP);
-      } catch (const cv::Exception&) {
-        sq = 0;
-      }
       Candidate c;
-      if (sq > 0) start_candidate(c, bi, 0);
+      if (solve(obj_mat, img_mat, cv::SOLVEPNP_SQPNP) > 0) start_candidate(c, bi, 0);
       if (c.valid && c.rms < cand_[0].rms) {
         cand_[1] = cand_[0];
         cand_[0] = c;
@@ -194,6 +177,18 @@ class ArucoPose {
     const double sigma = std::max(options_.pixel_sigma, best.rms * std::sqrt(2.0 * n_pts / dof));
     pose.covariance = (best.JtJ + 1e-12 * Eigen::Matrix<double, 6, 6>::Identity()).inverse() * sigma * sigma;
     return pose;
+  }
+
+  // cv::solvePnPGeneric on undistorted normalised corners into rvecs_/tvecs_: the number of
+  // solutions, 0 when OpenCV refuses the points.
+  int solve(const cv::Mat& object, const cv::Mat& image, cv::SolvePnPMethod method) {
+    rvecs_.clear();
+    tvecs_.clear();
+    try {
+      return cv::solvePnPGeneric(object, image, cv::Matx33d::eye(), cv::noArray(), rvecs_, tvecs_, false, method);
+    } catch (const cv::Exception&) {
+      return 0;
+    }
   }
 
   // Candidate from solution s of rvecs_/tvecs_ (marker bi's pose), refined on every corner.

@@ -2,7 +2,9 @@
 // The roles a stage can play, one requirement each, so that a compile error names
 // the requirement that failed.
 
+#include <array>
 #include <concepts>
+#include <cstddef>
 #include <optional>
 #include <type_traits>
 #include <utility>
@@ -21,6 +23,9 @@ template <class T>
 struct is_optional_frame : std::false_type {};
 template <PixelFormat F>
 struct is_optional_frame<std::optional<Frame<F>>> : std::true_type {};
+// A bundle: the frames of N cameras at one instant (a rig's source; core/branches.hpp).
+template <PixelFormat F, std::size_t N>
+struct is_optional_frame<std::optional<std::array<Frame<F>, N>>> : std::true_type {};
 }  // namespace detail
 
 template <class T>
@@ -33,7 +38,8 @@ concept ObservationSet =
 template <class T>
 concept NonVoid = !std::is_void_v<T>;
 
-// A source hands out frames until it has none left: next() returns std::optional<Frame<F>>.
+// A source hands out frames until it has none left: next() returns std::optional<Frame<F>>
+// (or, for a rig, std::optional<std::array<Frame<F>, N>>: one frame per camera).
 template <class S>
 concept Source = requires(S& s) {
   { s.next() } -> OptionalFrame;

@@ -10,6 +10,7 @@
 // stage stands after the previous frame. The link is resolved at compile time, by index
 // into the pipeline's own tuple, so the pipeline can be moved and copied freely.
 
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <cstddef>
@@ -147,6 +148,15 @@ struct feedback_provided {
   static constexpr bool value = Provided;
 };
 
+template <PixelFormat F>
+void set_arrival(Frame<F>& frame, std::chrono::steady_clock::time_point t) {
+  frame.stamp.arrival = t;
+}
+template <PixelFormat F, std::size_t N>
+void set_arrival(std::array<Frame<F>, N>& bundle, std::chrono::steady_clock::time_point t) {
+  for (Frame<F>& f : bundle) f.stamp.arrival = t;
+}
+
 struct ignore_result {
   template <class T>
   void operator()(const T&) const noexcept {}
@@ -206,7 +216,7 @@ class Pipeline {
       }
       auto frame = source.next();
       if (!frame) { report.reason = StopReason::source_exhausted; break; }
-      frame->stamp.arrival = clock::now();
+      detail::set_arrival(*frame, clock::now());
       step<1>(*frame, on_result);
       ++report.frames;
     }
