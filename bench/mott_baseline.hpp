@@ -254,17 +254,13 @@ inline otrack::ToolPose to_tool_pose(const FrameData& d, const otrack::Tool& too
   if (!d.found)
     return otrack::ToolPose::lost(
         stamp, seen < needed ? otrack::LostReason::too_few_markers : otrack::LostReason::no_consistent_match, seen);
-  otrack::ToolPose pose;
-  pose.stamp = stamp;
   cv::Mat R;
   cv::Rodrigues(d.rvec, R);
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
   for (int r = 0; r < 3; ++r)
-    for (int c = 0; c < 3; ++c) pose.T_camera_tool.matrix()(r, c) = R.at<double>(r, c);
-  pose.T_camera_tool.translation() = Eigen::Vector3d(d.tvec.at<double>(0), d.tvec.at<double>(1), d.tvec.at<double>(2));
-  pose.tip_camera = pose.T_camera_tool * tool.tip;
-  pose.markers_used = needed;
-  pose.lost_reason = otrack::LostReason::none;
-  return pose;
+    for (int c = 0; c < 3; ++c) T.matrix()(r, c) = R.at<double>(r, c);
+  T.translation() = Eigen::Vector3d(d.tvec.at<double>(0), d.tvec.at<double>(1), d.tvec.at<double>(2));
+  return otrack::ToolPose::tracked_pose(stamp, T, tool.tip, needed);
 }
 
 }  // namespace mott

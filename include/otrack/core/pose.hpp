@@ -56,6 +56,22 @@ struct ToolPose {
 
   [[nodiscard]] bool tracked() const { return lost_reason == LostReason::none; }
 
+  // The one way to make a tracked pose: the tool's pose, its tip (given in the tool frame)
+  // carried into the camera frame, and what the estimator knows of its quality.
+  static ToolPose tracked_pose(const Stamp& stamp, const Eigen::Isometry3d& T_camera_tool, const Eigen::Vector3d& tip_tool,
+                               int markers_used, double rms_reprojection_px = 0.0,
+                               const PoseCovariance& covariance = PoseCovariance::Identity() * 1e6) {
+    ToolPose p;
+    p.stamp = stamp;
+    p.T_camera_tool = T_camera_tool;
+    p.tip_camera = T_camera_tool * tip_tool;
+    p.markers_used = markers_used;
+    p.rms_reprojection_px = rms_reprojection_px;
+    p.covariance = covariance;
+    p.lost_reason = LostReason::none;
+    return p;
+  }
+
   // A lost pose keeps only its stamp and the reason: nothing that could be mistaken for a pose.
   static ToolPose lost(const Stamp& stamp, LostReason why, int markers_seen = 0) {
     ToolPose p;

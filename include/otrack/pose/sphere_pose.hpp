@@ -265,18 +265,11 @@ class SpherePose {
     if (second_rms_ < options_.max_rms_px && second_rms_ < options_.ambiguity_ratio * std::max(best_.rms, options_.pixel_sigma))
       return ToolPose::lost(stamp, LostReason::ambiguous, used);
 
-    ToolPose pose;
-    pose.stamp = stamp;
-    pose.T_camera_tool = best_.T;
-    pose.tip_camera = best_.T * tip_;
-    pose.rms_reprojection_px = best_.rms;
-    pose.markers_used = used;
-    pose.lost_reason = LostReason::none;
     // Noise from the residuals, corrected for the 6 degrees of freedom the fit absorbed.
     const double dof = std::max(1.0, 2.0 * static_cast<double>(n_) - 6.0);
     const double sigma = std::max(options_.pixel_sigma, best_.rms * std::sqrt(2.0 * static_cast<double>(n_) / dof));
-    pose.covariance = (best_.JtJ + 1e-12 * Eigen::Matrix<double, 6, 6>::Identity()).inverse() * sigma * sigma;
-    return pose;
+    return ToolPose::tracked_pose(stamp, best_.T, tip_, used, best_.rms,
+                                  (best_.JtJ + 1e-12 * Eigen::Matrix<double, 6, 6>::Identity()).inverse() * sigma * sigma);
   }
 
   CameraModel camera_;

@@ -81,13 +81,11 @@ inline void write_scene(const SceneConfig& scene, const std::filesystem::path& d
       }
       const FrameTruth& t = source.truth();
       for (std::size_t k = 0; k < t.tools.size(); ++k) {
-        ToolPose pose;
-        pose.stamp.timestamp = t.timestamp;
-        pose.stamp.sequence = t.sequence;
-        pose.T_camera_tool = t.tools[k].T_camera_tool;
-        pose.tip_camera = t.tools[k].tip_camera;
-        pose.lost_reason = LostReason::none;
-        truth[k].consume(pose);
+        Stamp stamp;
+        stamp.timestamp = t.timestamp;
+        stamp.sequence = t.sequence;
+        const Eigen::Isometry3d& T = t.tools[k].T_camera_tool;
+        truth[k].consume(ToolPose::tracked_pose(stamp, T, T.inverse() * t.tools[k].tip_camera, 0));
         vis << t.sequence << ',' << std::to_string(t.timestamp) << ',' << c << ',' << k << ','
             << (t.tools[k].fully_visible ? 1 : 0) << ',' << t.tools[k].visible_mask << ','
             << t.tools[k].partly_visible_mask << '\n';
