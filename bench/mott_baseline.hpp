@@ -201,8 +201,9 @@ class KalmanFiltering : public Module {
   }
 
   // White-noise acceleration over dt, per axis: [dt^3/3 dt^2/2; dt^2/2 dt] * sigma^2.
+  // Written into the filter's own 12x12 matrix: no allocation per frame.
   void set_process_noise(double dt) {
-    kf_.processNoiseCov = cv::Mat::zeros(12, 12, CV_64F);
+    kf_.processNoiseCov.setTo(0.0);
     for (int i = 0; i < 6; ++i) {
       const double a = i < 3 ? kTranslationAccel : kRotationAccel, q = a * a;
       kf_.processNoiseCov.at<double>(i, i) = q * dt * dt * dt / 3.0;

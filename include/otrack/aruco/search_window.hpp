@@ -56,18 +56,18 @@ class SearchWindow {
   bool predict(const PosePrediction& prediction, const CameraModel& camera, cv::Size size) {
     rect_ = cv::Rect();
     frame_ = size;
-    const Eigen::Isometry3d* T = &prediction.T_camera_tool;
+    const Eigen::Isometry3d& T = prediction.T_camera_tool;
     const Eigen::Isometry3d& T_last = prediction.T_camera_tool_last;
     double x0 = 1e18, y0 = 1e18, x1 = -1e18, y1 = -1e18, motion = 0.0;
     shortest_side_ = 1e18;
     facing_ = 0;
     for (std::size_t i = 0; i < n_markers_; ++i) {
       // Seen at less than ~75 degrees from its normal: a detector should find it.
-      const Eigen::Vector3d c = *T * centre_tool_[i];
-      facing_ += (T->linear() * normal_tool_[i]).dot(-c.normalized()) > 0.25;
+      const Eigen::Vector3d c = T * centre_tool_[i];
+      facing_ += (T.linear() * normal_tool_[i]).dot(-c.normalized()) > 0.25;
       std::array<Eigen::Vector2d, 4> u;
       for (std::size_t k = 0; k < 4; ++k) {
-        const Eigen::Vector3d p = *T * corners_tool_[i][k], q = T_last * corners_tool_[i][k];
+        const Eigen::Vector3d p = T * corners_tool_[i][k], q = T_last * corners_tool_[i][k];
         if (p.z() <= 1.0 || q.z() <= 1.0) return false;
         u[k] = camera.project(p);
         motion = std::max(motion, (u[k] - camera.project(q)).norm());
