@@ -184,7 +184,7 @@ struct OtrackWindow {
   static const Scene& data() { return scene(); }
   static constexpr const char* kName = R == otrack::CornerRefinement::subpix ? "otrack windows" : "otrack windows, edges";
   otrack::ArucoExtract extract{scene().tool, scene().camera, options(R)};
-  otrack::ArucoPose pose{scene().tool, scene().camera};
+  otrack::PlanarPose pose{scene().tool, scene().camera};
   bool windowed = false;
   void run(cv::Mat& frame, std::size_t i, Detected& out) {
     otrack::Frame<otrack::Bgr8> f{otrack::ImageView<otrack::Bgr8>::from(frame), {}};
@@ -218,7 +218,7 @@ struct OtrackMethodByHand {
   static const Scene& data() { return scene(); }
   static constexpr const char* kName = "otrack method, by hand";
   otrack::ArucoExtract extract{scene().tool, scene().camera};
-  otrack::ArucoPose pose{scene().tool, scene().camera};  // its default range is aruco_tracker's
+  otrack::PlanarPose pose{scene().tool, scene().camera};  // its default range is aruco_tracker's
   otrack::Kalman kalman;
   bool windowed = false;
   void run(cv::Mat& frame, std::size_t i, Detected& out) {
@@ -290,7 +290,7 @@ struct OtrackAprilTagWindow {
   static constexpr const char* kName = "otrack AprilTag windows";
   static const Scene& data() { return tag_scene(); }
   otrack::AprilTagExtract extract{tag_scene().tool, tag_scene().camera};
-  otrack::ArucoPose pose{tag_scene().tool, tag_scene().camera};
+  otrack::PlanarPose pose{tag_scene().tool, tag_scene().camera};
   bool windowed = false;
   void run(cv::Mat& frame, std::size_t i, Detected& out) {
     otrack::Frame<otrack::Bgr8> f{otrack::ImageView<otrack::Bgr8>::from(frame), {}};

@@ -13,6 +13,7 @@
 #include <CLI/CLI.hpp>
 
 #include <otrack/aruco.hpp>
+#include <otrack/metrics.hpp>
 #include <otrack/otrack.hpp>
 #include <otrack/synth.hpp>
 #include <otrack/viz.hpp>
@@ -28,37 +29,9 @@ double quantile(std::vector<double> v, double q) {
   return v[static_cast<std::size_t>(q * static_cast<double>(v.size() - 1) + 0.5)];
 }
 
-// Scores each pose against the scene's ground truth for its frame.
-struct TruthScore {
-  explicit TruthScore(const otrack::SceneConfig* s) : scene(s) {}
-  const otrack::SceneConfig* scene;
-  std::vector<double> tip_mm, translation_mm, rotation_deg;
-  std::size_t fully_visible = 0, detected = 0, false_poses = 0;
-
-  void consume(const otrack::ToolPose& pose) {
-    const auto truth = scene->truth(pose.stamp.sequence);
-    const auto& t = truth.tools[0];
-    if (t.fully_visible) ++fully_visible;
-    if (!pose.tracked()) return;
-    const double tip = (pose.tip_camera - t.tip_camera).norm();
-    if (!t.fully_visible || tip > 5.0) ++false_poses;  // a pose it had no right to report
-    if (!t.fully_visible) return;
-    ++detected;
-    tip_mm.push_back(tip);
-    translation_mm.push_back((pose.T_camera_tool.translation() - t.T_camera_tool.translation()).norm());
-    rotation_deg.push_back(Eigen::AngleAxisd(pose.T_camera_tool.linear().transpose() * t.T_camera_tool.linear()).angle() *
-                           180.0 / 3.14159265358979);
-  }
-  void print() const {
-    std::printf("  detection   %zu of %zu fully visible frames (%.1f %%)\n", detected, fully_visible,
-                fully_visible ? 100.0 * static_cast<double>(detected) / static_cast<double>(fully_visible) : 0.0);
-    std::printf("  false poses %zu\n", false_poses);
-    std::printf("  tip error   median %.3f mm, p95 %.3f mm, max %.3f mm\n", quantile(tip_mm, 0.5), quantile(tip_mm, 0.95),
-                quantile(tip_mm, 1.0));
-    std::printf("  position    median %.3f mm, p95 %.3f mm\n", quantile(translation_mm, 0.5), quantile(translation_mm, 0.95));
-    std::printf("  rotation    median %.3f deg, p95 %.3f deg\n", quantile(rotation_deg, 0.5), quantile(rotation_deg, 0.95));
-  }
-};
+// Each pose scored against the scene's ground truth by the library's metric (otrack's one
+// definition of a false pose: docs/metrics.md).
+using SceneAccuracy = otrack::AccuracyMetrics<std::vector<otrack::FrameTruth>>;
 
 // The working range of the built-in scenes (250-450 mm), with margin: the method sizes its
 // blob bounds and coarse grid for it.
@@ -78,13 +51,13 @@ auto sphere_tracker(otrack::SceneConfig scene) {
 
 void accuracy(const char* preset, const char* what) {
   const otrack::SceneConfig scene = otrack::scene_preset(preset);
-  auto tracker = sphere_tracker(scene) | TruthScore(&scene) | otrack_examples::RunSummary{};
+  auto tracker = sphere_tracker(scene) | SceneAccuracy{otrack::scene_truths(scene)} | otrack_examples::RunSummary{};
   tracker.run();
   const auto& cam = scene.rig.at(0);
   std::printf("\nscene '%s' (%s): %dx%d, %llu frames, noise sigma %.0f grey levels\n", preset, what, cam.width(),
               cam.height(), static_cast<unsigned long long>(scene.frame_count), scene.noise_sigma);
   tracker.stage<otrack_examples::RunSummary>().print();
-  tracker.stage<TruthScore>().print();
+  std::printf("%s", otrack::format_table(tracker.stage<SceneAccuracy>().summary()).c_str());
 }
 
 // The planar-marker method on the ArUco scene: search windows fed by the filter's prediction.
@@ -92,13 +65,13 @@ void accuracy_aruco() {
   const otrack::SceneConfig scene = otrack::scene_preset("aruco");
   const otrack::Tool tool = scene.tools.at(0);
   const otrack::CameraModel camera = scene.rig.at(0);
-  auto tracker = otrack::aruco_tracker(otrack::SyntheticSource{scene}, camera, tool) | TruthScore(&scene) |
+  auto tracker = otrack::aruco_tracker(otrack::SyntheticSource{scene}, camera, tool) | SceneAccuracy{otrack::scene_truths(scene)} |
                  otrack_examples::RunSummary{};
   tracker.run();
-  std::printf("\nscene 'aruco' (a 50 mm ArUco marker, tracked by ArucoExtract | ArucoPose | Kalman): %dx%d, %llu frames\n",
+  std::printf("\nscene 'aruco' (a 50 mm ArUco marker, tracked by ArucoExtract | PlanarPose | Kalman): %dx%d, %llu frames\n",
               camera.width(), camera.height(), static_cast<unsigned long long>(scene.frame_count));
   tracker.stage<otrack_examples::RunSummary>().print();
-  tracker.stage<TruthScore>().print();
+  std::printf("%s", otrack::format_table(tracker.stage<SceneAccuracy>().summary()).c_str());
 }
 
 // Per-frame time of the fused pipeline and of the MOTT-style baseline, same frames, one thread.

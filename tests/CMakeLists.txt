@@ -132,7 +132,7 @@ otrack_add_test(test_viz_bench nlohmann_json::nlohmann_json opencv_highgui openc
 target_include_directories(test_viz_bench PRIVATE ${PROJECT_SOURCE_DIR}/bench ${PROJECT_SOURCE_DIR}/examples)
 target_compile_definitions(test_viz_bench PRIVATE OTRACK_BENCH_NO_MAIN)
 target_compile_options(test_viz_bench PRIVATE -Wno-old-style-cast -Wno-conversion -Wno-shadow)
-otrack_add_test(test_aruco_pose)
+otrack_add_test(test_planar_pose)
 if(TARGET otrack-marker)
   add_test(NAME "otrack-marker: writes a marker PNG"
            COMMAND otrack-marker --dictionary DICT_4X4_50 --id 7 --size 50 --dpi 300

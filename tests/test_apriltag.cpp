@@ -13,11 +13,13 @@
 #include <otrack/otrack.hpp>
 #include <otrack/synth.hpp>
 
-#include "planar_score.hpp"
+#include "scene_score.hpp"
 
 namespace {
 
-using planar_test::Score;
+using otrack_test::print_score;
+using otrack_test::scene_score;
+using otrack_test::SceneScore;
 
 otrack::SceneConfig tag_scene(int id = 3) {
   otrack::SceneConfig scene = otrack::scene_preset("aruco");
@@ -30,23 +32,22 @@ otrack::SceneConfig tag_scene(int id = 3) {
 auto tracker(const otrack::SceneConfig& scene, otrack::AprilTagExtractOptions xo = {}) {
   const auto& tool = scene.tools[0];
   const auto& cam = scene.rig[0];
-  return otrack::SyntheticSource{scene} | otrack::AprilTagExtract{tool, cam, xo} | otrack::ArucoPose{tool, cam};
+  return otrack::SyntheticSource{scene} | otrack::AprilTagExtract{tool, cam, xo} | otrack::PlanarPose{tool, cam};
 }
 
 }  // namespace
 
 TEST_CASE("apriltag: tag36h11 at 1080p, noise sigma 2: tip median <= 0.25 mm, p95 <= 0.6 mm, no flips, no false poses") {
   const otrack::SceneConfig scene = tag_scene();
-  auto p = tracker(scene) | Score(&scene, "apriltag");
+  auto p = tracker(scene) | scene_score(scene);
   p.run();
-  const auto& s = p.stage<Score>();
-  s.print("tag36h11, edge corners");
-  CHECK(s.flips == 0);
+  const auto s = print_score(p.stage<SceneScore>(), "apriltag", "tag36h11, edge corners");
+  CHECK(s.rotation_deg.max <= 5.0);
   CHECK(s.false_poses == 0);
-  CHECK(s.part_visible_worst_mm <= 1.0);
-  CHECK(s.detected >= 0.95 * s.fully_visible);
-  CHECK(s.quantile(0.5) <= 0.25);
-  CHECK(s.quantile(0.95) <= 0.6);
+  CHECK(otrack_test::partial_poses_within(s, 1.0));
+  CHECK(s.detection_rate >= 0.95);
+  CHECK(s.tip_mm.median <= 0.25);
+  CHECK(s.tip_mm.p95 <= 0.6);
   CHECK(p.stage<1>().window_frames() >= 100);
   std::printf("[apriltag] windows: %zu frames from a window, %zu from the full frame\n", p.stage<1>().window_frames(),
               p.stage<1>().full_frames());
@@ -108,7 +109,7 @@ TEST_CASE("apriltag: a search window gives the full frame's corners (within 0.05
   const auto& tool = scene.tools[0];
   const auto& cam = scene.rig[0];
   otrack::AprilTagExtract windowed(tool, cam), full(tool, cam);
-  otrack::ArucoPose pose(tool, cam);
+  otrack::PlanarPose pose(tool, cam);
   double worst = 0.0;
   for (std::uint64_t f = 0; f < 40; ++f) {
     const auto frame = source.render(f);
@@ -134,15 +135,14 @@ TEST_CASE("apriltag: occluded and out of view: zero false poses") {
   disc.radius = 30.0;
   scene.occluders = {disc};
   scene.leave_view = {{70, 90}};
-  auto p = tracker(scene) | Score(&scene, "apriltag");
+  auto p = tracker(scene) | scene_score(scene);
   p.run();
-  const auto& s = p.stage<Score>();
-  s.print("occluded + leaving the view");
-  REQUIRE(s.fully_visible < static_cast<int>(scene.frame_count) - 30);
+  const auto s = print_score(p.stage<SceneScore>(), "apriltag", "occluded + leaving the view");
+  REQUIRE(s.visible_frames + 30 < scene.frame_count);
   CHECK(s.false_poses == 0);
-  CHECK(s.part_visible_worst_mm <= 1.0);
-  CHECK(s.flips == 0);
-  CHECK(s.detected >= 0.95 * s.fully_visible);
+  CHECK(otrack_test::partial_poses_within(s, 1.0));
+  CHECK(s.rotation_deg.max <= 5.0);
+  CHECK(s.detection_rate >= 0.95);
 }
 
 TEST_CASE("apriltag: a tag the tool does not define is dropped and counted") {

@@ -12,18 +12,20 @@
 #include <otrack/otrack.hpp>
 #include <otrack/synth.hpp>
 
-#include "planar_score.hpp"
+#include "scene_score.hpp"
 
 namespace {
 
-using planar_test::Score;
+using otrack_test::print_score;
+using otrack_test::scene_score;
+using otrack_test::SceneScore;
 
 // Extract and pose, the pose stage's last poses feeding the extractor's windows (feedback
 // through the pipeline: the pose stage is the last Predictor after the extractor).
 auto tracker(const otrack::SceneConfig& scene, otrack::ArucoExtractOptions xo = {}) {
   const auto& tool = scene.tools[0];
   const auto& cam = scene.rig[0];
-  return otrack::SyntheticSource{scene} | otrack::ArucoExtract{tool, cam, xo} | otrack::ArucoPose{tool, cam};
+  return otrack::SyntheticSource{scene} | otrack::ArucoExtract{tool, cam, xo} | otrack::PlanarPose{tool, cam};
 }
 
 }  // namespace
@@ -32,16 +34,15 @@ TEST_CASE("aruco at 1080p, noise sigma 2: tip median <= 0.25 mm, p95 <= 0.6 mm, 
   const otrack::SceneConfig scene = otrack::scene_preset("aruco");
   REQUIRE(scene.rig[0].width() == 1920);
   REQUIRE(scene.noise_sigma == 2.0);
-  auto p = tracker(scene) | Score(&scene);
+  auto p = tracker(scene) | scene_score(scene);
   p.run();
-  const auto& s = p.stage<Score>();
-  s.print("scene_preset(aruco), edge corners");
-  CHECK(s.flips == 0);
+  const auto s = print_score(p.stage<SceneScore>(), "aruco", "scene_preset(aruco), edge corners");
+  CHECK(s.rotation_deg.max <= 5.0);
   CHECK(s.false_poses == 0);
-  CHECK(s.part_visible_worst_mm <= 1.0);
-  CHECK(s.detected >= 0.95 * s.fully_visible);
-  CHECK(s.quantile(0.5) <= 0.25);
-  CHECK(s.quantile(0.95) <= 0.6);
+  CHECK(otrack_test::partial_poses_within(s, 1.0));
+  CHECK(s.detection_rate >= 0.95);
+  CHECK(s.tip_mm.median <= 0.25);
+  CHECK(s.tip_mm.p95 <= 0.6);
   CHECK(p.stage<1>().window_frames() > 0);
   std::printf("[aruco] windows: %zu frames from a window, %zu from the full frame\n", p.stage<1>().window_frames(),
               p.stage<1>().full_frames());
@@ -52,11 +53,10 @@ TEST_CASE("aruco: OpenCV's own corner refinements, for comparison (printed)") {
   for (const auto r : {otrack::CornerRefinement::subpix, otrack::CornerRefinement::none}) {
     otrack::ArucoExtractOptions xo;
     xo.refinement = r;
-    auto p = tracker(scene, xo) | Score(&scene);
+    auto p = tracker(scene, xo) | scene_score(scene);
     p.run();
-    const auto& s = p.stage<Score>();
-    s.print(r == otrack::CornerRefinement::subpix ? "CORNER_REFINE_SUBPIX" : "no corner refinement");
-    CHECK(s.flips == 0);
+    const auto s = print_score(p.stage<SceneScore>(), "aruco", r == otrack::CornerRefinement::subpix ? "CORNER_REFINE_SUBPIX" : "no corner refinement");
+    CHECK(s.rotation_deg.max <= 5.0);
     CHECK(s.detected > 0);
   }
 }
@@ -66,14 +66,13 @@ TEST_CASE("aruco: the Kalman-filtered pipeline, its prediction driving the windo
   scene.frame_count = 60;
   const auto& tool = scene.tools[0];
   const auto& cam = scene.rig[0];
-  auto p = otrack::aruco_tracker(otrack::SyntheticSource{scene}, cam, tool) | Score(&scene);
+  auto p = otrack::aruco_tracker(otrack::SyntheticSource{scene}, cam, tool) | scene_score(scene);
   p.run();
-  const auto& s = p.stage<Score>();
-  s.print("with Kalman");
+  const auto s = print_score(p.stage<SceneScore>(), "aruco", "with Kalman");
   CHECK(s.detected == 60);
-  CHECK(s.flips == 0);
+  CHECK(s.rotation_deg.max <= 5.0);
   CHECK(s.false_poses == 0);
-  CHECK(s.part_visible_worst_mm <= 1.0);
+  CHECK(otrack_test::partial_poses_within(s, 1.0));
   CHECK(p.stage<1>().window_frames() >= 50);
 }
 
@@ -124,7 +123,7 @@ TEST_CASE("aruco: a search window gives the full frame's ids and corners (within
     xo.refinement = r;
     xo.full_frame = otrack::FullFrame::standard;
     otrack::ArucoExtract windowed(tool, cam, xo), full(tool, cam, xo);
-    otrack::ArucoPose pose(tool, cam);
+    otrack::PlanarPose pose(tool, cam);
     double worst = 0.0;
     int compared = 0;
     for (std::uint64_t f = 0; f < 40; ++f) {
@@ -152,7 +151,7 @@ TEST_CASE("aruco: when the tool jumps out of its window, the full-frame fallback
   const auto& tool = scene.tools[0];
   const auto& cam = scene.rig[0];
   otrack::ArucoExtract extract(tool, cam);
-  otrack::ArucoPose pose(tool, cam);
+  otrack::PlanarPose pose(tool, cam);
   for (std::uint64_t f = 0; f < 10; ++f) REQUIRE(pose.process(extract.process(source.render(f), pose)).tracked());
   // The frame whose marker is farthest from frame 9's, handed over as the very next frame.
   const Eigen::Vector2d last = cam.project(scene.truth(9).tools[0].T_camera_tool.translation());
@@ -186,15 +185,14 @@ TEST_CASE("aruco: occluded and out of view: zero false poses") {
   disc.radius = 30.0;
   scene.occluders = {disc};
   scene.leave_view = {{70, 90}};
-  auto p = tracker(scene) | Score(&scene);
+  auto p = tracker(scene) | scene_score(scene);
   p.run();
-  const auto& s = p.stage<Score>();
-  s.print("occluded + leaving the view");
-  REQUIRE(s.fully_visible < static_cast<int>(scene.frame_count) - 30);
+  const auto s = print_score(p.stage<SceneScore>(), "aruco", "occluded + leaving the view");
+  REQUIRE(s.visible_frames + 30 < scene.frame_count);
   CHECK(s.false_poses == 0);
-  CHECK(s.part_visible_worst_mm <= 1.0);
-  CHECK(s.flips == 0);
-  CHECK(s.detected >= 0.95 * s.fully_visible);
+  CHECK(otrack_test::partial_poses_within(s, 1.0));
+  CHECK(s.rotation_deg.max <= 5.0);
+  CHECK(s.detection_rate >= 0.95);
 }
 
 TEST_CASE("aruco: a tool with two markers in two planes, rendered") {
@@ -211,17 +209,16 @@ TEST_CASE("aruco: a tool with two markers in two planes, rendered") {
   tool.aruco.push_back(b);
   scene.tools = {tool};
   scene.frame_count = 60;
-  auto p = tracker(scene) | Score(&scene);
+  auto p = tracker(scene) | scene_score(scene);
   int both = 0;
   p.run([&](const otrack::ToolPose& pose) { both += pose.tracked() && pose.markers_used == 2; });
-  const auto& s = p.stage<Score>();
-  s.print("two markers");
-  CHECK(s.flips == 0);
+  const auto s = print_score(p.stage<SceneScore>(), "aruco", "two markers");
+  CHECK(s.rotation_deg.max <= 5.0);
   CHECK(s.false_poses == 0);
-  CHECK(s.part_visible_worst_mm <= 1.0);
-  CHECK(s.detected >= 0.95 * s.fully_visible);
+  CHECK(otrack_test::partial_poses_within(s, 1.0));
+  CHECK(s.detection_rate >= 0.95);
   CHECK(both == s.detected);
-  CHECK(s.quantile(0.5) <= 0.25);
+  CHECK(s.tip_mm.median <= 0.25);
 }
 
 TEST_CASE("aruco: an AprilTag tag36h11 tool (OpenCV's DICT_APRILTAG_36h11): no false poses (detection printed)") {
@@ -232,15 +229,14 @@ TEST_CASE("aruco: an AprilTag tag36h11 tool (OpenCV's DICT_APRILTAG_36h11): no f
   scene.frame_count = 40;
   scene.tools[0].aruco[0].dictionary = "DICT_APRILTAG_36h11";
   scene.tools[0].aruco[0].id = 3;
-  auto p = tracker(scene) | Score(&scene);
+  auto p = tracker(scene) | scene_score(scene);
   p.run();
-  const auto& s = p.stage<Score>();
-  s.print("tag36h11");
+  const auto s = print_score(p.stage<SceneScore>(), "aruco", "tag36h11");
   CHECK(s.detected > 0);
-  CHECK(s.flips == 0);
+  CHECK(s.rotation_deg.max <= 5.0);
   CHECK(s.false_poses == 0);
-  CHECK(s.part_visible_worst_mm <= 1.0);
-  CHECK(s.quantile(0.5) <= 0.25);
+  CHECK(otrack_test::partial_poses_within(s, 1.0));
+  CHECK(s.tip_mm.median <= 0.25);
 }
 
 namespace {

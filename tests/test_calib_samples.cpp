@@ -195,7 +195,7 @@ TEST_CASE("stereo on the left/right pairs agrees with cv::stereoCalibrate") {
   Eigen::Matrix3d R_cv;
   for (int r = 0; r < 3; ++r)
     for (int c = 0; c < 3; ++c) R_cv(r, c) = R.at<double>(r, c);
-  const double angle_deg = otrack::detail::calib::rotation_angle(R_cv, T_right_left.linear()) * 180.0 / 3.141592653589793;
+  const double angle_deg = otrack::rotation_angle(R_cv, T_right_left.linear()) * 180.0 / 3.141592653589793;
   WARN("stereo: baseline " << rig.baseline_mm(1) << " mm (cv::stereoCalibrate " << t_cv.norm() << " mm), |dt| "
                            << (t_cv - T_right_left.translation()).norm() << " mm, rotation difference " << angle_deg
                            << " deg; rms " << rig.rms_px << " px (cv " << cv_rms << " px), " << rig.shots_used

@@ -113,7 +113,7 @@ struct Error {
 };
 Error extrinsic_error(const Eigen::Isometry3d& estimate, const Eigen::Isometry3d& truth) {
   return {(estimate.translation() - truth.translation()).norm(),
-          otrack::detail::calib::rotation_angle(estimate.linear(), truth.linear()) / kDeg};
+          otrack::rotation_angle(estimate.linear(), truth.linear()) / kDeg};
 }
 
 }  // namespace

@@ -69,7 +69,9 @@ Eigen::Isometry3d pose_at(double x, double y, double z, double angle_deg = 0.0,
   return T;
 }
 
-FrameTruth truth_frame(std::uint64_t seq, const Eigen::Isometry3d& T, bool visible) {
+enum class Seen { fully, partly, not_at_all };
+
+FrameTruth truth_frame(std::uint64_t seq, const Eigen::Isometry3d& T, Seen seen) {
   FrameTruth f;
   f.sequence = seq;
   f.timestamp = static_cast<double>(seq) / 30.0;
@@ -77,9 +79,9 @@ FrameTruth truth_frame(std::uint64_t seq, const Eigen::Isometry3d& T, bool visib
   t.T_camera_tool = T;
   t.tip_camera = T * kTip;
   t.marker_count = 4;
-  t.visible_mask = visible ? 0xfu : 0x3u;
-  t.partly_visible_mask = 0xfu;
-  t.fully_visible = visible;
+  t.visible_mask = seen == Seen::fully ? 0xfu : seen == Seen::partly ? 0x3u : 0u;
+  t.partly_visible_mask = seen == Seen::not_at_all ? 0u : 0xfu;
+  t.fully_visible = seen == Seen::fully;
   f.tools.push_back(t);
   return f;
 }
@@ -207,10 +209,12 @@ TEST_CASE("pose errors of a known offset") {
 }
 
 TEST_CASE("accuracy: detection rate and false poses on a crafted sequence") {
-  // Frames 0-5 and 8-9 fully visible, 6-7 not. The tool moves 1 mm a frame.
+  // Frames 0-5 and 8-9 fully visible, 6 partly (two markers hidden), 7 not at all. The tool
+  // moves 1 mm a frame.
   std::vector<FrameTruth> truth;
   for (std::uint64_t i = 0; i < 10; ++i)
-    truth.push_back(truth_frame(i, pose_at(static_cast<double>(i), 0.0, 300.0), i != 6 && i != 7));
+    truth.push_back(truth_frame(i, pose_at(static_cast<double>(i), 0.0, 300.0),
+                                i == 6 ? Seen::partly : i == 7 ? Seen::not_at_all : Seen::fully));
 
   const auto off = [](std::uint64_t i, double dx, double deg = 0.0) {
     return pose_at(static_cast<double>(i) + dx, 0.0, 300.0, deg, Eigen::Vector3d::UnitX());
@@ -218,8 +222,8 @@ TEST_CASE("accuracy: detection rate and false poses on a crafted sequence") {
   const auto feed = [&](auto& metric) {
     for (std::uint64_t i = 0; i < 5; ++i) metric.consume(tracked(i, off(i, 0.1)));  // good
     metric.consume(lost(5));                       // missed
-    metric.consume(tracked(6, off(6, 0.1)));       // a pose while a marker is hidden: false
-    metric.consume(lost(7));                       // honest
+    metric.consume(tracked(6, off(6, 0.2)));       // a right pose from a partial view: not false
+    metric.consume(tracked(7, off(7, 0.1)));       // a pose with nothing in view: invented, false
     metric.consume(tracked(8, off(8, 10.0)));      // 10 mm off: false
     metric.consume(tracked(9, off(9, 0.0, 6.0)));  // 6 deg off: false
   };
@@ -229,20 +233,23 @@ TEST_CASE("accuracy: detection rate and false poses on a crafted sequence") {
   const otrack::AccuracySummary a = acc.summary();
   CHECK(a.frames == 10);
   CHECK(a.frames_with_truth == 10);
-  CHECK(a.tracked == 8);
+  CHECK(a.tracked == 9);
   CHECK(a.visible_frames == 8);
   CHECK(a.detected == 7);  // 0-4, 8, 9
   CHECK(a.detection_rate == Approx(7.0 / 8.0));
   CHECK(a.correct == 5);
   CHECK(a.correct_rate == Approx(5.0 / 8.0));
   CHECK(a.false_poses == 3);
-  CHECK(a.false_hidden == 1);
+  CHECK(a.false_unseen == 1);
   CHECK(a.false_far == 2);
-  CHECK(a.hidden_frames == 2);
-  CHECK(a.hidden_lost == 1);
+  CHECK(a.partial_frames == 1);
+  CHECK(a.partial_poses == 1);
+  CHECK(a.partial_worst_tip_mm == Approx(0.2));
+  CHECK(a.unseen_frames == 1);
+  CHECK(a.unseen_lost == 0);
 
-  // Errors over the 8 tracked frames: translation {0.1 x6, 10, 0}.
-  CHECK(a.translation_mm.count == 8);
+  // Errors over the 9 tracked frames: translation {0.1 x6, 0.2, 10, 0}.
+  CHECK(a.translation_mm.count == 9);
   CHECK(a.translation_mm.median == Approx(0.1));
   CHECK(a.translation_mm.max == Approx(10.0));
   CHECK(a.rotation_deg.max == Approx(6.0));
@@ -251,26 +258,27 @@ TEST_CASE("accuracy: detection rate and false poses on a crafted sequence") {
 
   const auto frames = acc.frames();
   REQUIRE(frames.size() == 10);
-  CHECK(frames[6].false_pose);
-  CHECK_FALSE(frames[7].false_pose);
+  CHECK_FALSE(frames[6].false_pose);
+  CHECK(frames[7].false_pose);
+  CHECK(frames[8].false_pose);
   CHECK(std::isnan(frames[5].translation_mm));
 
-  // A looser bound makes the far poses honest ones.
+  // A looser bound makes the far poses honest ones; the invented one stays false.
   otrack::AccuracyMetrics loose{truth, {.false_translation_mm = 20.0, .false_rotation_deg = 10.0}};
   feed(loose);
   CHECK(loose.summary().false_far == 0);
-  CHECK(loose.summary().false_hidden == 1);
+  CHECK(loose.summary().false_unseen == 1);
 }
 
 TEST_CASE("accuracy: callable and optional providers, frames without truth") {
-  const auto always = [](std::uint64_t seq) { return truth_frame(seq, pose_at(0, 0, 300), true); };
+  const auto always = [](std::uint64_t seq) { return truth_frame(seq, pose_at(0, 0, 300), Seen::fully); };
   otrack::AccuracyMetrics a1{always};
   a1.consume(tracked(3, pose_at(0.3, 0.4, 300)));
   CHECK(a1.summary().translation_mm.median == Approx(0.5));
 
   const auto even_only = [](std::uint64_t seq) -> std::optional<FrameTruth> {
     if (seq % 2 == 1) return std::nullopt;
-    return truth_frame(seq, pose_at(0, 0, 300), true);
+    return truth_frame(seq, pose_at(0, 0, 300), Seen::fully);
   };
   otrack::AccuracyMetrics a2{even_only};
   for (std::uint64_t i = 0; i < 4; ++i) a2.consume(tracked(i, pose_at(0, 0, 300)));
@@ -280,7 +288,7 @@ TEST_CASE("accuracy: callable and optional providers, frames without truth") {
   CHECK(s2.translation_mm.count == 2);
 
   // A table that does not start at frame 0 is searched by sequence; a view costs no copy.
-  std::vector<FrameTruth> table{truth_frame(10, pose_at(0, 0, 300), true), truth_frame(12, pose_at(0, 0, 300), true)};
+  std::vector<FrameTruth> table{truth_frame(10, pose_at(0, 0, 300), Seen::fully), truth_frame(12, pose_at(0, 0, 300), Seen::fully)};
   otrack::AccuracyMetrics a3{std::span<const FrameTruth>(table)};
   a3.consume(tracked(12, pose_at(1, 0, 300)));
   a3.consume(tracked(11, pose_at(1, 0, 300)));
@@ -300,7 +308,7 @@ TEST_CASE("accuracy: jitter on still segments has the known spread") {
     if (i >= 10 && i < 15) x = static_cast<double>(i - 9);
     if (i >= 15 && i < 25) x = 50.0;
     if (i >= 25) x = 50.0 + static_cast<double>(i - 24);
-    truth.push_back(truth_frame(i, pose_at(x, 0.0, 300.0), true));
+    truth.push_back(truth_frame(i, pose_at(x, 0.0, 300.0), Seen::fully));
   }
   otrack::AccuracyMetrics acc{truth};
   for (std::uint64_t i = 0; i < 30; ++i) {
@@ -347,7 +355,9 @@ TEST_CASE("accuracy: the truths of a synthetic scene score themselves perfectly"
   const auto a = acc.summary();
   CHECK(a.tip_mm.max == Approx(0.0).margin(1e-9));
   CHECK(a.false_far == 0);
-  CHECK(a.false_hidden == a.hidden_frames);  // every pose on a hidden frame is a false one
+  CHECK(a.false_unseen == a.unseen_frames);    // every pose with nothing in view is a false one
+  CHECK(a.partial_poses == a.partial_frames);  // right poses from partial views are not
+  CHECK(a.false_poses == a.unseen_frames);
   CHECK(a.detection_rate == Approx(1.0));
   CHECK(a.jitter.segments >= 1);   // the preset holds still over frames 60-74
   CHECK(a.jitter.frames >= 10);
@@ -629,7 +639,8 @@ TEST_CASE("Timed<> keeps fusion: a timed thresholder still classifies for a time
 
 TEST_CASE("metric sinks do not allocate per frame") {
   std::vector<FrameTruth> truth;
-  for (std::uint64_t i = 0; i < 200; ++i) truth.push_back(truth_frame(i, pose_at(static_cast<double>(i % 7), 0, 300), i % 5 != 0));
+  for (std::uint64_t i = 0; i < 200; ++i)
+    truth.push_back(truth_frame(i, pose_at(static_cast<double>(i % 7), 0, 300), i % 5 != 0 ? Seen::fully : Seen::partly));
   otrack::AccuracyMetrics acc{truth};
   otrack::PerformanceMetrics perf({.expected_frames = 200, .sample_period_s = 0.0});  // sample every frame
   perf.initialize();
@@ -656,7 +667,8 @@ TEST_CASE("metric sinks do not allocate per frame") {
 
 TEST_CASE("summaries: table and JSON of the accuracy") {
   std::vector<FrameTruth> truth;
-  for (std::uint64_t i = 0; i < 4; ++i) truth.push_back(truth_frame(i, pose_at(0, 0, 300), i != 3));
+  for (std::uint64_t i = 0; i < 4; ++i)
+    truth.push_back(truth_frame(i, pose_at(0, 0, 300), i != 3 ? Seen::fully : Seen::partly));
   otrack::AccuracyMetrics acc{truth};
   acc.consume(tracked(0, pose_at(0.1, 0, 300)));
   acc.consume(tracked(1, pose_at(0.2, 0, 300)));
@@ -672,6 +684,9 @@ TEST_CASE("summaries: table and JSON of the accuracy") {
   CHECK(j["translation_mm"]["max"].get<double>() == Approx(0.2));
   CHECK(j["jitter"]["tip_std_mm"].get<double>() == Approx(0.05));  // frames 0-3 are still
   CHECK(j["bounds"]["false_translation_mm"] == 5.0);
+  CHECK(j["partial_frames"] == 1);
+  CHECK(j["partial_poses"] == 0);
+  CHECK(j["partial_worst_tip_mm"].is_null());  // no pose there to measure
   // A statistic with no value is null, not a number.
   otrack::AccuracyMetrics nothing{truth};
   const nlohmann::json n = nothing.summary();

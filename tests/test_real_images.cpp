@@ -100,7 +100,7 @@ TEST_CASE("real photographs: the cold start finds every marker OpenCV's default 
         otrack::MarkerObservations one;
         one.stamp = obs.stamp;
         one.markers.push_back(*same);
-        otrack::ArucoPose pose(tool, camera);
+        otrack::PlanarPose pose(tool, camera);
         const otrack::ToolPose p = pose.process(one);
         const auto& best = pose.candidates()[0];
         REQUIRE(best.valid);

@@ -17,7 +17,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include <otrack/aruco/aruco_extract.hpp>
-#include <otrack/aruco/aruco_pose.hpp>
+#include <otrack/planar/planar_pose.hpp>
 #include <otrack/core/pipeline.hpp>
 #include <otrack/filter/kalman.hpp>
 #include <otrack/markers/blobs.hpp>
@@ -224,7 +224,7 @@ TEST_CASE("overlay: the ArUco method with FrameTap and MarkerTap draws the detec
   const otrack::CameraModel& cam = scene.rig.at(0);
   otrack::OverlayFeed feed;
   auto tracker = otrack::SyntheticSource{scene} | otrack::FrameTap{&feed} |
-                 otrack::ArucoExtract{tool, cam} | otrack::MarkerTap{&feed} | otrack::ArucoPose{tool, cam} |
+                 otrack::ArucoExtract{tool, cam} | otrack::MarkerTap{&feed} | otrack::PlanarPose{tool, cam} |
                  otrack::Overlay{cam, &feed, {.output = otrack::OverlayOutput::memory}};
   tracker.run();
   CHECK(tracker.stage<otrack::Overlay>().frames_drawn() == 3);

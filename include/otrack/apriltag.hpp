@@ -1,5 +1,5 @@
 #pragma once
-// AprilTag extraction over libapriltag, for the planar-marker method (ArucoPose, search
+// AprilTag extraction over libapriltag, for the planar-marker method (PlanarPose, search
 // windows): link the otrack::apriltag CMake target. See docs/aruco.md.
 
 #include <otrack/apriltag/apriltag_extract.hpp>

@@ -1,10 +1,10 @@
 #pragma once
 // AprilTag markers from a frame, over Debian's libapriltag (3.3): the detector a user would
-// otherwise pick, behind the same MarkerExtractor concept as ArucoExtract, so ArucoPose,
+// otherwise pick, behind the same MarkerExtractor concept as ArucoExtract, so PlanarPose,
 // the search windows and the overlay work with either.
 //
 //   auto tracker = source | otrack::AprilTagExtract{tool, camera}
-//                | otrack::ArucoPose{tool, camera} | otrack::Kalman{};  // feedback: the filter's
+//                | otrack::PlanarPose{tool, camera} | otrack::Kalman{};  // feedback: the filter's
 //
 // The tool file names the family the OpenCV way (formats.md: `dictionary:
 // DICT_APRILTAG_36h11`; also 16h5, 25h9, 36h10): OpenCV draws these tags with the same
@@ -45,9 +45,9 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include <otrack/aruco/edge_refine.hpp>
-#include <otrack/aruco/marker_observations.hpp>
-#include <otrack/aruco/search_window.hpp>
+#include <otrack/planar/edge_refine.hpp>
+#include <otrack/planar/marker_observations.hpp>
+#include <otrack/planar/search_window.hpp>
 #include <otrack/core/camera.hpp>
 #include <otrack/core/concepts.hpp>
 #include <otrack/core/frame.hpp>

@@ -1,6 +1,6 @@
 #pragma once
 // The planar-marker method with libapriltag's detector: source | AprilTagExtract |
-// ArucoPose | Kalman (methods/planar_method.hpp), for tools whose markers are AprilTags.
+// PlanarPose | Kalman (methods/planar_method.hpp), for tools whose markers are AprilTags.
 
 #include <otrack/apriltag/apriltag_extract.hpp>
 #include <otrack/methods/planar_method.hpp>

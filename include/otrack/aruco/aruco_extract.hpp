@@ -38,9 +38,9 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include <otrack/aruco/edge_refine.hpp>
-#include <otrack/aruco/marker_observations.hpp>
-#include <otrack/aruco/search_window.hpp>
+#include <otrack/planar/edge_refine.hpp>
+#include <otrack/planar/marker_observations.hpp>
+#include <otrack/planar/search_window.hpp>
 #include <otrack/core/camera.hpp>
 #include <otrack/core/concepts.hpp>
 #include <otrack/core/prediction.hpp>

@@ -64,7 +64,7 @@ inline void save_calibration(const std::filesystem::path& path, const Intrinsics
     for (const ViewResult& v : result.views) {
       if (!v.used) continue;
       errors.at<double>(row) = v.rms_px;
-      const Eigen::Vector3d w = detail::so3_log(v.T_camera_board.linear());
+      const Eigen::Vector3d w = so3_log(v.T_camera_board.linear());
       for (int k = 0; k < 3; ++k) {
         extrinsics.at<double>(row, k) = w(k);
         extrinsics.at<double>(row, 3 + k) = v.T_camera_board.translation()(k);

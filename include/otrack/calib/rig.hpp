@@ -37,6 +37,8 @@
 #include <otrack/calib/detail/pose_math.hpp>
 #include <otrack/calib/intrinsics.hpp>
 #include <otrack/core/camera.hpp>
+#include <otrack/core/se3.hpp>
+#include <otrack/pose/levenberg_marquardt.hpp>
 #include <otrack/io/errors.hpp>
 
 namespace otrack {
@@ -152,7 +154,7 @@ inline std::vector<IntrinsicParameter> free_intrinsics(const CameraModel& camera
   return p;
 }
 
-inline CameraModel moved(const CameraModel& camera, const IntrinsicParameter& p, double delta) {
+inline CameraModel with_intrinsic_moved(const CameraModel& camera, const IntrinsicParameter& p, double delta) {
   CameraModel out = camera;
   Eigen::Matrix3d K = camera.K();
   switch (p.kind) {
@@ -231,23 +233,27 @@ struct RigProblem {
     return sum;
   }
 
-  // Gauss-Newton normal equations H dx = -g. Poses move as R <- exp(w) R, t <- t + v, with
-  // (w, v) their 6 parameters; intrinsics additively.
-  void normal_equations(Eigen::MatrixXd& H, Eigen::VectorXd& g) const {
+  // For levenberg_marquardt (pose/levenberg_marquardt.hpp).
+  using Hessian = Eigen::MatrixXd;
+  using Gradient = Eigen::VectorXd;
+
+  // Gauss-Newton normal equations H dx = -g at x. Poses move by apply_increment (core/se3.hpp:
+  // (t, r), t <- t + v, R <- exp(r) R); intrinsics additively.
+  bool linearize(const State& x, Eigen::MatrixXd& H, Eigen::VectorXd& g) const {
     const long n = parameters();
     H.setZero(n, n);
     g.setZero(n);
     std::vector<long> index;
     Eigen::Matrix<double, 2, Eigen::Dynamic> J;
     for (const auto& obs : observations) {
-      const CameraModel& cam = state.cameras[obs.camera];
-      const Eigen::Isometry3d& Tc = state.T_camera_ref[obs.camera];
-      const Eigen::Isometry3d& Ts = state.T_ref_board[obs.shot];
+      const CameraModel& cam = x.cameras[obs.camera];
+      const Eigen::Isometry3d& Tc = x.T_camera_ref[obs.camera];
+      const Eigen::Isometry3d& Ts = x.T_ref_board[obs.shot];
       const std::vector<IntrinsicParameter>& free = intrinsics[obs.camera];
       std::vector<CameraModel> plus, minus;
       for (const auto& p : free) {
-        plus.push_back(moved(cam, p, step(p)));
-        minus.push_back(moved(cam, p, -step(p)));
+        plus.push_back(with_intrinsic_moved(cam, p, step(p)));
+        minus.push_back(with_intrinsic_moved(cam, p, -step(p)));
       }
       // Columns: shot pose, then camera pose (unless the reference), then free intrinsics.
       index.clear();
@@ -272,12 +278,12 @@ struct RigProblem {
           d[k] = h;
           Jp.col(k) = (cam.project(p + d) - cam.project(p - d)) / (2.0 * h);
         }
-        J.leftCols<3>() = -Jp * Tc.linear() * skew(rotated_board);
-        J.middleCols<3>(3) = Jp * Tc.linear();
+        J.leftCols<3>() = Jp * Tc.linear();
+        J.middleCols<3>(3) = -Jp * Tc.linear() * skew(rotated_board);
         long col = 6;
         if (moving_camera) {
-          J.middleCols<3>(6) = -Jp * skew(Tc.linear() * q);
-          J.middleCols<3>(9) = Jp;
+          J.middleCols<3>(6) = Jp;
+          J.middleCols<3>(9) = -Jp * skew(Tc.linear() * q);
           col = 12;
         }
         for (std::size_t k = 0; k < free.size(); ++k, ++col)
@@ -292,59 +298,26 @@ struct RigProblem {
         }
       }
     }
+    return true;
   }
 
-  static Eigen::Isometry3d apply(const Eigen::Isometry3d& T, const Eigen::Matrix<double, 6, 1>& d) {
-    Eigen::Isometry3d out = Eigen::Isometry3d::Identity();
-    out.linear() = nearest_rotation(so3_exp(d.head<3>()) * T.linear());
-    out.translation() = T.translation() + d.tail<3>();
-    return out;
-  }
-
-  [[nodiscard]] State apply(const Eigen::VectorXd& dx) const {
-    State x = state;
+  [[nodiscard]] State moved(const State& from, const Eigen::VectorXd& dx) const {
+    State x = from;
     for (std::size_t c = 0; c < x.cameras.size(); ++c) {
-      if (pose_offset[c] >= 0) x.T_camera_ref[c] = apply(x.T_camera_ref[c], dx.segment<6>(pose_offset[c]));
+      if (pose_offset[c] >= 0) x.T_camera_ref[c] = apply_increment(dx.segment<6>(pose_offset[c]), x.T_camera_ref[c]);
       for (std::size_t k = 0; k < intrinsics[c].size(); ++k)
-        x.cameras[c] = moved(x.cameras[c], intrinsics[c][k], dx(intrinsic_offset[c] + static_cast<long>(k)));
+        x.cameras[c] = with_intrinsic_moved(x.cameras[c], intrinsics[c][k], dx(intrinsic_offset[c] + static_cast<long>(k)));
     }
     for (std::size_t s = 0; s < x.T_ref_board.size(); ++s)
-      x.T_ref_board[s] = apply(x.T_ref_board[s], dx.segment<6>(shots_offset + 6 * static_cast<long>(s)));
+      x.T_ref_board[s] = apply_increment(dx.segment<6>(shots_offset + 6 * static_cast<long>(s)), x.T_ref_board[s]);
     return x;
   }
 
-  // Levenberg-Marquardt; returns the iterations taken.
+  // Returns the iterations taken.
   int refine(int max_iterations) {
     layout();
-    double current = cost(state);
-    double lambda = 1e-4;
     Eigen::MatrixXd H;
-    Eigen::VectorXd g;
-    int it = 0;
-    for (; it < max_iterations; ++it) {
-      normal_equations(H, g);
-      bool improved = false;
-      for (int attempt = 0; attempt < 10 && !improved; ++attempt) {
-        Eigen::MatrixXd A = H;
-        A.diagonal() += lambda * H.diagonal().cwiseMax(1e-9);
-        const Eigen::VectorXd dx = A.ldlt().solve(-g);
-        State next_state = apply(dx);
-        const double next = cost(next_state);
-        if (next < current) {
-          const double gain = current - next;
-          state = std::move(next_state);
-          improved = true;
-          lambda = std::max(lambda / 10.0, 1e-12);
-          const bool converged = gain < 1e-12 * current || dx.lpNorm<Eigen::Infinity>() < 1e-12;
-          current = next;
-          if (converged) return it + 1;
-        } else {
-          lambda *= 10.0;
-        }
-      }
-      if (!improved) break;  // at a minimum to the precision the cost can be evaluated
-    }
-    return it;
+    return levenberg_marquardt(state, *this, H, {.max_iterations = max_iterations}).iterations;
   }
 };
 

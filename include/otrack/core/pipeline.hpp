@@ -143,7 +143,7 @@ template <class S, bool Provided>
 struct feedback_provided {
   // To fix this: the stage S named below takes only process(input, predictor), and no stage
   // after it is a Predictor: add one after it (otrack::Kalman, or a pose stage such as
-  // otrack::ArucoPose), or give S a process(input) that works without feedback.
+  // otrack::PlanarPose), or give S a process(input) that works without feedback.
   static_assert(Provided, "otrack::Pipeline: stage S needs feedback, but no later stage is a Predictor");
   static constexpr bool value = Provided;
 };

@@ -8,7 +8,7 @@
 // pipeline is built, and a tracker that can be moved, returned and kept in a container.
 //
 //   auto tracker = source | ArucoExtract{tool, camera}   // gets Kalman's prediction
-//                         | ArucoPose{tool, camera}      // gets Kalman's prediction
+//                         | PlanarPose{tool, camera}      // gets Kalman's prediction
 //                         | Kalman{};                    // the Predictor
 //
 // A stage that takes feedback works without it too (process(const In&): every frame a cold

@@ -23,7 +23,7 @@
 
 #include <otrack/core/concepts.hpp>
 #include <otrack/core/prediction.hpp>
-#include <otrack/pose/rigid_fit.hpp>
+#include <otrack/core/se3.hpp>
 
 namespace otrack {
 
@@ -76,7 +76,7 @@ class Kalman {
     const double dt = t - last_time_;
     Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
     T.translation() = xt_.head<3>() + xt_.tail<3>() * dt;
-    T.linear() = detail::so3_exp(w_ * dt) * R_;
+    T.linear() = so3_exp(w_ * dt) * R_;
     return T;
   }
   // Feedback: the pose expected at time t, with its covariance, from the last tracked pose
@@ -141,7 +141,7 @@ class Kalman {
     const Mat6 F = transition(dt);
     xt_ = F * xt_;
     Pt_ = F * Pt_ * F.transpose() + process_noise(dt, options_.translation_accel_sigma);
-    R_ = detail::so3_exp(w_ * dt) * R_;
+    R_ = so3_exp(w_ * dt) * R_;
     Pr_ = F * Pr_ * F.transpose() + process_noise(dt, options_.rotation_accel_sigma);
   }
 
@@ -158,9 +158,9 @@ class Kalman {
     Vec6 dx;
     correct(dx, Pt_, in.T_camera_tool.translation() - xt_.head<3>(), in.covariance.topLeftCorner<3, 3>());
     xt_ += dx;
-    const Eigen::Vector3d dtheta = detail::so3_log(in.T_camera_tool.linear() * R_.transpose());
+    const Eigen::Vector3d dtheta = so3_log(in.T_camera_tool.linear() * R_.transpose());
     correct(dx, Pr_, dtheta, in.covariance.bottomRightCorner<3, 3>());
-    R_ = detail::so3_exp(dx.head<3>()) * R_;
+    R_ = so3_exp(dx.head<3>()) * R_;
     w_ += dx.tail<3>();
   }
 

@@ -24,6 +24,7 @@
 #include <opencv2/core.hpp>
 
 #include <otrack/core/camera.hpp>
+#include <otrack/core/se3.hpp>
 #include <otrack/io/errors.hpp>
 
 namespace otrack {
@@ -163,10 +164,7 @@ inline Eigen::Matrix3d read_rotation(const std::filesystem::path& path, const Fo
   const Matrix m = read_matrix(path, f);
   if (m.is_vector(3)) {
     // A Rodrigues vector, as cv::stereoCalibrate's rvec: axis * angle (rad).
-    const Eigen::Vector3d rvec(m.values[0], m.values[1], m.values[2]);
-    const double angle = rvec.norm();
-    if (angle == 0.0) return Eigen::Matrix3d::Identity();
-    return Eigen::AngleAxisd(angle, rvec / angle).toRotationMatrix();
+    return so3_exp(Eigen::Vector3d(m.values[0], m.values[1], m.values[2]));
   }
   if (m.rows != 3 || m.cols != 3)
     throw FileError(path, f.name, detail::concat("expected a 3x3 rotation matrix or a 3x1 rotation vector, got ", m.shape()));

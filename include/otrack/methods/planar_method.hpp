@@ -7,7 +7,7 @@
 //                                        {.range = {200, 800}})
 //                | otrack::CsvLog{"session.csv"};
 //
-// is  source | ArucoExtract | ArucoPose | Kalman,  with the filter's prediction fed back to
+// is  source | ArucoExtract | PlanarPose | Kalman,  with the filter's prediction fed back to
 // the extractor (search windows) and to the pose stage (the choice between mirror poses)
 // through the pipeline (core/prediction.hpp): no state to own, nothing to wire.
 //
@@ -19,7 +19,7 @@
 #include <string_view>
 
 #include <otrack/aruco/aruco_extract.hpp>
-#include <otrack/aruco/aruco_pose.hpp>
+#include <otrack/planar/planar_pose.hpp>
 #include <otrack/core/camera.hpp>
 #include <otrack/core/concepts.hpp>
 #include <otrack/core/pipeline.hpp>
@@ -48,21 +48,21 @@ struct PlanarMethodOptions {
   WorkingRange range{50.0, 3000.0};
   ExtractOptions extract{};
   // The pose stage's other settings; its min/max_depth_mm are taken from `range`.
-  ArucoPoseOptions pose{};
+  PlanarPoseOptions pose{};
   KalmanOptions filter{};
 };
 using ArucoMethodOptions = PlanarMethodOptions<ArucoExtractOptions>;
 
-// source | Extract | ArucoPose | Kalman, for any planar-marker extractor (ArucoExtract,
+// source | Extract | PlanarPose | Kalman, for any planar-marker extractor (ArucoExtract,
 // AprilTagExtract) constructible from (tool, camera, options.extract).
 template <class Extract, Source S, class ExtractOptions>
 auto planar_tracker(S source, const CameraModel& camera, const Tool& tool,
                     const PlanarMethodOptions<ExtractOptions>& options) {
   options.range.check();
-  ArucoPoseOptions pose = options.pose;
+  PlanarPoseOptions pose = options.pose;
   pose.min_depth_mm = options.range.min_mm;
   pose.max_depth_mm = options.range.max_mm;
-  return std::move(source) | Extract{tool, camera, options.extract} | ArucoPose{tool, camera, pose} |
+  return std::move(source) | Extract{tool, camera, options.extract} | PlanarPose{tool, camera, pose} |
          Kalman{options.filter};
 }
 

@@ -15,13 +15,18 @@
 // - detection rate: tracked frames / frames where the tool is fully visible;
 // - correct rate: tracked frames that are not false poses / fully visible frames (PoTE's
 //   "share of frames the tracker got right");
-// - false pose: a pose reported on a frame where the tool is not fully visible (a marker
-//   hidden, out of the image: the JHU tracker's failure), or a pose farther from the truth
-//   than the bounds (AccuracyOptions::false_translation_mm / false_rotation_deg);
+// - false pose (otrack's one definition; the demo, the benches and the tests count with it):
+//   a reported pose that is wrong, farther from the truth than the bounds
+//   (AccuracyOptions::false_translation_mm / false_rotation_deg), or a pose reported while
+//   none of the tool's markers can be seen even in part (nothing to measure: invented). A
+//   pose from a partial view (a marker hidden or at the image border) is not false if it
+//   is right; those are counted apart (partial_poses, partial_worst_tip_mm), since a method
+//   that needs every marker (the sphere method) must report none there;
 // - jitter: on still segments (consecutive frames whose true tip moves less than
 //   still_tolerance_mm), the spread of the estimated tip, sqrt(mean |p - mean p|^2) per
 //   segment, pooled over segments. The truth is constant there, so this is pure noise.
 
+#include <algorithm>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -40,7 +45,6 @@
 #include <otrack/metrics/pose_error.hpp>
 #include <otrack/metrics/statistics.hpp>
 #include <otrack/metrics/truth.hpp>
-#include <otrack/synth/scene.hpp>
 
 namespace otrack {
 
@@ -60,6 +64,7 @@ struct FrameScore {
   bool has_truth = false;
   bool tracked = false;
   bool fully_visible = false;  // the truth: every marker of the tool seen
+  bool unseen = false;         // the truth: no marker of the tool seen, even in part
   bool false_pose = false;
   double translation_mm = kNaN;
   double rotation_deg = kNaN;
@@ -93,11 +98,14 @@ struct AccuracySummary {
   double detection_rate = SampleStats::kNaN;
   double correct_rate = SampleStats::kNaN;
 
-  std::uint64_t hidden_frames = 0;  // the tool not fully visible
-  std::uint64_t hidden_lost = 0;    // ... and honestly reported lost
-  std::uint64_t false_poses = 0;    // false_hidden + false_far
-  std::uint64_t false_hidden = 0;   // a pose while the tool was not fully visible
-  std::uint64_t false_far = 0;      // a pose on a visible frame, beyond the bounds
+  std::uint64_t partial_frames = 0;  // the tool partly seen (a marker hidden or cut by the border)
+  std::uint64_t partial_poses = 0;   // ... and tracked there (false or not)
+  double partial_worst_tip_mm = SampleStats::kNaN;  // the largest tip error among those
+  std::uint64_t unseen_frames = 0;   // no marker of the tool seen at all
+  std::uint64_t unseen_lost = 0;     // ... and honestly reported lost
+  std::uint64_t false_poses = 0;     // false_unseen + false_far
+  std::uint64_t false_unseen = 0;    // a pose while no marker could be seen
+  std::uint64_t false_far = 0;       // a pose beyond the bounds, on a frame where the tool was seen
 
   JitterSummary jitter;
   AccuracyOptions options;  // the bounds these numbers were counted with
@@ -174,12 +182,13 @@ class AccuracyMetrics {
     if (const ToolTruth* truth = tool_truth(pose.stamp.sequence)) {
       s.has_truth = true;
       s.fully_visible = truth->fully_visible;
+      s.unseen = !truth->fully_visible && truth->visible_mask == 0 && truth->partly_visible_mask == 0;
       s.tip_truth = truth->tip_camera;
       if (s.tracked) {
         s.translation_mm = translation_error_mm(pose.T_camera_tool, truth->T_camera_tool);
         s.rotation_deg = rotation_error_deg(pose.T_camera_tool, truth->T_camera_tool);
         s.tip_mm = point_error_mm(pose.tip_camera, truth->tip_camera);
-        s.false_pose = !s.fully_visible || s.translation_mm > options_.false_translation_mm ||
+        s.false_pose = s.unseen || s.translation_mm > options_.false_translation_mm ||
                        s.rotation_deg > options_.false_rotation_deg;
       }
     }
@@ -217,18 +226,23 @@ class AccuracyMetrics {
         r.push_back(f.rotation_deg);
         tip.push_back(f.tip_mm);
       }
+      if (f.tracked && f.false_pose) ++(f.unseen ? a.false_unseen : a.false_far);
       if (f.fully_visible) {
         ++a.visible_frames;
         if (f.tracked) ++a.detected;
         if (f.tracked && !f.false_pose) ++a.correct;
-        if (f.false_pose) ++a.false_far;
+      } else if (f.unseen) {
+        ++a.unseen_frames;
+        if (!f.tracked) ++a.unseen_lost;
       } else {
-        ++a.hidden_frames;
-        if (f.tracked) ++a.false_hidden;
-        else ++a.hidden_lost;
+        ++a.partial_frames;
+        if (f.tracked) {
+          ++a.partial_poses;
+          a.partial_worst_tip_mm = a.partial_poses == 1 ? f.tip_mm : std::max(a.partial_worst_tip_mm, f.tip_mm);
+        }
       }
     }
-    a.false_poses = a.false_hidden + a.false_far;
+    a.false_poses = a.false_unseen + a.false_far;
     a.detection_rate = detail::rate(a.detected, a.visible_frames);
     a.correct_rate = detail::rate(a.correct, a.visible_frames);
     a.translation_mm = summarize_in_place(t);

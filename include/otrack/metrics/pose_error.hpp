@@ -9,6 +9,8 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include <otrack/core/se3.hpp>
+
 namespace otrack {
 
 // |t_est - t_true|, mm: where the tool origin was put.
@@ -16,14 +18,10 @@ inline double translation_error_mm(const Eigen::Isometry3d& T_est, const Eigen::
   return (T_est.translation() - T_true.translation()).norm();
 }
 
-// The angle of R_est^T R_true, degrees (the same angle whichever side the difference is
-// taken). Through quaternions, as 2 atan2(|v|, |w|): acos of the trace loses all precision
-// near zero, where good trackers live.
+// The angle of R_est^T R_true, degrees (core/se3.hpp's rotation_angle: precise near zero,
+// where good trackers live).
 inline double rotation_error_deg(const Eigen::Isometry3d& T_est, const Eigen::Isometry3d& T_true) {
-  const Eigen::Quaterniond q_est(T_est.linear());
-  const Eigen::Quaterniond q_true(T_true.linear());
-  const Eigen::Quaterniond d = q_est.conjugate() * q_true;
-  return 2.0 * std::atan2(d.vec().norm(), std::abs(d.w())) * 180.0 / std::numbers::pi;
+  return rotation_angle(T_est.linear(), T_true.linear()) * 180.0 / std::numbers::pi;
 }
 
 // |p_est - p_true|, mm (e.g. the tool tip in camera frame: what a surgeon points with).

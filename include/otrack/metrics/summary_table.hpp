@@ -76,10 +76,14 @@ inline std::string format_table(const AccuracySummary& a) {
       {"fully visible", count_text(a.visible_frames)},
       {"detection rate", concat(percent_text(a.detection_rate), " (", count_text(a.detected), " tracked)")},
       {"correct rate", concat(percent_text(a.correct_rate), " (", count_text(a.correct), " within bounds)")},
-      {"false poses", concat(count_text(a.false_poses), " (", count_text(a.false_hidden), " while not fully visible, ",
-                             count_text(a.false_far), " beyond ", general_text(a.options.false_translation_mm), " mm / ",
-                             general_text(a.options.false_rotation_deg), " deg)")},
-      {"not fully visible", concat(count_text(a.hidden_frames), " (", count_text(a.hidden_lost), " reported lost)")},
+      {"false poses", concat(count_text(a.false_poses), " (", count_text(a.false_far), " beyond ",
+                             general_text(a.options.false_translation_mm), " mm / ", general_text(a.options.false_rotation_deg),
+                             " deg, ", count_text(a.false_unseen), " while unseen)")},
+      {"partly visible", a.partial_poses == 0
+                             ? concat(count_text(a.partial_frames), " (no pose)")
+                             : concat(count_text(a.partial_frames), " (", count_text(a.partial_poses), " tracked, worst tip ",
+                                      fixed_text(a.partial_worst_tip_mm, 3), " mm)")},
+      {"unseen", concat(count_text(a.unseen_frames), " (", count_text(a.unseen_lost), " reported lost)")},
       {"jitter (tip std)", jitter},
   });
   if (a.tracked_without_truth > 0)

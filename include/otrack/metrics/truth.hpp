@@ -5,7 +5,7 @@
 // std::span<const FrameTruth> (the caller keeps it), looked up by Stamp::sequence; or any
 // callable `provider(std::uint64_t sequence)` returning a FrameTruth, or a
 // std::optional<FrameTruth> for frames it may have no truth for. Truths come from a
-// synthetic scene (scene_truths) or from files (truths_from_tum).
+// synthetic scene (scene_truths, in synth/scene.hpp) or from files (truths_from_tum).
 
 #include <algorithm>
 #include <concepts>
@@ -20,7 +20,7 @@
 #include <Eigen/Geometry>
 
 #include <otrack/io/tum_writer.hpp>
-#include <otrack/synth/scene.hpp>
+#include <otrack/core/truth.hpp>
 
 namespace otrack {
 
@@ -54,15 +54,6 @@ inline const FrameTruth* find_truth(std::span<const FrameTruth> table, std::uint
   const auto it = std::lower_bound(table.begin(), table.end(), sequence,
                                    [](const FrameTruth& t, std::uint64_t s) { return t.sequence < s; });
   return it != table.end() && it->sequence == sequence ? &*it : nullptr;
-}
-
-// Every frame's truth of a synthetic scene, worked out once up front, so that scoring a run
-// costs a table look-up per frame. (The same truth that SyntheticSource::truth() reports.)
-inline std::vector<FrameTruth> scene_truths(const SceneConfig& scene, int camera = 0) {
-  std::vector<FrameTruth> truths;
-  truths.reserve(scene.frame_count);
-  for (std::uint64_t f = 0; f < scene.frame_count; ++f) truths.push_back(scene.truth(f, camera));
-  return truths;
 }
 
 // Truths of one tool from a ground-truth trajectory (e.g. a scene's groundtruth.tum): line i

@@ -32,6 +32,7 @@
 #include <otrack/core/concepts.hpp>
 #include <otrack/core/observations.hpp>
 #include <otrack/core/tool.hpp>
+#include <otrack/pose/levenberg_marquardt.hpp>
 #include <otrack/pose/rigid_fit.hpp>
 #include <otrack/pose/sphere_image.hpp>
 
@@ -151,8 +152,6 @@ class SpherePose {
     }
   }
 
-  using Jacobian = Eigen::Matrix<double, Eigen::Dynamic, 6, 0, 2 * kMaxSpheres, 6>;
-
   // Predicted minus measured centroids; offset_ holds the distortion's centroid shift.
   bool residuals(const Eigen::Isometry3d& T, const std::array<int, kMaxSpheres>& assign, Residuals& r) const {
     r.resize(static_cast<Eigen::Index>(2 * n_));
@@ -165,47 +164,12 @@ class SpherePose {
     return true;
   }
 
-  // Levenberg-Marquardt on the pose, numeric Jacobian (a handful of spheres: cheap).
+  // The pose refined for one assignment (a handful of spheres: a numeric Jacobian is cheap).
   // Returns the final cost (sum of squares), infinity if the model breaks down.
-  double refine(Eigen::Isometry3d& T, const std::array<int, kMaxSpheres>& assign, Residuals& r, Jacobian& J,
+  double refine(Eigen::Isometry3d& T, const std::array<int, kMaxSpheres>& assign, Eigen::Matrix<double, 6, 6>& JtJ,
                 int iterations) const {
-    Residuals r_try, r_plus, r_minus;
-    if (!residuals(T, assign, r)) return std::numeric_limits<double>::infinity();
-    double cost = r.squaredNorm();
-    double lambda = 1e-3;
-    J.resize(r.size(), 6);
-    for (int it = 0; it < iterations; ++it) {
-      for (int p = 0; p < 6; ++p) {
-        Eigen::Matrix<double, 6, 1> d = Eigen::Matrix<double, 6, 1>::Zero();
-        d[p] = p < 3 ? 1e-4 : 1e-7;
-        if (!residuals(detail::apply_increment(d, T), assign, r_plus) ||
-            !residuals(detail::apply_increment(-d, T), assign, r_minus))
-          return std::numeric_limits<double>::infinity();
-        J.col(p) = (r_plus - r_minus) / (2.0 * d[p]);
-      }
-      const Eigen::Matrix<double, 6, 6> H = J.transpose() * J;
-      const Eigen::Matrix<double, 6, 1> g = J.transpose() * r;
-      bool improved = false, converged = false;
-      for (int tries = 0; tries < 8 && !improved; ++tries) {
-        Eigen::Matrix<double, 6, 6> A = H;
-        A.diagonal() *= 1.0 + lambda;
-        const Eigen::Matrix<double, 6, 1> step = -A.ldlt().solve(g);
-        const Eigen::Isometry3d T_try = detail::apply_increment(step, T);
-        if (residuals(T_try, assign, r_try) && r_try.squaredNorm() < cost) {
-          const double old = cost;
-          T = T_try;
-          r = r_try;
-          cost = r.squaredNorm();
-          lambda = std::max(1e-9, lambda * 0.1);
-          improved = true;
-          converged = old - cost < 1e-10 * (1.0 + old);
-        } else {
-          lambda *= 10.0;
-        }
-      }
-      if (!improved || converged) break;
-    }
-    return cost;
+    const auto r = [&](const Eigen::Isometry3d& pose, Residuals& out) { return residuals(pose, assign, out); };
+    return refine_pose<2 * kMaxSpheres>(T, r, JtJ, {.max_iterations = iterations}).cost;
   }
 
   void evaluate(const std::array<int, kMaxSpheres>& assign) {
@@ -215,10 +179,9 @@ class SpherePose {
     for (std::size_t i = 0; i < n_; ++i) measured[i] = cand_[static_cast<std::size_t>(assign[i])].point;
     Eigen::Isometry3d T = detail::fit_rigid<kMaxSpheres>(points_.data(), measured.data(), n_);
 
-    Residuals r;
-    Jacobian J;
+    Eigen::Matrix<double, 6, 6> JtJ;
     for (std::size_t i = 0; i < n_; ++i) offset_[i].setZero();
-    double cost = refine(T, assign, r, J, 30);
+    double cost = refine(T, assign, JtJ, 30);
     if (!std::isfinite(cost)) return;
     // Only a candidate that could win pays for the distortion's centroid shift.
     if (camera_.has_distortion() && std::sqrt(cost / static_cast<double>(n_)) < 4.0 * options_.max_rms_px) {
@@ -227,7 +190,7 @@ class SpherePose {
         sphere_image(camera_, T * points_[i], radius_, img);
         offset_[i] = distorted_centroid(camera_, img) - img.centre_px;
       }
-      cost = refine(T, assign, r, J, 10);
+      cost = refine(T, assign, JtJ, 10);
       if (!std::isfinite(cost)) return;
     }
     const double rms = std::sqrt(cost / static_cast<double>(n_));
@@ -237,8 +200,10 @@ class SpherePose {
       best_.rms = rms;
       best_.T = T;
       best_.assign = assign;
-      best_.JtJ = J.transpose() * J;
+      best_.JtJ = JtJ;
       best_.max_residual = 0.0;
+      Residuals r;
+      residuals(T, assign, r);
       for (std::size_t i = 0; i < n_; ++i)
         best_.max_residual = std::max(best_.max_residual, r.segment<2>(static_cast<Eigen::Index>(2 * i)).norm());
     } else if (rms < second_rms_) {

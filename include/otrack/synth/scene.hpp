@@ -25,6 +25,7 @@
 #include <otrack/core/camera.hpp>
 #include <otrack/core/static_vector.hpp>
 #include <otrack/core/tool.hpp>
+#include <otrack/core/truth.hpp>
 #include <otrack/io/aruco_dictionary.hpp>
 #include <otrack/synth/trajectory.hpp>
 
@@ -90,26 +91,6 @@ struct Distractors {
   int color_squares = 0;        // big squares in the sphere colour
   int black_squares = 0;        // black squares with a white rim, solid or hollow: no ArUco code
   bool avoid_tool_path = true;  // keep them off the image area the markers sweep
-};
-
-// What really happened in one frame, for one tool.
-struct ToolTruth {
-  Eigen::Isometry3d T_camera_tool = Eigen::Isometry3d::Identity();
-  Eigen::Vector3d tip_camera = Eigen::Vector3d::Zero();
-  // Bit i: marker i is entirely seen (inside the image, hidden by no occluder, sphere or
-  // marker; an ArUco marker must also face the camera).
-  std::uint32_t visible_mask = 0;
-  // Bit i: some part of marker i is seen (a detector may find it, with a biased centre).
-  std::uint32_t partly_visible_mask = 0;
-  int marker_count = 0;
-  bool fully_visible = false;  // every marker visible
-};
-
-struct FrameTruth {
-  double timestamp = 0.0;
-  std::uint64_t sequence = 0;
-  int camera_id = 0;
-  StaticVector<ToolTruth, 4> tools;
 };
 
 struct SceneConfig {
@@ -547,6 +528,15 @@ inline FrameTruth SceneConfig::truth(std::uint64_t frame, int camera) const {
   detail::SceneGeometry g;
   detail::scene_geometry(*this, layout, camera, timestamp(frame), frame, g);
   return detail::frame_truth(*this, g, cam, detail::view_limits(cam), frame, camera);
+}
+
+// Every frame's truth of a synthetic scene, worked out once up front, so that scoring a run
+// costs a table look-up per frame. (The same truth that SyntheticSource::truth() reports.)
+inline std::vector<FrameTruth> scene_truths(const SceneConfig& scene, int camera = 0) {
+  std::vector<FrameTruth> truths;
+  truths.reserve(scene.frame_count);
+  for (std::uint64_t f = 0; f < scene.frame_count; ++f) truths.push_back(scene.truth(f, camera));
+  return truths;
 }
 
 }  // namespace otrack

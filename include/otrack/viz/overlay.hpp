@@ -10,7 +10,7 @@
 //
 //   // ArUco: MarkerTap notes the markers' corners and ids between extractor and pose.
 //   auto aruco = source | otrack::FrameTap{&feed} | ArucoExtract{tool, camera, {}, &state}
-//              | otrack::MarkerTap{&feed} | ArucoPose{tool, camera, {}, &state} | Kalman{}
+//              | otrack::MarkerTap{&feed} | PlanarPose{tool, camera, {}, &state} | Kalman{}
 //              | otrack::Overlay{camera, &feed, {.every = 5, .png_dir = "overlay"}};
 //
 // Output (OverlayOptions::output): a window where a display exists, PNG frames, a video,

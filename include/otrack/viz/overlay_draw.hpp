@@ -20,7 +20,7 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include <otrack/aruco/marker_observations.hpp>
+#include <otrack/planar/marker_observations.hpp>
 #include <otrack/core/camera.hpp>
 #include <otrack/core/observations.hpp>
 #include <otrack/core/pose.hpp>

@@ -8,7 +8,7 @@
 //
 //   // The planar-marker method: MarkerTap between the extractor and the pose.
 //   auto aruco = source | otrack::FrameTap{&feed} | ArucoExtract{tool, camera, {}, &state}
-//              | otrack::MarkerTap{&feed} | ArucoPose{tool, camera, {}, &state}
+//              | otrack::MarkerTap{&feed} | PlanarPose{tool, camera, {}, &state}
 //              | otrack::Overlay{camera, &feed};
 //
 // Cheap by design: FrameTap keeps a view of the frame, not a copy (a pipeline finishes a
@@ -20,7 +20,7 @@
 #include <cstdint>
 #include <type_traits>
 
-#include <otrack/aruco/marker_observations.hpp>
+#include <otrack/planar/marker_observations.hpp>
 #include <otrack/core/concepts.hpp>
 #include <otrack/core/frame.hpp>
 #include <otrack/core/observations.hpp>

@@ -1,6 +1,6 @@
 #pragma once
-// Small rotation helpers shared by the calibrations: conversions between OpenCV's
-// (rvec, tvec) and Eigen poses, the exponential map, and a mean of rotations.
+// Small helpers shared by the calibrations: conversions between OpenCV's (rvec, tvec) and
+// Eigen poses, and a mean of rotations (the exponential map is core/se3.hpp's).
 
 #include <algorithm>
 #include <cmath>
@@ -14,29 +14,9 @@
 #include <Eigen/SVD>
 #include <opencv2/core.hpp>
 
-#include <otrack/pose/rigid_fit.hpp>
+#include <otrack/core/se3.hpp>
 
 namespace otrack::detail::calib {
-
-// Angle of R_a^T R_b in radians: how far apart two rotations are.
-inline double rotation_angle(const Eigen::Matrix3d& R_a, const Eigen::Matrix3d& R_b) {
-  const double c = std::clamp(((R_a.transpose() * R_b).trace() - 1.0) / 2.0, -1.0, 1.0);
-  return std::acos(c);
-}
-
-inline Eigen::Matrix3d skew(const Eigen::Vector3d& v) {
-  Eigen::Matrix3d S;
-  S << 0.0, -v.z(), v.y(), v.z(), 0.0, -v.x(), -v.y(), v.x(), 0.0;
-  return S;
-}
-
-// The nearest rotation to a 3x3 matrix (in the Frobenius sense).
-inline Eigen::Matrix3d nearest_rotation(const Eigen::Matrix3d& M) {
-  const Eigen::JacobiSVD<Eigen::Matrix3d> svd(M, Eigen::ComputeFullU | Eigen::ComputeFullV);
-  Eigen::Matrix3d D = Eigen::Matrix3d::Identity();
-  if ((svd.matrixU() * svd.matrixV().transpose()).determinant() < 0.0) D(2, 2) = -1.0;
-  return svd.matrixU() * D * svd.matrixV().transpose();
-}
 
 // Chordal L2 mean of rotations: the rotation nearest to their arithmetic mean. For
 // rotations within a few degrees of each other it is the geodesic mean to first order.

@@ -18,7 +18,7 @@
 #include <Eigen/Geometry>
 #include <opencv2/core.hpp>
 
-#include <otrack/aruco/marker_observations.hpp>
+#include <otrack/planar/marker_observations.hpp>
 #include <otrack/core/prediction.hpp>
 #include <otrack/core/camera.hpp>
 #include <otrack/core/tool.hpp>

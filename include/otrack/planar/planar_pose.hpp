@@ -35,17 +35,18 @@
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core.hpp>
 
-#include <otrack/aruco/marker_observations.hpp>
-#include <otrack/aruco/track_state.hpp>
+#include <otrack/planar/marker_observations.hpp>
+#include <otrack/planar/track_state.hpp>
 #include <otrack/core/camera.hpp>
 #include <otrack/core/concepts.hpp>
 #include <otrack/core/tool.hpp>
 #include <otrack/filter/kalman.hpp>
-#include <otrack/pose/rigid_fit.hpp>
+#include <otrack/core/se3.hpp>
+#include <otrack/pose/levenberg_marquardt.hpp>
 
 namespace otrack {
 
-struct ArucoPoseOptions {
+struct PlanarPoseOptions {
   double max_rms_px = 1.5;         // accepted RMS reprojection error
   double ambiguity_ratio = 3.0;    // wrong / right RMS, needed when no prediction decides
   double same_tip_mm = 1.0;        // candidates this close at the tip are the same answer
@@ -57,21 +58,21 @@ struct ArucoPoseOptions {
   int iterations = 20;             // Levenberg-Marquardt steps per candidate
 };
 
-class ArucoPose {
+class PlanarPose {
  public:
   static constexpr std::size_t kMaxCorners = 4 * kMaxToolMarkers;
 
-  ArucoPose(const Tool& tool, const CameraModel& camera, ArucoPoseOptions options = {})
+  PlanarPose(const Tool& tool, const CameraModel& camera, PlanarPoseOptions options = {})
       : camera_(camera), options_(options), tip_(tool.tip) {
     if (tool.kind != MarkerKind::aruco || tool.aruco.empty())
-      throw std::invalid_argument("otrack::ArucoPose: tool '" + tool.name + "' carries no ArUco marker");
+      throw std::invalid_argument("otrack::PlanarPose: tool '" + tool.name + "' carries no ArUco marker");
     if (tool.aruco.size() > kMaxToolMarkers)
-      throw std::invalid_argument("otrack::ArucoPose: tool '" + tool.name + "' has more than " +
+      throw std::invalid_argument("otrack::PlanarPose: tool '" + tool.name + "' has more than " +
                                   std::to_string(kMaxToolMarkers) + " markers");
     n_ = tool.aruco.size();
     for (std::size_t i = 0; i < n_; ++i) {
       const ArucoMarker& m = tool.aruco[i];
-      if (m.size <= 0.0) throw std::invalid_argument("otrack::ArucoPose: marker size must be positive");
+      if (m.size <= 0.0) throw std::invalid_argument("otrack::PlanarPose: marker size must be positive");
       const double h = 0.5 * m.size;
       local_[i] = {{{-h, h, 0.0}, {h, h, 0.0}, {h, -h, 0.0}, {-h, -h, 0.0}}};
       T_tool_marker_[i] = m.T_tool_marker;
@@ -79,8 +80,8 @@ class ArucoPose {
     }
   }
 
-  [[nodiscard]] const ArucoPoseOptions& options() const { return options_; }
-  ArucoPoseOptions& options() { return options_; }
+  [[nodiscard]] const PlanarPoseOptions& options() const { return options_; }
+  PlanarPoseOptions& options() { return options_; }
 
   // The candidates of the last frame (for tests and diagnostics).
   struct Candidate {
@@ -190,7 +191,7 @@ class ArucoPose {
     if (!cv::checkRange(rvecs_[su]) || !cv::checkRange(tvecs_[su])) return;  // NaN: not a candidate
     const cv::Vec3d r(rvecs_[su].ptr<double>()), t(tvecs_[su].ptr<double>());
     Eigen::Isometry3d T_camera_marker = Eigen::Isometry3d::Identity();
-    T_camera_marker.linear() = detail::so3_exp(Eigen::Vector3d(r[0], r[1], r[2]));
+    T_camera_marker.linear() = so3_exp(Eigen::Vector3d(r[0], r[1], r[2]));
     T_camera_marker.translation() = Eigen::Vector3d(t[0], t[1], t[2]);
     c.T = T_camera_marker * T_tool_marker_[bi].inverse();
     c.rms = refine(c.T, c.JtJ);
@@ -198,7 +199,7 @@ class ArucoPose {
   }
 
   static double angle_between(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b) {
-    return Eigen::AngleAxisd(a.linear().transpose() * b.linear()).angle();
+    return rotation_angle(a.linear(), b.linear());
   }
 
   // Index of the candidate to return, or -1 when the choice is unsafe.
@@ -225,7 +226,6 @@ class ArucoPose {
 
   // Reprojection residuals (predicted - measured) over every corner seen, pixels.
   using Residuals = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 2 * kMaxCorners, 1>;
-  using Jacobian = Eigen::Matrix<double, Eigen::Dynamic, 6, 0, 2 * kMaxCorners, 6>;
   bool residuals(const Eigen::Isometry3d& T, Residuals& r) const {
     r.resize(static_cast<Eigen::Index>(2 * m_));
     for (std::size_t i = 0; i < m_; ++i) {
@@ -236,62 +236,17 @@ class ArucoPose {
     return true;
   }
 
-  // Levenberg-Marquardt in otrack's pose tangent (apply_increment); returns the RMS
-  // reprojection error (per corner) and leaves J^T J at the optimum for the covariance.
+  // The pose refined on every corner; returns the RMS reprojection error (per corner) and
+  // leaves J^T J at the optimum for the covariance.
   double refine(Eigen::Isometry3d& T, Eigen::Matrix<double, 6, 6>& JtJ) const {
-    Residuals r, r_try, r_plus, r_minus;
-    Jacobian J;
-    if (!residuals(T, r)) return std::numeric_limits<double>::infinity();
-    double cost = r.squaredNorm();
-    double lambda = 1e-4;
-    J.resize(r.size(), 6);
-    for (int it = 0; it <= options_.iterations; ++it) {
-      for (int p = 0; p < 6; ++p) {
-        Eigen::Matrix<double, 6, 1> d = Eigen::Matrix<double, 6, 1>::Zero();
-        d[p] = p < 3 ? 1e-4 : 1e-7;
-        if (!residuals(detail::apply_increment(d, T), r_plus) || !residuals(detail::apply_increment(-d, T), r_minus))
-          return std::numeric_limits<double>::infinity();
-        J.col(p) = (r_plus - r_minus) / (2.0 * d[p]);
-      }
-      JtJ = J.transpose() * J;
-      if (it == options_.iterations) break;
-      const Eigen::Matrix<double, 6, 1> g = J.transpose() * r;
-      bool improved = false, converged = false;
-      for (int tries = 0; tries < 8 && !improved; ++tries) {
-        Eigen::Matrix<double, 6, 6> A = JtJ;
-        A.diagonal() *= 1.0 + lambda;
-        const Eigen::Matrix<double, 6, 1> step = -A.ldlt().solve(g);
-        const Eigen::Isometry3d T_try = detail::apply_increment(step, T);
-        if (residuals(T_try, r_try) && r_try.squaredNorm() < cost) {
-          const double old = cost;
-          T = T_try;
-          r = r_try;
-          cost = r.squaredNorm();
-          lambda = std::max(1e-9, lambda * 0.1);
-          improved = true;
-          converged = old - cost < 1e-12 * (1.0 + old);
-        } else {
-          lambda *= 10.0;
-        }
-      }
-      if (!improved || converged) {
-        // J^T J at the final pose: one more Jacobian only if the pose moved since.
-        for (int p = 0; p < 6 && improved; ++p) {
-          Eigen::Matrix<double, 6, 1> d = Eigen::Matrix<double, 6, 1>::Zero();
-          d[p] = p < 3 ? 1e-4 : 1e-7;
-          residuals(detail::apply_increment(d, T), r_plus);
-          residuals(detail::apply_increment(-d, T), r_minus);
-          J.col(p) = (r_plus - r_minus) / (2.0 * d[p]);
-        }
-        if (improved) JtJ = J.transpose() * J;
-        break;
-      }
-    }
-    return std::sqrt(cost / static_cast<double>(m_));
+    const auto r = [this](const Eigen::Isometry3d& pose, Residuals& out) { return residuals(pose, out); };
+    const LevenbergMarquardtResult fit =
+        refine_pose<2 * kMaxCorners>(T, r, JtJ, {.max_iterations = options_.iterations, .hessian_at_solution = true});
+    return std::sqrt(fit.cost / static_cast<double>(m_));
   }
 
   CameraModel camera_;
-  ArucoPoseOptions options_;
+  PlanarPoseOptions options_;
   TrackState history_;
   Eigen::Vector3d tip_;
   std::size_t n_ = 0;
@@ -306,9 +261,9 @@ class ArucoPose {
   std::array<Candidate, 2> cand_{};
   std::vector<cv::Mat> rvecs_, tvecs_;
 };
-static_assert(PoseEstimator<ArucoPose, MarkerObservations>);
-static_assert(Predictor<ArucoPose>);
-static_assert(TakesFeedback<ArucoPose, MarkerObservations, Kalman>);
-static_assert(!std::is_polymorphic_v<ArucoPose>);
+static_assert(PoseEstimator<PlanarPose, MarkerObservations>);
+static_assert(Predictor<PlanarPose>);
+static_assert(TakesFeedback<PlanarPose, MarkerObservations, Kalman>);
+static_assert(!std::is_polymorphic_v<PlanarPose>);
 
 }  // namespace otrack

@@ -1,6 +1,6 @@
 #pragma once
 // The last poses of a tool, as a Predictor (core/prediction.hpp): constant velocity from the
-// last two tracked poses. ArucoPose keeps one, so that a planar-marker pipeline without a
+// last two tracked poses. PlanarPose keeps one, so that a planar-marker pipeline without a
 // filter still has feedback for its search windows; with a Kalman after it, the pipeline
 // hands the filter's prediction instead.
 
@@ -11,7 +11,7 @@
 
 #include <otrack/core/pose.hpp>
 #include <otrack/core/prediction.hpp>
-#include <otrack/pose/rigid_fit.hpp>
+#include <otrack/core/se3.hpp>
 
 namespace otrack {
 
@@ -26,7 +26,7 @@ class TrackState {
     const double dt = pose.stamp.timestamp - time_;
     if (valid_ && dt > 0.0 && dt <= max_age_s) {
       velocity_ = (pose.T_camera_tool.translation() - T_.translation()) / dt;
-      angular_ = detail::so3_log(pose.T_camera_tool.linear() * T_.linear().transpose()) / dt;
+      angular_ = so3_log(pose.T_camera_tool.linear() * T_.linear().transpose()) / dt;
       has_velocity_ = true;
     } else {
       velocity_.setZero();
@@ -46,7 +46,7 @@ class TrackState {
     PosePrediction p;
     p.T_camera_tool = T_;
     p.T_camera_tool.translation() += velocity_ * dt;
-    p.T_camera_tool.linear() = detail::so3_exp(angular_ * dt) * T_.linear();
+    p.T_camera_tool.linear() = so3_exp(angular_ * dt) * T_.linear();
     p.T_camera_tool_last = T_;
     p.last_time = time_;
     p.has_velocity = has_velocity_;

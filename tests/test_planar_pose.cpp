@@ -1,4 +1,4 @@
-// ArucoPose on projected corners (no rendering): the choice between the two IPPE
+// PlanarPose on projected corners (no rendering): the choice between the two IPPE
 // solutions, through fronto-parallel views and in the cases where it is unsafe.
 #include <catch2/catch.hpp>
 
@@ -63,7 +63,7 @@ double angle_deg(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b) {
 TEST_CASE("aruco pose: 600 frames through fronto-parallel views, no flips") {
   const otrack::Tool tool = otrack::aruco_pointer_tool();
   const otrack::CameraModel cam = camera();
-  otrack::ArucoPose pose(tool, cam);  // its own last poses predict the next
+  otrack::PlanarPose pose(tool, cam);  // its own last poses predict the next
   std::mt19937 rng(5);
   int tracked = 0, flips = 0, ambiguous = 0, fronto_tracked = 0, fronto = 0;
   for (int f = 0; f < 600; ++f) {
@@ -94,9 +94,9 @@ TEST_CASE("aruco pose: without a prediction, a near fronto-parallel marker is am
   std::mt19937 rng(11);
   int ambiguous = 0, flips = 0;
   for (int trial = 0; trial < 50; ++trial) {
-    otrack::ArucoPoseOptions o;
+    otrack::PlanarPoseOptions o;
     o.pixel_sigma = 0.3;  // the corner noise of this test
-    otrack::ArucoPose pose(tool, cam, o);  // a new stage: no last poses, a cold start
+    otrack::PlanarPose pose(tool, cam, o);  // a new stage: no last poses, a cold start
     const Eigen::Isometry3d T = marker_pose(900.0, 6.0 * kDeg, 2.0 * kDeg);
     const auto p = pose.process(observe(tool, cam, T, 0.0, rng, 0.3));
     ambiguous += p.lost_reason == otrack::LostReason::ambiguous;
@@ -115,7 +115,7 @@ TEST_CASE("aruco pose: a clearly tilted marker is unambiguous on its own") {
   const otrack::Tool tool = otrack::aruco_pointer_tool();
   const otrack::CameraModel cam = camera();
   std::mt19937 rng(3);
-  otrack::ArucoPose pose(tool, cam);
+  otrack::PlanarPose pose(tool, cam);
   const Eigen::Isometry3d T = marker_pose(350.0, 35.0 * kDeg);
   const auto p = pose.process(observe(tool, cam, T, 0.0, rng, 0.1));
   REQUIRE(p.tracked());
@@ -133,7 +133,7 @@ TEST_CASE("aruco pose: a prediction that the image clearly contradicts gives amb
   const otrack::Tool tool = otrack::aruco_pointer_tool();
   const otrack::CameraModel cam = camera();
   std::mt19937 rng(9);
-  otrack::ArucoPose pose(tool, cam);  // its own last poses predict the next
+  otrack::PlanarPose pose(tool, cam);  // its own last poses predict the next
   REQUIRE(pose.process(observe(tool, cam, marker_pose(350.0, 30.0 * kDeg, 0.0), 0.0, rng, 0.1)).tracked());
   // One frame later the marker shows the mirror tilt: the prediction points at the wrong
   // IPPE solution, the image at the other.
@@ -150,7 +150,7 @@ TEST_CASE("aruco pose: several markers are used jointly, and no markers is lost"
   tool.aruco.push_back(b);  // coplanar, side by side
   const otrack::CameraModel cam = camera();
   std::mt19937 rng(1);
-  otrack::ArucoPose pose(tool, cam);
+  otrack::PlanarPose pose(tool, cam);
   const Eigen::Isometry3d T = marker_pose(400.0, 25.0 * kDeg);
   const auto p = pose.process(observe(tool, cam, T, 0.0, rng, 0.1));
   REQUIRE(p.tracked());
