@@ -210,8 +210,8 @@ TEST_CASE("aruco: a tool with two markers in two planes, rendered") {
   scene.tools = {tool};
   scene.frame_count = 60;
   auto p = tracker(scene) | scene_score(scene);
-  int both = 0;
-  p.run([&](const otrack::ToolPose& pose) { both += pose.tracked() && pose.markers_used == 2; });
+  std::uint64_t both = 0;
+  p.run([&](const otrack::ToolPose& pose) { both += pose.tracked() && pose.markers_used == 2 ? 1 : 0; });
   const auto s = print_score(p.stage<SceneScore>(), "aruco", "two markers");
   CHECK(s.rotation_deg.max <= 5.0);
   CHECK(s.false_poses == 0);
