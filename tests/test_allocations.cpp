@@ -10,6 +10,8 @@
 #include <otrack/core/pipeline.hpp>
 #include <otrack/filter/kalman.hpp>
 #include <otrack/methods/sphere_method.hpp>
+#include <otrack/planar/search_window.hpp>
+#include <otrack/planar/track_state.hpp>
 #include <otrack/pose/sphere_pose.hpp>
 #include <otrack/synth.hpp>
 #include <otrack/markers/blobs.hpp>
@@ -113,6 +115,42 @@ TEST_CASE("no heap allocation per frame after warm-up: the whole sphere method")
   p.run([&](const otrack::ToolPose& pose) { tracked += pose.tracked(); }, {.max_frames = 48});
   const long allocations = g_allocations.load() - before;
   REQUIRE(tracked == 60);  // every frame tracked: the stages did their whole work
+  REQUIRE(allocations == 0);
+}
+
+// The planar method's feedback path is otrack's own and allocates nothing: the predictions
+// (Kalman's, the pose stage's TrackState) and the search window made from them. Its
+// detector and IPPE_SQUARE are OpenCV's (cv::aruco::detectMarkers, cv::solvePnPGeneric),
+// which allocate their outputs on every call, so a whole planar frame does allocate: there
+// the count is printed, not asserted (docs/aruco.md).
+TEST_CASE("no heap allocation per frame after warm-up: the planar method's feedback path") {
+  otrack::SceneConfig scene = otrack::scene_preset("aruco");
+  const auto& tool = scene.tools[0];
+  const auto& cam = scene.rig[0];
+  otrack::Kalman kalman;
+  otrack::TrackState history;
+  otrack::SearchWindow window(tool);
+  const cv::Size size(cam.width(), cam.height());
+  const std::vector<otrack::FrameTruth> truths = otrack::scene_truths(scene);  // before counting
+  std::size_t windows = 0;
+  const auto frame = [&](std::uint64_t f) {
+    const otrack::ToolTruth& t = truths[f].tools[0];
+    otrack::Stamp stamp;
+    stamp.sequence = f;
+    stamp.timestamp = static_cast<double>(f) / scene.fps;
+    const otrack::ToolPose pose = otrack::ToolPose::tracked_pose(
+        stamp, t.T_camera_tool, Eigen::Vector3d::Zero(), 4, 0.1, Eigen::Matrix<double, 6, 6>::Identity() * 1e-4);
+    history.update(pose);
+    (void)kalman.process(pose);
+    const double next = static_cast<double>(f + 1) / scene.fps;
+    for (const auto& prediction : {kalman.predict(next), history.predict(next)})
+      if (prediction && window.predict(*prediction, cam, size)) ++windows;
+  };
+  for (std::uint64_t f = 0; f < 5; ++f) frame(f);
+  const long before = g_allocations.load();
+  for (std::uint64_t f = 5; f < 100; ++f) frame(f);
+  const long allocations = g_allocations.load() - before;
+  REQUIRE(windows >= 2 * 95);  // every prediction gave a window: the path did its work
   REQUIRE(allocations == 0);
 }
 

@@ -30,7 +30,8 @@ struct LevenbergMarquardtOptions {
   int max_iterations = 30;
   double initial_damping = 1e-4;      // lambda: H_ii <- H_ii (1 + lambda)
   int max_tries = 10;                 // damping raised tenfold per rejected step, this often
-  double relative_tolerance = 1e-12;  // stop when a step lowers the cost by less than this share
+  double relative_tolerance = 1e-10;  // stop when a step lowers the cost by less than this share
+                                      // (1e-12 cost the sphere pose ~15 % for nothing visible)
   bool hessian_at_solution = false;   // relinearize at the solution if the last step moved it
 };
 
