@@ -98,7 +98,9 @@ class CameraModel {
       Eigen::Matrix2d J;
       J.col(0) = (distort(x + Eigen::Vector2d(h, 0.0)) - distort(x - Eigen::Vector2d(h, 0.0))) / (2 * h);
       J.col(1) = (distort(x + Eigen::Vector2d(0.0, h)) - distort(x - Eigen::Vector2d(0.0, h))) / (2 * h);
-      x -= J.partialPivLu().solve(f);
+      const double det = J(0, 0) * J(1, 1) - J(0, 1) * J(1, 0);  // 2x2: solved in closed form
+      if (std::abs(det) < 1e-12) break;
+      x -= Eigen::Vector2d(J(1, 1) * f.x() - J(0, 1) * f.y(), J(0, 0) * f.y() - J(1, 0) * f.x()) / det;
     }
     return x;
   }

@@ -179,8 +179,7 @@ inline Eigen::Matrix3d read_rotation(const std::filesystem::path& path, const Fo
                                                    ", det = ", detail::number_text(det), ")"));
   if (off > 1e-9) {
     // Rounded digits: use the nearest rotation, so that T_camera_rig stays an isometry.
-    const Eigen::JacobiSVD<Eigen::Matrix3d> svd(R, Eigen::ComputeFullU | Eigen::ComputeFullV);
-    R = svd.matrixU() * svd.matrixV().transpose();
+    R = nearest_rotation(R);
   }
   return R;
 }

@@ -165,12 +165,8 @@ class PlanarPose {
     if (depth < options_.min_depth_mm || depth > options_.max_depth_mm)
       return ToolPose::lost(obs.stamp, LostReason::implausible_pose, seen);
 
-    // As sphere_pose: noise from the residuals, corrected for the 6 degrees of freedom the fit absorbed.
-    const double n_pts = static_cast<double>(m_);
-    const double dof = std::max(1.0, 2.0 * n_pts - 6.0);
-    const double sigma = std::max(options_.pixel_sigma, best.rms * std::sqrt(2.0 * n_pts / dof));
     return ToolPose::tracked_pose(obs.stamp, best.T, tip_, seen, best.rms,
-                                  (best.JtJ + 1e-12 * Eigen::Matrix<double, 6, 6>::Identity()).inverse() * sigma * sigma);
+                                  pose_covariance(best.JtJ, best.rms, m_, options_.pixel_sigma));
   }
 
   // cv::solvePnPGeneric on undistorted normalised corners into rvecs_/tvecs_: the number of

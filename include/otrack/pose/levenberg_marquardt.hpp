@@ -14,6 +14,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
 #include <limits>
 #include <type_traits>
 #include <utility>
@@ -135,6 +136,17 @@ LevenbergMarquardtResult refine_pose(Eigen::Isometry3d& T, ResidualFn&& residual
                                      const LevenbergMarquardtOptions& options = {}) {
   detail::PoseLeastSquares<MaxResiduals, std::remove_reference_t<ResidualFn>> problem(residuals);
   return levenberg_marquardt(T, problem, JtJ, options);
+}
+
+// The covariance of a pose fitted to `points` image points with normal matrix JtJ (pixel
+// residuals): (J^T J)^-1 sigma^2 in the pose tangent, sigma the residual noise corrected for
+// the 6 degrees of freedom the fit absorbed, at least `floor_px` (the assumed point noise).
+inline Eigen::Matrix<double, 6, 6> pose_covariance(const Eigen::Matrix<double, 6, 6>& JtJ, double rms_px,
+                                                   std::size_t points, double floor_px) {
+  const double n = static_cast<double>(points);
+  const double sigma = std::max(floor_px, rms_px * std::sqrt(2.0 * n / std::max(1.0, 2.0 * n - 6.0)));
+  using M6 = Eigen::Matrix<double, 6, 6>;
+  return (JtJ + 1e-12 * M6::Identity()).ldlt().solve(M6::Identity()) * (sigma * sigma);
 }
 
 }  // namespace otrack

@@ -230,11 +230,8 @@ class SpherePose {
     if (second_rms_ < options_.max_rms_px && second_rms_ < options_.ambiguity_ratio * std::max(best_.rms, options_.pixel_sigma))
       return ToolPose::lost(stamp, LostReason::ambiguous, used);
 
-    // Noise from the residuals, corrected for the 6 degrees of freedom the fit absorbed.
-    const double dof = std::max(1.0, 2.0 * static_cast<double>(n_) - 6.0);
-    const double sigma = std::max(options_.pixel_sigma, best_.rms * std::sqrt(2.0 * static_cast<double>(n_) / dof));
     return ToolPose::tracked_pose(stamp, best_.T, tip_, used, best_.rms,
-                                  (best_.JtJ + 1e-12 * Eigen::Matrix<double, 6, 6>::Identity()).inverse() * sigma * sigma);
+                                  pose_covariance(best_.JtJ, best_.rms, n_, options_.pixel_sigma));
   }
 
   CameraModel camera_;
