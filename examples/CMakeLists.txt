@@ -5,7 +5,7 @@ find_package(OpenCV 4.6 REQUIRED COMPONENTS video)
 
 function(otrack_add_example name source)
   add_executable(${name} ${source})
-  target_link_libraries(${name} PRIVATE otrack::otrack otrack_warnings CLI11::CLI11 nlohmann_json::nlohmann_json ${ARGN})
+  target_link_libraries(${name} PRIVATE otrack::compiled otrack_warnings CLI11::CLI11 nlohmann_json::nlohmann_json ${ARGN})
 endfunction()
 
 otrack_add_example(otrack-evaluate otrack_evaluate.cpp)

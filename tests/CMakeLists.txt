@@ -8,7 +8,7 @@ target_link_libraries(otrack_catch_main PUBLIC Catch2::Catch2)
 # these Eigen- and OpenCV-heavy files in about half the time of -O3 and runs them fast
 # enough (the benchmarks and programs stay at -O3).
 add_library(otrack_test_settings INTERFACE)
-target_link_libraries(otrack_test_settings INTERFACE otrack::otrack otrack_warnings Catch2::Catch2)
+target_link_libraries(otrack_test_settings INTERFACE otrack::compiled otrack_warnings Catch2::Catch2)
 target_compile_definitions(otrack_test_settings INTERFACE OTRACK_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
 if(CMAKE_BUILD_TYPE STREQUAL "Release")
   target_compile_options(otrack_test_settings INTERFACE -O1)

@@ -13,6 +13,9 @@ int main() {
                  otrack::HsvThreshold{{{20, 100, 100}, {35, 255, 255}}} | otrack::Blobs{};
   std::size_t blobs = 0;
   tracker.run([&](const otrack::BlobObservations& o) { blobs = o.blobs.size(); });
+  // A function otrack::compiled defines (inline in the header-only build).
+  otrack::Kalman filter;
+  const bool passes_lost = !filter.process(otrack::ToolPose{}).tracked();
   std::printf("consumer: %zu blob(s)\n", blobs);
-  return blobs == 1 ? 0 : 1;
+  return blobs == 1 && passes_lost ? 0 : 1;
 }

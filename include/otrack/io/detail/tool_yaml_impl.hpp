@@ -1,0 +1,400 @@
+#pragma once
+// The definitions behind otrack/io/tool_yaml.hpp: inline in the header-only library, compiled once
+// into otrack::compiled otherwise (core/config.hpp).
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstddef>
+#include <filesystem>
+#include <fstream>
+#include <initializer_list>
+#include <iterator>
+#include <string>
+#include <string_view>
+#include <system_error>
+#include <utility>
+#include <vector>
+
+#include <yaml-cpp/yaml.h>
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include <otrack/core/tool.hpp>
+#include <otrack/io/aruco_dictionary.hpp>
+#include <otrack/io/errors.hpp>
+#include <otrack/io/tool_yaml.hpp>
+
+namespace otrack {
+
+namespace detail::tool_yaml {
+
+inline std::string join(const std::string& prefix, std::string_view key) {
+  return prefix.empty() ? std::string(key) : detail::concat(prefix, ".", key);
+}
+inline std::string index(const std::string& key, std::size_t i) {
+  return detail::concat(key, "[", std::to_string(i), "]");
+}
+
+// Reads values out of a yaml-cpp tree, failing with the file, line and key of the problem.
+class Reader {
+ public:
+  explicit Reader(std::string_view file) : file_(file) {}
+
+  [[noreturn]] void fail(const YAML::Node& at, const std::string& key, const std::string& problem) const {
+    throw FileError(file_, key, line_of(at), problem);
+  }
+
+  static int line_of(const YAML::Node& n) {
+    if (!n.IsDefined()) return 0;
+    const YAML::Mark m = n.Mark();
+    return m.is_null() || m.line < 0 ? 0 : m.line + 1;  // yaml-cpp counts lines from 0
+  }
+
+  void expect_map(const YAML::Node& n, const std::string& key) const {
+    if (!n.IsMap()) fail(n, key, detail::concat("expected a map of keys, got ", kind(n)));
+  }
+
+  // Unknown keys are typos ("tipp:") that would otherwise silently take a default.
+  void only_keys(const YAML::Node& map, const std::string& prefix,
+                 std::initializer_list<std::string_view> allowed) const {
+    std::vector<std::string> seen;
+    for (auto it = map.begin(); it != map.end(); ++it) {
+      const std::string name = it->first.IsScalar() ? it->first.Scalar() : std::string("?");
+      // yaml-cpp keeps both of two equal keys and lookups see the first: say so instead.
+      for (const auto& other : seen)
+        if (other == name) fail(it->first, join(prefix, name), "duplicate key");
+      seen.push_back(name);
+      bool known = false;
+      for (auto a : allowed) known = known || a == name;
+      if (known) continue;
+      std::string list;
+      for (auto a : allowed) list += detail::concat(list.empty() ? "" : ", ", a);
+      fail(it->first, join(prefix, name), detail::concat("unknown key; expected one of ", list));
+    }
+  }
+
+  // A child of a map that must be there; a missing one is reported at the map's line.
+  YAML::Node require(const YAML::Node& map, const std::string& prefix, const char* key) const {
+    YAML::Node n = map[key];
+    if (!n.IsDefined() || n.IsNull()) fail(map, join(prefix, key), "missing");
+    return n;
+  }
+
+  std::string text(const YAML::Node& n, const std::string& key) const {
+    if (!n.IsScalar() || n.Scalar().empty()) fail(n, key, detail::concat("expected a name, got ", kind(n)));
+    return n.Scalar();
+  }
+
+  double number(const YAML::Node& n, const std::string& key) const {
+    double v = 0.0;
+    if (!n.IsScalar() || !YAML::convert<double>::decode(n, v))
+      fail(n, key, detail::concat("expected a number, got ", kind(n)));
+    if (!std::isfinite(v)) fail(n, key, detail::concat("expected a finite number, got ", n.Scalar()));
+    return v;
+  }
+
+  double positive(const YAML::Node& n, const std::string& key) const {
+    const double v = number(n, key);
+    if (v <= 0.0) fail(n, key, detail::concat("must be > 0, got ", detail::number_text(v)));
+    return v;
+  }
+
+  int integer(const YAML::Node& n, const std::string& key) const {
+    int v = 0;
+    if (!n.IsScalar() || !YAML::convert<int>::decode(n, v))
+      fail(n, key, detail::concat("expected an integer, got ", kind(n)));
+    return v;
+  }
+
+  template <std::size_t N>
+  std::array<double, N> numbers(const YAML::Node& n, const std::string& key, const char* what) const {
+    if (!n.IsSequence() || n.size() != N) fail(n, key, detail::concat("expected ", what, ", got ", kind(n)));
+    std::array<double, N> v{};
+    for (std::size_t i = 0; i < N; ++i) v[i] = number(n[i], index(key, i));
+    return v;
+  }
+
+  Eigen::Vector3d vec3(const YAML::Node& n, const std::string& key) const {
+    const auto v = numbers<3>(n, key, "[x, y, z]");
+    return {v[0], v[1], v[2]};
+  }
+
+  [[nodiscard]] const std::string& file() const { return file_; }
+
+  static std::string kind(const YAML::Node& n) {
+    if (!n.IsDefined() || n.IsNull()) return "nothing";
+    if (n.IsScalar()) return detail::concat("'", n.Scalar(), "'");
+    if (n.IsSequence()) return detail::concat("a list of ", std::to_string(n.size()));
+    return "a map";
+  }
+
+ private:
+  std::string file_;
+};
+
+inline HsvRange read_color(const Reader& r, const YAML::Node& n, const std::string& key) {
+  r.expect_map(n, key);
+  r.only_keys(n, key, {"hsv_low", "hsv_high"});
+  HsvRange range;
+  // OpenCV's 8-bit HSV: H 0..179 (degrees / 2), S and V 0..255.
+  constexpr std::array<int, 3> kMax{179, 255, 255};
+  constexpr std::array<const char*, 3> kChannel{"H", "S", "V"};
+  const auto read = [&](const char* name, std::array<int, 3>& out) {
+    const std::string k = join(key, name);
+    const YAML::Node v = r.require(n, key, name);
+    if (!v.IsSequence() || v.size() != 3)
+      r.fail(v, k, detail::concat("expected [H, S, V], got ", Reader::kind(v)));
+    for (std::size_t i = 0; i < 3; ++i) {
+      const int c = r.integer(v[i], index(k, i));
+      if (c < 0 || c > kMax[i])
+        r.fail(v[i], index(k, i),
+               detail::concat(kChannel[i], " must be in 0..", std::to_string(kMax[i]),
+                              " (OpenCV's 8-bit HSV), got ", std::to_string(c)));
+      out[i] = c;
+    }
+  };
+  read("hsv_low", range.low);
+  read("hsv_high", range.high);
+  // Hue may wrap (low > high selects reds across 180); saturation and value cannot.
+  for (std::size_t i = 1; i < 3; ++i)
+    if (range.low[i] > range.high[i])
+      r.fail(n, key,
+             detail::concat(kChannel[i], " range is empty: hsv_low ", std::to_string(range.low[i]),
+                            " > hsv_high ", std::to_string(range.high[i])));
+  return range;
+}
+
+inline SphereMarkers read_spheres(const Reader& r, const YAML::Node& m, const std::string& key) {
+  r.only_keys(m, key, {"kind", "radius", "color", "points"});
+  SphereMarkers s;
+  s.radius = r.positive(r.require(m, key, "radius"), join(key, "radius"));
+  s.color = read_color(r, r.require(m, key, "color"), join(key, "color"));
+  const std::string pkey = join(key, "points");
+  const YAML::Node points = r.require(m, key, "points");
+  // Three points fix a pose; four or more make the match to image blobs unambiguous.
+  if (!points.IsSequence() || points.size() < 3)
+    r.fail(
+        points, pkey,
+        detail::concat("expected a list of at least 3 sphere centres [x, y, z] (4 or more recommended), got ",
+                       Reader::kind(points)));
+  for (std::size_t i = 0; i < points.size(); ++i) s.points.push_back(r.vec3(points[i], index(pkey, i)));
+  // Real spheres cannot overlap; centres closer than a diameter are a typo.
+  for (std::size_t i = 0; i < s.points.size(); ++i)
+    for (std::size_t j = i + 1; j < s.points.size(); ++j) {
+      const double d = (s.points[i] - s.points[j]).norm();
+      if (d < 2.0 * s.radius)
+        r.fail(
+            points[j], index(pkey, j),
+            detail::concat("sphere overlaps sphere ", std::to_string(i), ": centres ", detail::number_text(d),
+                           " mm apart, less than the diameter ", detail::number_text(2.0 * s.radius)));
+    }
+  // Spheres on one line leave the rotation about that line undetermined.
+  std::size_t a = 0, b = 1;
+  for (std::size_t i = 0; i < s.points.size(); ++i)
+    for (std::size_t j = i + 1; j < s.points.size(); ++j)
+      if ((s.points[i] - s.points[j]).norm() > (s.points[a] - s.points[b]).norm()) {
+        a = i;
+        b = j;
+      }
+  const Eigen::Vector3d axis = (s.points[b] - s.points[a]).normalized();
+  double off_line = 0.0;
+  for (const auto& p : s.points) off_line = std::max(off_line, (p - s.points[a]).cross(axis).norm());
+  if (off_line < 1e-6 * (s.points[b] - s.points[a]).norm())
+    r.fail(points, pkey, "all sphere centres lie on one line; the tool's rotation about it would be unknown");
+  return s;
+}
+
+inline Eigen::Isometry3d read_pose(const Reader& r, const YAML::Node& n, const std::string& key) {
+  const auto v = r.numbers<7>(n, key, "[tx, ty, tz, qx, qy, qz, qw]");
+  Eigen::Quaterniond q(v[6], v[3], v[4], v[5]);  // Eigen's constructor takes w first
+  const double norm = q.norm();
+  if (norm < 1e-6)
+    r.fail(n, key, "the quaternion (qx, qy, qz, qw) is zero; expected a unit quaternion, scalar last");
+  q.coeffs() /= norm;  // typed quaternions carry few digits
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = q.toRotationMatrix();
+  T.translation() = Eigen::Vector3d(v[0], v[1], v[2]);
+  return T;
+}
+
+inline ArucoMarker read_aruco(const Reader& r, const YAML::Node& m, const std::string& key,
+                              bool pose_required) {
+  r.only_keys(m, key, {"kind", "dictionary", "id", "size", "T_tool_marker"});
+  ArucoMarker a;
+  const std::string dkey = join(key, "dictionary");
+  const YAML::Node dict = r.require(m, key, "dictionary");
+  a.dictionary = r.text(dict, dkey);
+  const ArucoDictionaryInfo* info = find_aruco_dictionary(a.dictionary);
+  if (info == nullptr)
+    r.fail(dict, dkey,
+           detail::concat("unknown ArUco dictionary '", a.dictionary, "'; expected one of ",
+                          aruco_dictionary_names()));
+  const YAML::Node id = r.require(m, key, "id");
+  a.id = r.integer(id, join(key, "id"));
+  if (a.id < 0 || a.id >= info->size)
+    r.fail(id, join(key, "id"),
+           detail::concat("must be in 0..", std::to_string(info->size - 1), " for ", a.dictionary, ", got ",
+                          std::to_string(a.id)));
+  a.size = r.positive(r.require(m, key, "size"), join(key, "size"));
+  const YAML::Node pose = m["T_tool_marker"];
+  if (pose.IsDefined() && !pose.IsNull())
+    a.T_tool_marker = read_pose(r, pose, join(key, "T_tool_marker"));
+  else if (pose_required)
+    r.fail(m, join(key, "T_tool_marker"), "missing; each marker of a list needs its place on the tool");
+  return a;
+}
+
+inline std::string read_kind(const Reader& r, const YAML::Node& m, const std::string& key) {
+  const std::string kkey = join(key, "kind");
+  const YAML::Node k = r.require(m, key, "kind");
+  const std::string kind = r.text(k, kkey);
+  if (kind != "spheres" && kind != "aruco")
+    r.fail(k, kkey, detail::concat("expected spheres or aruco, got '", kind, "'"));
+  return kind;
+}
+
+inline Tool read_tool(const Reader& r, const YAML::Node& root) {
+  if (!root.IsDefined() || root.IsNull()) throw FileError(r.file(), "the tool file is empty");
+  r.expect_map(root, "");
+  r.only_keys(root, "", {"name", "markers", "tip"});
+  Tool tool;
+  // No name: the file's stem ("pointer.yaml" -> "pointer").
+  if (const YAML::Node name = root["name"]; name.IsDefined() && !name.IsNull())
+    tool.name = r.text(name, "name");
+  else
+    tool.name = std::filesystem::path(r.file()).stem().string();
+
+  const YAML::Node markers = r.require(root, "", "markers");
+  if (markers.IsMap()) {
+    if (read_kind(r, markers, "markers") == "spheres") {
+      tool.kind = MarkerKind::spheres;
+      tool.spheres = read_spheres(r, markers, "markers");
+    } else {
+      tool.kind = MarkerKind::aruco;
+      tool.aruco.push_back(read_aruco(r, markers, "markers", false));
+    }
+  } else if (markers.IsSequence()) {
+    if (markers.size() == 0) r.fail(markers, "markers", "the marker list is empty");
+    tool.kind = MarkerKind::aruco;
+    for (std::size_t i = 0; i < markers.size(); ++i) {
+      const std::string key = index("markers", i);
+      const YAML::Node m = markers[i];
+      r.expect_map(m, key);
+      if (read_kind(r, m, key) != "aruco")
+        r.fail(m, join(key, "kind"), "a marker list holds ArUco markers only; spheres are one 'markers' map");
+      ArucoMarker a = read_aruco(r, m, key, true);
+      for (std::size_t j = 0; j < tool.aruco.size(); ++j)
+        if (tool.aruco[j].dictionary == a.dictionary && tool.aruco[j].id == a.id)
+          r.fail(m["id"], join(key, "id"),
+                 detail::concat("marker ", a.dictionary, " id ", std::to_string(a.id), " is already markers[",
+                                std::to_string(j), "]"));
+      tool.aruco.push_back(std::move(a));
+    }
+  } else {
+    r.fail(markers, "markers",
+           detail::concat("expected a map (one marker set) or a list of ArUco markers, got ",
+                          Reader::kind(markers)));
+  }
+
+  // No tip: the tool origin (a reference body has no tip to speak of).
+  if (const YAML::Node tip = root["tip"]; tip.IsDefined() && !tip.IsNull()) tool.tip = r.vec3(tip, "tip");
+  return tool;
+}
+
+}  // namespace detail::tool_yaml
+
+// Parses a tool from YAML text (e.g. a default compiled into a program); errors name
+// `name_for_errors` as the file. Throws FileError.
+OTRACK_INLINE Tool parse_tool(std::string_view yaml_text, std::string_view name_for_errors) {
+  const detail::tool_yaml::Reader reader(name_for_errors);
+  YAML::Node root;
+  try {
+    root = YAML::Load(std::string(yaml_text));
+  } catch (const YAML::Exception& e) {
+    throw FileError(name_for_errors, {}, e.mark.is_null() ? 0 : e.mark.line + 1,
+                    detail::concat("cannot parse YAML: ", e.msg));
+  }
+  try {
+    return detail::tool_yaml::read_tool(reader, root);
+  } catch (const YAML::Exception& e) {
+    // yaml-cpp's own errors (a malformed tree it only notices when walked).
+    throw FileError(name_for_errors, {}, e.mark.is_null() ? 0 : e.mark.line + 1, e.msg);
+  }
+}
+
+// Reads a tool file. Throws FileError.
+OTRACK_INLINE Tool load_tool(const std::filesystem::path& path) {
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) throw FileError(path, "cannot open: no such file");
+  if (std::filesystem::is_directory(path, ec)) throw FileError(path, "cannot open: is a directory");
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw FileError(path, "cannot open for reading");
+  std::string text;
+  char buffer[4096];
+  while (in.read(buffer, sizeof buffer) || in.gcount() > 0)
+    text.append(buffer, static_cast<std::size_t>(in.gcount()));
+  if (in.bad()) throw FileError(path, "read error");
+  return parse_tool(text, path.string());
+}
+
+// A tool as formats.md's YAML (the single-marker ArUco form when there is one marker at
+// the tool origin, the list form otherwise); parse_tool reads it back exactly.
+OTRACK_INLINE std::string format_tool(const Tool& tool) {
+  YAML::Emitter out;
+  out.SetDoublePrecision(17);
+  auto vec = [&](const Eigen::Vector3d& v) {
+    out << YAML::Flow << YAML::BeginSeq << v.x() << v.y() << v.z() << YAML::EndSeq;
+  };
+  out << YAML::BeginMap << YAML::Key << "name" << YAML::Value << tool.name << YAML::Key << "markers"
+      << YAML::Value;
+  if (tool.kind == MarkerKind::spheres) {
+    const auto& s = tool.spheres;
+    out << YAML::BeginMap << YAML::Key << "kind" << YAML::Value << "spheres" << YAML::Key << "radius"
+        << YAML::Value << s.radius;
+    out << YAML::Key << "color" << YAML::Value << YAML::BeginMap;
+    out << YAML::Key << "hsv_low" << YAML::Value << YAML::Flow << YAML::BeginSeq << s.color.low[0]
+        << s.color.low[1] << s.color.low[2] << YAML::EndSeq;
+    out << YAML::Key << "hsv_high" << YAML::Value << YAML::Flow << YAML::BeginSeq << s.color.high[0]
+        << s.color.high[1] << s.color.high[2] << YAML::EndSeq;
+    out << YAML::EndMap << YAML::Key << "points" << YAML::Value << YAML::BeginSeq;
+    for (const auto& p : s.points) vec(p);
+    out << YAML::EndSeq << YAML::EndMap;
+  } else {
+    const bool single =
+        tool.aruco.size() == 1 && tool.aruco[0].T_tool_marker.isApprox(Eigen::Isometry3d::Identity(), 0.0);
+    auto marker = [&](const ArucoMarker& m, bool with_pose) {
+      out << YAML::BeginMap << YAML::Key << "kind" << YAML::Value << "aruco" << YAML::Key << "dictionary"
+          << YAML::Value << m.dictionary << YAML::Key << "id" << YAML::Value << m.id << YAML::Key << "size"
+          << YAML::Value << m.size;
+      if (with_pose) {
+        const Eigen::Quaterniond q(m.T_tool_marker.linear());
+        const Eigen::Vector3d t = m.T_tool_marker.translation();
+        out << YAML::Key << "T_tool_marker" << YAML::Value << YAML::Flow << YAML::BeginSeq << t.x() << t.y()
+            << t.z() << q.x() << q.y() << q.z() << q.w() << YAML::EndSeq;
+      }
+      out << YAML::EndMap;
+    };
+    if (single) {
+      marker(tool.aruco[0], false);
+    } else {
+      out << YAML::BeginSeq;
+      for (const auto& m : tool.aruco) marker(m, true);
+      out << YAML::EndSeq;
+    }
+  }
+  out << YAML::Key << "tip" << YAML::Value;
+  vec(tool.tip);
+  out << YAML::EndMap;
+  return std::string(out.c_str()) + "\n";
+}
+
+// Writes a tool file. Throws FileError.
+OTRACK_INLINE void save_tool(const std::filesystem::path& path, const Tool& tool) {
+  std::ofstream f(path, std::ios::binary);
+  if (!f) throw FileError(path, "cannot open for writing");
+  f << format_tool(tool);
+  if (!f) throw FileError(path, "write error");
+}
+
+}  // namespace otrack
