@@ -3,12 +3,12 @@ find_package(benchmark REQUIRED)
 find_package(OpenCV 4.6 REQUIRED COMPONENTS video)
 
 add_executable(bench_spheres bench_spheres.cpp)
-target_link_libraries(bench_spheres PRIVATE otrack::otrack otrack_warnings benchmark::benchmark opencv_video)
+target_link_libraries(bench_spheres PRIVATE otrack::compiled otrack_warnings benchmark::benchmark opencv_video)
 # The baseline is written the way a user would write it, not to otrack's warning bar.
 target_compile_options(bench_spheres PRIVATE -Wno-old-style-cast -Wno-conversion -Wno-shadow)
 
 add_executable(bench_aruco bench_aruco.cpp)
-target_link_libraries(bench_aruco PRIVATE otrack::otrack otrack_warnings benchmark::benchmark)
+target_link_libraries(bench_aruco PRIVATE otrack::compiled otrack_warnings benchmark::benchmark)
 if(TARGET otrack::apriltag)
   target_link_libraries(bench_aruco PRIVATE otrack::apriltag)
   target_compile_definitions(bench_aruco PRIVATE OTRACK_BENCH_APRILTAG)

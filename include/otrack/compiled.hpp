@@ -14,8 +14,10 @@
     "otrack/compiled.hpp is the library's own translation unit: define OTRACK_COMPILED and OTRACK_BUILDING_COMPILED"
 #endif
 
+#include <otrack/aruco/aruco_extract.hpp>
 #include <otrack/core/se3.hpp>
 #include <otrack/filter/kalman.hpp>
 #include <otrack/io/camera_yaml.hpp>
 #include <otrack/io/tool_yaml.hpp>
+#include <otrack/planar/planar_pose.hpp>
 #include <otrack/pose/sphere_pose.hpp>

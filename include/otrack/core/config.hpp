@@ -4,7 +4,8 @@
 // By default otrack is header-only: every function is inline in the headers, and a program
 // that includes them compiles them in each of its files. Linking the CMake target
 // otrack::compiled instead (which defines OTRACK_COMPILED) takes the heaviest non-template
-// parts (camera and tool files, the sphere and planar pose stages, the Kalman filter) from
+// parts (SE(3) helpers, camera and tool files, the sphere and planar pose stages, the ArUco
+// extractor, the Kalman filter) from
 // a small static library built once, the way {fmt} and spdlog offer it: the headers then
 // declare those functions only, and a tracker's translation unit compiles in a fraction of
 // the time (docs/results.md, "Compile time"). Templates (pipelines, fused stages) stay in
