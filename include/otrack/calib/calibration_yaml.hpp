@@ -6,7 +6,6 @@
 #include <cmath>
 #include <filesystem>
 #include <string>
-#include <system_error>
 #include <variant>
 
 #include <opencv2/core.hpp>
@@ -15,24 +14,20 @@
 #include <otrack/calib/detail/pose_math.hpp>
 #include <otrack/calib/intrinsics.hpp>
 #include <otrack/core/camera.hpp>
+#include <otrack/io/camera_yaml.hpp>
 #include <otrack/io/errors.hpp>
 
 namespace otrack {
 
 // Writes `result` (its camera, with T_camera_rig if it has one) as OpenCV FileStorage YAML.
 // Throws FileError.
-inline void save_calibration(const std::filesystem::path& path, const IntrinsicsResult& result, const CalibrationBoard& board,
-                             const IntrinsicsOptions& options = {}) {
+inline void save_calibration(const std::filesystem::path& path, const IntrinsicsResult& result,
+                             const CalibrationBoard& board, const IntrinsicsOptions& options = {}) {
   const CameraModel& cam = result.camera;
   if (cam.width() <= 0 || cam.height() <= 0 || !(cam.fx() > 0.0) || !(cam.fy() > 0.0) || !cam.K().allFinite())
     throw FileError(path, "cannot write: not a valid camera");
-  std::error_code ec;
-  const auto dir = path.parent_path();
-  if (!dir.empty() && !std::filesystem::is_directory(dir, ec))
-    throw FileError(path, detail::concat("cannot write: the directory ", dir.string(), " does not exist"));
   try {
-    cv::FileStorage fs(path.string(), cv::FileStorage::WRITE | cv::FileStorage::FORMAT_YAML);
-    if (!fs.isOpened()) throw FileError(path, "cannot open for writing");
+    cv::FileStorage fs = detail::camera_yaml::open_for_writing(path);
     fs.writeComment(detail::concat("otrack calibration: ", describe(board), "; lengths in mm"));
     fs << "nframes" << static_cast<int>(result.used_views());
     fs << "image_width" << cam.width();
@@ -46,14 +41,7 @@ inline void save_calibration(const std::filesystem::path& path, const Intrinsics
     }
     if (options.fix_aspect_ratio) fs << "aspectRatio" << options.aspect_ratio;
     fs << "flags" << result.opencv_flags;
-    cv::Mat K(3, 3, CV_64F);
-    for (int r = 0; r < 3; ++r)
-      for (int c = 0; c < 3; ++c) K.at<double>(r, c) = cam.K()(r, c);
-    fs << "camera_matrix" << K;
-    const int n = cam.distortion_count() == 0 ? 5 : static_cast<int>(cam.distortion_count());
-    cv::Mat D(n, 1, CV_64F);
-    for (int i = 0; i < n; ++i) D.at<double>(i) = cam.distortion()[static_cast<std::size_t>(i)];
-    fs << "distortion_coefficients" << D;
+    detail::camera_yaml::write_intrinsics(fs, cam);
     fs << "avg_reprojection_error" << result.rms_px;
 
     // Per used view, in input order: its error and its board pose (rvec, tvec in mm), as
@@ -87,15 +75,7 @@ inline void save_calibration(const std::filesystem::path& path, const Intrinsics
       fs << "}";
     }
     fs << "]";
-    if (!cam.T_camera_rig().matrix().isIdentity(0.0)) {
-      fs.writeComment("T_camera_rig: maps rig points into this camera (mm)");
-      cv::Mat R(3, 3, CV_64F), t(3, 1, CV_64F);
-      for (int r = 0; r < 3; ++r) {
-        for (int c = 0; c < 3; ++c) R.at<double>(r, c) = cam.T_camera_rig().linear()(r, c);
-        t.at<double>(r) = cam.T_camera_rig().translation()(r);
-      }
-      fs << "rotation" << R << "translation" << t;
-    }
+    detail::camera_yaml::write_rig_pose(fs, cam);
     fs.release();
   } catch (const cv::Exception& e) {
     throw FileError(path, detail::concat("cannot write: OpenCV: ", e.err));

@@ -11,6 +11,8 @@
 
 #include <filesystem>
 
+#include <opencv2/core/persistence.hpp>
+
 #include <otrack/core/camera.hpp>
 #include <otrack/core/config.hpp>
 #include <otrack/io/errors.hpp>
@@ -23,6 +25,17 @@ OTRACK_INLINE CameraModel load_camera(const std::filesystem::path& path);
 // Writes a camera as OpenCV FileStorage YAML (full double precision, so load_camera gives
 // back exactly this camera). Throws FileError.
 OTRACK_INLINE void save_camera(const std::filesystem::path& path, const CameraModel& camera);
+
+// The pieces every writer of a camera file shares (save_camera, save_calibration).
+namespace detail::camera_yaml {
+// A FileStorage open for writing YAML at `path`, whatever its extension (formats.md promises
+// YAML). Throws FileError when its directory does not exist or it cannot be opened.
+OTRACK_INLINE cv::FileStorage open_for_writing(const std::filesystem::path& path);
+// camera_matrix and distortion_coefficients (OpenCV's 5 zeros for a camera without).
+OTRACK_INLINE void write_intrinsics(cv::FileStorage& fs, const CameraModel& camera);
+// rotation and translation (T_camera_rig), unless it is the identity.
+OTRACK_INLINE void write_rig_pose(cv::FileStorage& fs, const CameraModel& camera);
+}  // namespace detail::camera_yaml
 
 }  // namespace otrack
 

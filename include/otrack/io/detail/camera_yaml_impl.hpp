@@ -251,6 +251,38 @@ inline FileError parse_error(const std::filesystem::path& path, const cv::Except
 
 inline bool is_identity(const Eigen::Isometry3d& T) { return T.matrix() == Eigen::Matrix4d::Identity(); }
 
+OTRACK_INLINE cv::FileStorage open_for_writing(const std::filesystem::path& path) {
+  std::error_code ec;
+  const auto dir = path.parent_path();
+  if (!dir.empty() && !std::filesystem::is_directory(dir, ec))
+    throw FileError(path, detail::concat("cannot write: the directory ", dir.string(), " does not exist"));
+  cv::FileStorage fs(path.string(), cv::FileStorage::WRITE | cv::FileStorage::FORMAT_YAML);
+  if (!fs.isOpened()) throw FileError(path, "cannot open for writing");
+  return fs;
+}
+
+OTRACK_INLINE void write_intrinsics(cv::FileStorage& fs, const CameraModel& camera) {
+  cv::Mat K(3, 3, CV_64F);
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) K.at<double>(r, c) = camera.K()(r, c);
+  fs << "camera_matrix" << K;
+  const int n = camera.distortion_count() == 0 ? 5 : static_cast<int>(camera.distortion_count());
+  cv::Mat dist(n, 1, CV_64F);
+  for (int i = 0; i < n; ++i) dist.at<double>(i) = camera.distortion()[static_cast<std::size_t>(i)];
+  fs << "distortion_coefficients" << dist;
+}
+
+OTRACK_INLINE void write_rig_pose(cv::FileStorage& fs, const CameraModel& camera) {
+  if (is_identity(camera.T_camera_rig())) return;
+  fs.writeComment("T_camera_rig: maps rig points into this camera (mm)");
+  cv::Mat R(3, 3, CV_64F), t(3, 1, CV_64F);
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c) R.at<double>(r, c) = camera.T_camera_rig().linear()(r, c);
+    t.at<double>(r) = camera.T_camera_rig().translation()(r);
+  }
+  fs << "rotation" << R << "translation" << t;
+}
+
 }  // namespace detail::camera_yaml
 
 // Reads a camera from an OpenCV FileStorage YAML file. Throws FileError.
@@ -324,36 +356,13 @@ OTRACK_INLINE void save_camera(const std::filesystem::path& path, const CameraMo
   if (!camera.T_camera_rig().matrix().allFinite())
     throw FileError(path, "cannot write: T_camera_rig is not finite");
 
-  std::error_code ec;
-  const auto dir = path.parent_path();
-  if (!dir.empty() && !std::filesystem::is_directory(dir, ec))
-    throw FileError(path, detail::concat("cannot write: the directory ", dir.string(), " does not exist"));
   try {
-    // YAML whatever the extension: formats.md promises YAML.
-    cv::FileStorage fs(path.string(), cv::FileStorage::WRITE | cv::FileStorage::FORMAT_YAML);
-    if (!fs.isOpened()) throw FileError(path, "cannot open for writing");
+    cv::FileStorage fs = cy::open_for_writing(path);
     fs.writeComment("otrack camera: OpenCV pinhole model; lengths in mm");
     fs << "image_width" << camera.width();
     fs << "image_height" << camera.height();
-    cv::Mat K_mat(3, 3, CV_64F);
-    for (int r = 0; r < 3; ++r)
-      for (int c = 0; c < 3; ++c) K_mat.at<double>(r, c) = K(r, c);
-    fs << "camera_matrix" << K_mat;
-    // A camera without distortion is written with OpenCV's 5 zero coefficients.
-    const int n = camera.distortion_count() == 0 ? 5 : static_cast<int>(camera.distortion_count());
-    cv::Mat dist(n, 1, CV_64F);
-    for (int i = 0; i < n; ++i) dist.at<double>(i) = camera.distortion()[static_cast<std::size_t>(i)];
-    fs << "distortion_coefficients" << dist;
-    if (!cy::is_identity(camera.T_camera_rig())) {
-      fs.writeComment("T_camera_rig: maps rig points into this camera (mm)");
-      cv::Mat R(3, 3, CV_64F), t(3, 1, CV_64F);
-      for (int r = 0; r < 3; ++r) {
-        for (int c = 0; c < 3; ++c) R.at<double>(r, c) = camera.T_camera_rig().linear()(r, c);
-        t.at<double>(r) = camera.T_camera_rig().translation()(r);
-      }
-      fs << "rotation" << R;
-      fs << "translation" << t;
-    }
+    cy::write_intrinsics(fs, camera);
+    cy::write_rig_pose(fs, camera);
     fs.release();
   } catch (const cv::Exception& e) {
     throw FileError(path, detail::concat("cannot write: OpenCV: ", e.err));
