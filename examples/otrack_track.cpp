@@ -23,6 +23,7 @@
 #endif
 
 #include "common/run_summary.hpp"
+#include "common/stop_on_signal.hpp"
 
 namespace {
 
@@ -33,13 +34,31 @@ struct Range {
 };
 
 // Any tracker (a method from otrack/methods/, then the sinks): runs it and prints its summary.
+// Exit status: 0 the input was tracked to its end (bad frames are counted, not fatal); 1 the
+// run ended early (the source or an output failed, or SIGINT/SIGTERM), the outputs holding
+// every frame up to there.
 template <class Tracker>
-int run(Tracker tracker, const otrack::Tool& tool, const char* method, std::uint64_t max_frames) {
-  const auto report = tracker.run({}, {.max_frames = max_frames});
-  std::printf("otrack-track: %s, %s: %llu frames in %.2f s (%s)\n", tool.name.c_str(), method,
-              static_cast<unsigned long long>(report.frames), report.seconds, otrack::to_string(report.reason));
-  tracker.template stage<otrack_examples::RunSummary>().print();
-  return 0;
+int run(Tracker& tracker, const otrack::Tool& tool, const char* method, std::uint64_t max_frames) {
+  otrack::RunReport report;
+  std::string failure;
+  try {
+    report = tracker.run({}, {.max_frames = max_frames, .stop = &otrack_examples::stop_signal});
+    if (report.reason == otrack::StopReason::source_failed) failure = "the source failed: " + report.error;
+  } catch (const std::exception& e) {  // an output failed (disk full, a closed pipe): finalized, then here
+    failure = e.what();
+  }
+  const auto& summary = tracker.template stage<otrack_examples::RunSummary>();
+  if (!failure.empty())
+    std::printf("otrack-track: %s, %s: stopped after %zu frames: %s\n", tool.name.c_str(), method, summary.frames(),
+                failure.c_str());
+  else
+    std::printf("otrack-track: %s, %s: %llu frames in %.2f s (%s)\n", tool.name.c_str(), method,
+                static_cast<unsigned long long>(report.frames), report.seconds, otrack::to_string(report.reason));
+  summary.print();
+  const otrack::VideoSource& source = std::get<0>(tracker.stages());  // what it said about the input
+  if (source.ended_early()) std::printf("warning  %s\n", source.last_problem().c_str());
+  const bool complete = failure.empty() && report.reason != otrack::StopReason::stop_requested;
+  return complete ? 0 : 1;
 }
 
 // The method's pipeline followed by the sinks the command line asked for.
@@ -51,8 +70,8 @@ int track(Method method, const otrack::Tool& tool, const char* name, const std::
   MaybeSink<otrack::CsvLog> csv_sink;
   if (!tum.empty()) tum_sink.sink.emplace(tum);
   if (!csv.empty()) csv_sink.sink.emplace(csv);
-  return run(std::move(method) | std::move(csv_sink) | std::move(tum_sink) | otrack_examples::RunSummary{}, tool, name,
-             max_frames);
+  auto tracker = std::move(method) | std::move(csv_sink) | std::move(tum_sink) | otrack_examples::RunSummary{};
+  return run(tracker, tool, name, max_frames);
 }
 
 }  // namespace
@@ -94,6 +113,8 @@ int main(int argc, char** argv) {
     const auto camera = otrack::load_camera(camera_path);
     const auto tool = otrack::load_tool(tool_path);
     otrack::VideoSource source(input, fps);
+    source.expect_size(camera.width(), camera.height());  // a frame of another size would be tracked with the wrong K
+    otrack_examples::install_stop_on_signal();
     switch (tool.kind) {
       case otrack::MarkerKind::spheres: {
         // The range sizes the blob bounds and the coarse grid: the nearer the far end, the

@@ -13,6 +13,7 @@
 #include <otrack/otrack.hpp>
 #include <otrack/synth.hpp>
 
+#include "frame_faults.hpp"
 #include "scene_score.hpp"
 
 namespace {
@@ -167,4 +168,13 @@ TEST_CASE("apriltag: a tool without AprilTag markers is refused, naming the mark
   }
   otrack::Tool spheres = otrack::scene_preset("spheres").tools[0];
   CHECK_THROWS_WITH(otrack::AprilTagExtract(spheres, scene.rig[0]), Catch::Contains("carries no planar marker"));
+}
+
+TEST_CASE("apriltag: a bad frame mid-track is lost as bad_frame; random and odd-sized images find no pose") {
+  otrack::SceneConfig scene = tag_scene();
+  const auto& tool = scene.tools[0];
+  const auto& cam = scene.rig[0];
+  otrack_test::check_bad_frame_mid_track(otrack::apriltag_tracker(otrack::SyntheticSource{scene}, cam, tool),
+                                         otrack_test::rendered_frames(scene, 3));
+  otrack_test::check_odd_frames(otrack::apriltag_tracker(otrack::SyntheticSource{scene}, cam, tool));
 }

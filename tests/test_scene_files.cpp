@@ -56,20 +56,3 @@ TEST_CASE("a missing recording is an error naming it") {
   REQUIRE_THROWS_WITH(otrack::VideoSource(std::filesystem::temp_directory_path() / "otrack_no_such_dir" / "f_%05d.png"),
                       Catch::Contains("f_%05d.png"));
 }
-
-TEST_CASE("a corrupt image in a folder is skipped and named, the rest is read") {
-  namespace fs = std::filesystem;
-  const fs::path dir = fs::temp_directory_path() / "otrack_test_corrupt_folder";
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  cv::Mat img(20, 30, CV_8UC3, cv::Scalar(1, 2, 3));
-  cv::imwrite((dir / "a.png").string(), img);
-  { std::ofstream((dir / "b.png").string()) << "not a png"; }
-  cv::imwrite((dir / "c.png").string(), img);
-  otrack::VideoSource source(dir, 10.0);
-  std::vector<std::uint64_t> seen;
-  while (auto f = source.next()) seen.push_back(f->stamp.sequence);
-  REQUIRE(seen == std::vector<std::uint64_t>{0, 2});  // frame numbers keep their place in time
-  REQUIRE(source.skipped() == 1);
-  fs::remove_all(dir);
-}

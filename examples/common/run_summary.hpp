@@ -27,6 +27,7 @@ class RunSummary {
 
   [[nodiscard]] std::size_t frames() const { return frames_; }
   [[nodiscard]] std::size_t tracked() const { return tracked_; }
+  [[nodiscard]] std::size_t lost(otrack::LostReason why) const { return lost_[static_cast<std::size_t>(why)]; }
   [[nodiscard]] double latency_quantile(double q) const {
     if (latency_us_.empty()) return 0.0;
     std::vector<double> v = latency_us_;
@@ -38,9 +39,11 @@ class RunSummary {
   void print(std::FILE* out = stdout) const {
     std::fprintf(out, "frames   %zu\n", frames_);
     std::fprintf(out, "tracked  %zu (%.1f %%)\n", tracked_, frames_ ? 100.0 * static_cast<double>(tracked_) / static_cast<double>(frames_) : 0.0);
+    const auto bad = static_cast<std::size_t>(otrack::LostReason::bad_frame);
     for (std::size_t r = 1; r < lost_.size(); ++r)
-      if (lost_[r])
+      if (lost_[r] && r != bad)
         std::fprintf(out, "lost     %zu  %s\n", lost_[r], std::string(otrack::to_string(static_cast<otrack::LostReason>(r))).c_str());
+    if (lost_[bad]) std::fprintf(out, "bad      %zu frames could not be read (see the messages above)\n", lost_[bad]);
     std::fprintf(out, "latency  median %.0f us, p95 %.0f us (per frame once in memory)\n", latency_quantile(0.5), latency_quantile(0.95));
   }
 

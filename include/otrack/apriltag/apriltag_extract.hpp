@@ -198,7 +198,13 @@ class AprilTagExtract {
   static float whole_shrink(double factor) { return static_cast<float>(std::floor(std::clamp(factor, 1.0, 8.0))); }
 
   // libapriltag on the grey pixels of image(roi), keeping the tool's ids.
+  // No tag fits in fewer than kMinSearchSide pixels (after the shrink), and libapriltag
+  // crashes on an image that its shrink leaves empty: shrink less, or search nothing.
+  static constexpr int kMinSearchSide = 8;
   void detect(const cv::Mat& image, const cv::Rect& roi, float decimate, MarkerObservations& out) {
+    const int side = std::min(roi.width, roi.height);
+    if (side < kMinSearchSide) return;
+    decimate = std::min(decimate, std::floor(static_cast<float>(side) / kMinSearchSide));
     cv::Mat grey;
     if (image.channels() == 3) {
       cv::cvtColor(image(roi), grey_, cv::COLOR_BGR2GRAY);

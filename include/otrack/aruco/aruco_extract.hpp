@@ -185,11 +185,15 @@ class ArucoExtract {
   cv::Ptr<cv::aruco::DetectorParameters> make_parameters(bool aruco3) const;
 
   // Runs the detector on image(roi) for every dictionary, keeping the tool's ids.
+  static constexpr int kMinSearchSide = 8;  // pixels: a 4x4 marker with its border is 6 cells
+
   void detect_in(const cv::Mat& image, const cv::Rect& roi,
                  const cv::Ptr<cv::aruco::DetectorParameters>& params, MarkerObservations& out,
                  double scale = 1.0) {
     // One grey copy of the searched region, for every dictionary and for subpix_in()
     // (detectMarkers would make its own, with the same cvtColor, on every call).
+    // No marker fits in a region this small, and detectMarkers asserts on a 1-pixel image.
+    if (roi.width < kMinSearchSide || roi.height < kMinSearchSide) return;
     const cv::Mat view = roi.area() == image.size().area() ? image : image(roi);
     if (view.channels() == 3)
       cv::cvtColor(view, grey_, cv::COLOR_BGR2GRAY);

@@ -15,6 +15,10 @@ struct Stamp {
   int camera_id = 0;
   // Steady-clock time when the source handed the frame over (for latency).
   std::chrono::steady_clock::time_point arrival{};
+  // The source could not read this frame (a corrupt file, the wrong size, ...): its image is
+  // empty, and it flows through the stages only so that the frame is accounted for; every
+  // pose stage reports it lost (LostReason::bad_frame).
+  bool bad_frame = false;
 };
 
 template <PixelFormat F>

@@ -15,6 +15,9 @@
 #include <chrono>
 #include <cstddef>
 #include <cstdint>
+#include <exception>
+#include <optional>
+#include <string>
 #include <tuple>
 #include <type_traits>
 #include <utility>
@@ -27,9 +30,12 @@ namespace otrack {
 struct RunLimits {
   std::uint64_t max_frames = 0;  // 0: no limit
   double max_seconds = 0.0;      // 0: no limit (wall clock)
+  // Stops before the next frame once this is true: for a flag a signal handler sets (a
+  // lock-free atomic store is async-signal-safe; request_stop() needs the pipeline).
+  const std::atomic<bool>* stop = nullptr;
 };
 
-enum class StopReason : std::uint8_t { source_exhausted, stop_requested, frame_limit, time_limit };
+enum class StopReason : std::uint8_t { source_exhausted, stop_requested, frame_limit, time_limit, source_failed };
 
 constexpr const char* to_string(StopReason r) {
   switch (r) {
@@ -37,6 +43,7 @@ constexpr const char* to_string(StopReason r) {
     case StopReason::stop_requested: return "stop requested";
     case StopReason::frame_limit: return "frame limit";
     case StopReason::time_limit: return "time limit";
+    case StopReason::source_failed: return "source failed";
   }
   return "unknown";
 }
@@ -45,6 +52,7 @@ struct RunReport {
   std::uint64_t frames = 0;
   double seconds = 0.0;
   StopReason reason = StopReason::source_exhausted;
+  std::string error;  // source_failed: what the source said (a camera unplugged, ...)
 };
 
 namespace detail {
@@ -188,8 +196,8 @@ class Pipeline {
   void request_stop() noexcept { stop_.request(); }
 
   // Runs MOTT's three phases: initialize every stage, process frames until the source is
-  // exhausted, a stop is requested or a limit passes, then finalize every stage (also
-  // when a stage throws).
+  // exhausted or fails, a stop is requested or a limit passes, then finalize every stage
+  // (also when a stage throws).
   template <class OnResult = detail::ignore_result>
   RunReport run(OnResult&& on_result = {}, RunLimits limits = {}) {
     using clock = std::chrono::steady_clock;
@@ -214,7 +222,21 @@ class Pipeline {
         report.reason = StopReason::time_limit;
         break;
       }
-      auto frame = source.next();
+      if (limits.stop != nullptr && limits.stop->load(std::memory_order_relaxed)) {
+        report.reason = StopReason::stop_requested;
+        break;
+      }
+      // A source that throws has failed (a camera unplugged): the run ends there with what
+      // it said, and everything tracked so far is finalized like any other end of input.
+      // A stage that throws is not caught: that is the caller's to see.
+      decltype(source.next()) frame;
+      try {
+        frame = source.next();
+      } catch (const std::exception& e) {
+        report.reason = StopReason::source_failed;
+        report.error = e.what();
+        break;
+      }
       if (!frame) { report.reason = StopReason::source_exhausted; break; }
       detail::set_arrival(*frame, clock::now());
       step<1>(*frame, on_result);

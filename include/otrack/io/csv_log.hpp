@@ -5,10 +5,11 @@
 //
 //   frame,timestamp,status,tx,ty,tz,qx,qy,qz,qw,tip_x,tip_y,tip_z,markers,reprojection_px,latency_us
 //
-// frame = Stamp::sequence; status tracked or lost; in a lost row the pose, tip and
+// frame = Stamp::sequence; status tracked, lost, or bad_frame (the source could not read the
+// frame: a corrupt file, the wrong size; see the source's message); in a lost row the pose, tip and
 // reprojection columns are empty (there is no pose to report), `markers` is the count the
 // pose carries, and latency_us is the time from the frame's arrival to this row (empty if the
-// frame carries no arrival time).
+// frame carries no arrival time). Rows reach the file at least once a second.
 
 #include <chrono>
 #include <cstdio>
@@ -44,7 +45,9 @@ class CsvLog {
     std::FILE* f = out_.get(kName);
     const bool tracked = pose.tracked();
     out_.check(std::fprintf(f, "%llu,%.6f,%s,", static_cast<unsigned long long>(pose.stamp.sequence),
-                            pose.stamp.timestamp, tracked ? "tracked" : "lost"));
+                            pose.stamp.timestamp, tracked                      ? "tracked"
+                            : pose.stamp.bad_frame ? "bad_frame"
+                                                   : "lost"));
     if (tracked) {
       const Eigen::Vector3d t = pose.T_camera_tool.translation();
       const Eigen::Quaterniond q = detail::unit_quaternion(pose.T_camera_tool);
@@ -61,6 +64,7 @@ class CsvLog {
       const auto us = std::chrono::duration_cast<std::chrono::microseconds>(now - pose.stamp.arrival).count();
       out_.check(std::fprintf(f, "%lld\n", static_cast<long long>(us)));
     }
+    out_.after_write(now);
   }
 
   // Pushes buffered rows to the file (e.g. for a reader following it live).

@@ -9,6 +9,7 @@
 // was not tracked has no line: evo then sees a gap, never an invented pose.
 
 #include <charconv>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -47,6 +48,7 @@ class TumWriter {
     // 6 decimals: microseconds and nanometres; 9 for q: ~1e-9 rad.
     out_.check(std::fprintf(f, "%.6f %.6f %.6f %.6f %.9f %.9f %.9f %.9f\n", pose.stamp.timestamp, t.x(), t.y(),
                             t.z(), q.x(), q.y(), q.z(), q.w()));
+    out_.after_write(std::chrono::steady_clock::now());
   }
 
   // Pushes buffered lines to the file (e.g. for a reader following it live).

@@ -132,6 +132,7 @@ OTRACK_INLINE void ArucoExtract::collect(const Group& g, const cv::Rect& roi, do
 
 OTRACK_INLINE void ArucoExtract::detect_full(const cv::Mat& image, MarkerObservations& out) {
   const cv::Rect full(0, 0, image.cols, image.rows);
+  if (image.cols < kMinSearchSide || image.rows < kMinSearchSide) return;  // (and the decimated copy would be empty)
   switch (options_.full_frame) {
     case FullFrame::standard:
       detect_fine(image, full, out);

@@ -2,10 +2,14 @@
 // A text file that sink stages write into with std::fprintf: no std::string is built per
 // line, so that a sink costs no heap allocation per frame (only the C stream's one buffer).
 //
+// What was written reaches the file at least once a second (after_write), so that a run
+// that dies (power, SIGKILL) leaves its log on disk up to the last second.
+//
 // Owns the FILE*, so a stage holding one is movable (pipelines move their stages) and not
 // copyable (two owners would close the file twice).
 
 #include <cerrno>
+#include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -39,6 +43,13 @@ class OutputFile {
     if (result < 0) throw FileError(path_, concat("write failed: ", std::generic_category().message(errno)));
   }
 
+  // Call after each record: flushes when the last flush is a second old.
+  void after_write(std::chrono::steady_clock::time_point now) {
+    if (now - last_flush_ < std::chrono::seconds(1)) return;
+    flush();
+    last_flush_ = now;
+  }
+
   void flush() const {
     if (file_ && std::fflush(file_.get()) != 0)
       throw FileError(path_, concat("write failed: ", std::generic_category().message(errno)));
@@ -66,6 +77,7 @@ class OutputFile {
   };
   std::filesystem::path path_;
   std::unique_ptr<std::FILE, Close> file_;
+  std::chrono::steady_clock::time_point last_flush_ = std::chrono::steady_clock::now();
 };
 
 }  // namespace otrack::detail

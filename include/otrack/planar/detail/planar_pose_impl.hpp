@@ -37,6 +37,7 @@ OTRACK_INLINE PlanarPose::PlanarPose(const Tool& tool, const CameraModel& camera
 OTRACK_INLINE ToolPose PlanarPose::estimate(const MarkerObservations& obs,
                                             const std::optional<PosePrediction>& predicted) {
   cand_ = {};
+  if (obs.stamp.bad_frame) return ToolPose::lost(obs.stamp, LostReason::bad_frame);
   if (obs.markers.empty()) return ToolPose::lost(obs.stamp, LostReason::no_markers);
   m_ = 0;
   std::size_t largest = 0;

@@ -35,6 +35,7 @@ OTRACK_INLINE SpherePose::SpherePose(const Tool& tool, const CameraModel& camera
 }
 
 OTRACK_INLINE ToolPose SpherePose::process(const BlobObservations& obs) {
+  if (obs.stamp.bad_frame) return ToolPose::lost(obs.stamp, LostReason::bad_frame);
   if (obs.blobs.empty()) return ToolPose::lost(obs.stamp, LostReason::no_markers);
   gather_candidates(obs);
   if (m_ < n_) return ToolPose::lost(obs.stamp, LostReason::too_few_markers, static_cast<int>(m_));
