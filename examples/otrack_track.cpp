@@ -43,13 +43,15 @@ int run(Tracker& tracker, const otrack::Tool& tool, const char* method, std::uin
   std::string failure;
   try {
     report = tracker.run({}, {.max_frames = max_frames, .stop = &otrack_examples::stop_signal});
+    // finalize() flushed without throwing; closing says whether the data reached the files.
+    std::apply([](auto&... stage) { (otrack_examples::close_output(stage), ...); }, tracker.stages());
     if (report.reason == otrack::StopReason::source_failed) failure = "the source failed: " + report.error;
   } catch (const std::exception& e) {  // an output failed (disk full, a closed pipe): finalized, then here
     failure = e.what();
   }
   const auto& summary = tracker.template stage<otrack_examples::RunSummary>();
   if (!failure.empty())
-    std::printf("otrack-track: %s, %s: stopped after %zu frames: %s\n", tool.name.c_str(), method, summary.frames(),
+    std::printf("otrack-track: %s, %s: failed after %zu frames: %s\n", tool.name.c_str(), method, summary.frames(),
                 failure.c_str());
   else
     std::printf("otrack-track: %s, %s: %llu frames in %.2f s (%s)\n", tool.name.c_str(), method,

@@ -102,6 +102,11 @@ if(TARGET otrack-track AND TARGET otrack-make-scene AND TARGET otrack-evaluate A
                    "-DTRACK_SAYS=aruco_pointer, apriltag: 40 frames"
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/track_recording.cmake)
 endif()
+if(TARGET otrack-track AND TARGET otrack-make-scene)
+  add_test(NAME "otrack-track: a truncated frame and a full disk"
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/track_faults.sh $<TARGET_FILE:otrack-make-scene>
+                   $<TARGET_FILE:otrack-track> ${CMAKE_CURRENT_BINARY_DIR}/track_faults)
+endif()
 # otrack-calibrate / otrack-pivot as a user runs them.
 if(TARGET otrack-pivot)
   set(calib_data ${CMAKE_CURRENT_SOURCE_DIR}/data/calib)

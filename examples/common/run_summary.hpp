@@ -66,6 +66,15 @@ struct MaybeSink {
   void consume(const otrack::ToolPose& p) {
     if (sink) sink->consume(p);
   }
+  void close() {
+    if constexpr (requires(S& s) { s.close(); }) if (sink) sink->close();
+  }
 };
+
+// Closes an output stage (throws if its data did not reach the file); other stages: nothing.
+template <class Stage>
+void close_output(Stage& stage) {
+  if constexpr (requires { stage.close(); }) stage.close();
+}
 
 }  // namespace otrack_examples

@@ -2,8 +2,9 @@
 // Ctrl-C (SIGINT) and SIGTERM end a run cleanly: the handler only sets a flag that the
 // pipeline reads before each frame (RunLimits::stop), so the run finalizes its stages and
 // the outputs are complete up to the last frame. A second signal ends the program at once,
-// for a run stuck in a stage. SIGPIPE is ignored, so that a reader closing a pipe we write
-// into is a failed write (reported) rather than a silent death.
+// for a run stuck in a stage. SIGPIPE and SIGXFSZ are ignored, so that a reader closing a
+// pipe we write into, or a file reaching the size limit, is a failed write (reported, the
+// other outputs finalized) rather than a silent death.
 #include <atomic>
 #include <csignal>
 #include <unistd.h>
@@ -22,6 +23,7 @@ inline void install_stop_on_signal() {
   sigaction(SIGINT, &action, nullptr);
   sigaction(SIGTERM, &action, nullptr);
   std::signal(SIGPIPE, SIG_IGN);
+  std::signal(SIGXFSZ, SIG_IGN);
 }
 
 }  // namespace otrack_examples
