@@ -13,3 +13,13 @@ if(TARGET otrack::apriltag)
   target_link_libraries(bench_aruco PRIVATE otrack::apriltag)
   target_compile_definitions(bench_aruco PRIVATE OTRACK_BENCH_APRILTAG)
 endif()
+
+# The overlay's taps and a disabled overlay against the plain method; synthetic frame cost.
+find_package(nlohmann_json 3 REQUIRED)
+add_executable(bench_overlay bench_overlay.cpp)
+target_link_libraries(bench_overlay PRIVATE otrack::compiled otrack_warnings benchmark::benchmark nlohmann_json::nlohmann_json
+                      opencv_highgui opencv_videoio)
+
+# The soak: 100,000 frames through otrack-track's pipeline; RSS and heap allocations per frame.
+add_executable(bench_soak bench_soak.cpp)
+target_link_libraries(bench_soak PRIVATE otrack::compiled otrack_warnings benchmark::benchmark)

@@ -29,6 +29,7 @@ otrack_add_test(test_pipeline)
 otrack_add_test(test_branches)
 otrack_add_test(test_camera)
 otrack_add_test(test_allocations)
+target_include_directories(test_allocations PRIVATE ${PROJECT_SOURCE_DIR}/bench)  # count_allocations.hpp
 add_subdirectory(compile_fail)
 
 # Install into a temporary prefix and build an outside project with find_package(otrack).

@@ -3,7 +3,6 @@
 #include <catch2/catch.hpp>
 
 #include <algorithm>
-#include <chrono>
 #include <climits>
 #include <cmath>
 #include <cstdio>
@@ -526,22 +525,3 @@ TEST_CASE("presets: every name builds, an unknown one names the valid ones") {
   }
 }
 
-TEST_CASE("a 1080p frame renders in milliseconds") {
-  const otrack::SceneConfig cfg = otrack::scene_preset("spheres");
-  const auto t0 = std::chrono::steady_clock::now();
-  otrack::SyntheticSource source(cfg);
-  const auto t1 = std::chrono::steady_clock::now();
-  source.render(0);
-  constexpr int kFrames = 30;
-  const auto t2 = std::chrono::steady_clock::now();
-  for (int i = 0; i < kFrames; ++i) source.next();
-  const auto t3 = std::chrono::steady_clock::now();
-  const double construct_ms = std::chrono::duration<double, std::milli>(t1 - t0).count();
-  const double frame_ms = std::chrono::duration<double, std::milli>(t3 - t2).count() / kFrames;
-  std::printf("[synth timing] 1080p spheres: construction %.0f ms, %.2f ms per frame\n", construct_ms,
-              frame_ms);
-#ifdef NDEBUG
-  CHECK(construct_ms < 3000.0);  // generous: shared build machines
-  CHECK(frame_ms < 30.0);
-#endif
-}

@@ -6,7 +6,6 @@
 #include <catch2/catch.hpp>
 
 #include <algorithm>
-#include <chrono>
 #include <cstdlib>
 #include <filesystem>
 #include <sstream>
@@ -284,7 +283,7 @@ TEST_CASE("overlay: headless video output", "[viz][overlay][video]") {
   fs::remove_all(dir);
 }
 
-TEST_CASE("overlay: off, it does nothing and does not slow the tracked path", "[viz][overlay][cost]") {
+TEST_CASE("overlay: off, it does nothing and changes no pose", "[viz][overlay][cost]") {
   otrack::Overlay off(test_camera(), nullptr, {.enabled = false, .output = otrack::OverlayOutput::memory});
   for (std::uint64_t i = 0; i < 10; ++i) off.consume(tracked_pose(i));
   CHECK(off.frames_drawn() == 0);
@@ -292,7 +291,7 @@ TEST_CASE("overlay: off, it does nothing and does not slow the tracked path", "[
   CHECK(off.trail().empty());
 
   // The sphere method over the same frames, without an overlay and with the taps and a
-  // disabled overlay: the same time per frame (within noise).
+  // disabled overlay: the same poses. (What they cost: build/bench/bench_overlay.)
   otrack::SceneConfig scene = otrack::scene_preset("spheres");
   scene.frame_count = 8;
   std::vector<cv::Mat> frames;
@@ -308,32 +307,19 @@ TEST_CASE("overlay: off, it does nothing and does not slow the tracked path", "[
                   otrack::Blobs{otrack::sphere_blob_limits(tool, cam)} | otrack::BlobTap{&feed} |
                   otrack::SpherePose{tool, cam} | otrack::Kalman{} |
                   otrack::Overlay{cam, &feed, {.enabled = false, .output = otrack::OverlayOutput::memory}};
-  using clock = std::chrono::steady_clock;
-  std::vector<double> t_plain, t_off;
-  int tracked_plain = 0, tracked_off = 0;
-  for (int repeat = 0; repeat < 6; ++repeat)
-    for (std::size_t i = 0; i < frames.size(); ++i) {
-      otrack::BgrFrame f{otrack::ImageView<otrack::Bgr8>::from(frames[i]), {}};
-      f.stamp.sequence = i;
-      f.stamp.timestamp = static_cast<double>(i) / scene.fps;
-      const auto t0 = clock::now();
-      plain.process(f, [&](const otrack::ToolPose& p) { tracked_plain += p.tracked(); });
-      const auto t1 = clock::now();
-      with_off.process(f, [&](const otrack::ToolPose& p) { tracked_off += p.tracked(); });
-      const auto t2 = clock::now();
-      t_plain.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
-      t_off.push_back(std::chrono::duration<double, std::milli>(t2 - t1).count());
-    }
-  CHECK(tracked_plain == tracked_off);
-  CHECK(tracked_plain > 0);
+  std::vector<otrack::ToolPose> poses_plain, poses_off;
+  plain.run([&](const otrack::ToolPose& p) { poses_plain.push_back(p); });
+  with_off.run([&](const otrack::ToolPose& p) { poses_off.push_back(p); });
+  REQUIRE(poses_plain.size() == frames.size());
+  REQUIRE(poses_off.size() == frames.size());
+  int tracked = 0;
+  for (std::size_t i = 0; i < frames.size(); ++i) {
+    REQUIRE(poses_plain[i].tracked() == poses_off[i].tracked());
+    tracked += poses_plain[i].tracked() ? 1 : 0;
+    CHECK(poses_plain[i].T_camera_tool.isApprox(poses_off[i].T_camera_tool));
+  }
+  CHECK(tracked > 0);
   CHECK(with_off.stage<otrack::Overlay>().frames_drawn() == 0);
-  const auto median = [](std::vector<double> v) {
-    std::sort(v.begin(), v.end());
-    return v[v.size() / 2];
-  };
-  const double a = median(t_plain), b = median(t_off);
-  INFO("median per frame: without overlay " << a << " ms, taps + disabled overlay " << b << " ms");
-  CHECK(b <= 1.25 * a + 0.05);
 }
 
 TEST_CASE("charts: line and bar charts at their size, with ink where the data is", "[viz][chart]") {
