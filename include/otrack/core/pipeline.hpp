@@ -121,12 +121,13 @@ struct not_polymorphic {
   static constexpr bool value = true;
 };
 
-// A stop flag that can be requested from another thread and still lets the pipeline move.
+// A stop flag that can be requested from another thread and still lets the pipeline move
+// and be copied (a pipeline of copyable stages is copyable).
 class StopFlag {
  public:
   StopFlag() = default;
-  StopFlag(StopFlag&& o) noexcept : flag_(o.flag_.load()) {}
-  StopFlag& operator=(StopFlag&& o) noexcept {
+  StopFlag(const StopFlag& o) noexcept : flag_(o.flag_.load()) {}
+  StopFlag& operator=(const StopFlag& o) noexcept {
     flag_.store(o.flag_.load());
     return *this;
   }
