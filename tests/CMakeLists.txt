@@ -149,3 +149,4 @@ if(TARGET otrack-marker)
   otrack_expect_failure("otrack-marker: id not in the dictionary" "is not in DICT_4X4_50"
                         $<TARGET_FILE:otrack-marker> --dictionary DICT_4X4_50 --id 99 --out x.png)
 endif()
+add_subdirectory(fuzz)
