@@ -28,9 +28,15 @@ struct Scene {
   cv::Mat frame;  // the first frame, the tool in view
 };
 
+// A preset at 640x480 (the same field of view): small frames keep the fuzzer fast.
 Scene scene(const char* preset, const char* dictionary = nullptr) {
   Scene s{otrack::scene_preset(preset), {}};
   if (dictionary != nullptr) s.config.tools[0].aruco[0].dictionary = dictionary;
+  const otrack::CameraModel base = s.config.rig.at(0);
+  const double k = 640.0 / base.width();
+  otrack::CameraModel camera(640, 480, base.fx() * k, base.fy() * k, base.cx() * k, base.cy() * k);
+  camera.set_distortion(base.distortion().data(), base.distortion_count());
+  s.config.rig = {camera};
   otrack::SyntheticSource source(s.config);
   s.frame = source.next()->image.mat().clone();
   return s;
@@ -57,14 +63,18 @@ otrack::BgrFrame frame_of(cv::Mat& image, std::uint64_t sequence, bool bad) {
 template <class Make>
 void run(Make make, Scene& s, const std::uint8_t* data, std::size_t size) {
   auto tracker = make();
-  const int width = 1 + (data[1] | data[2] << 8) % 2400;
-  const int height = 1 + (data[3] | data[4] << 8) % 1400;
+  const int width = 1 + (data[1] | data[2] << 8) % 800;  // up to a little more than the camera's
+  const int height = 1 + (data[3] | data[4] << 8) % 600;
   const std::uint8_t flags = data[5];
-  const std::size_t offset = static_cast<std::size_t>(data[6] | data[7] << 8) * 64;
+  const std::size_t offset = static_cast<std::size_t>(data[6] | data[7] << 8) * 16;
   const std::uint8_t* pixels = data + 8;
   const std::size_t n = size - 8;
   std::uint64_t sequence = 0;
-  if (flags & 1) tracker.process(frame_of(s.frame, sequence++, false), check);
+  if (flags & 1)  // on the tool first: the real frame must be tracked, or the windows are never fuzzed
+    tracker.process(frame_of(s.frame, sequence++, false), [](const otrack::ToolPose& p) {
+      check(p);
+      if (!p.tracked()) __builtin_trap();
+    });
 
   cv::Mat image;
   if (flags & 4) {
