@@ -11,6 +11,7 @@
 #include <fstream>
 #include <random>
 #include <string>
+#include <vector>
 
 #include <otrack/io/ros_camera_info.hpp>
 
@@ -167,4 +168,135 @@ TEST_CASE("ROS camera_info: round trip through ROS's own parser (camera_calibrat
   const otrack::CameraModel back = otrack::load_ros_camera_info(again);
   CHECK(std::abs(back.fx() - left_camera(5).fx()) < 1e-4);
   CHECK(std::abs(back.distortion()[0] - left_camera(5).distortion()[0]) < 1e-5);
+}
+
+// Issue 15, "Bad files": each way a camera_info file can be wrong is refused with a message
+// that names the file, the key and the problem (formats.md, "What a loader refuses").
+namespace {
+
+std::string ros_edit(const std::string& from, const std::string& to) {
+  std::string text = kRosWritten;
+  const auto at = text.find(from);
+  REQUIRE(at != std::string::npos);
+  return text.replace(at, from.size(), to);
+}
+
+struct RosRefused {
+  std::string text;
+  std::vector<std::string> expected;  // besides the file name: the key, the problem
+};
+
+void check_ros_refused(const TempDir& tmp, const std::vector<RosRefused>& cases) {
+  for (const RosRefused& c : cases) {
+    INFO(c.text);
+    const fs::path p = tmp.write("bad.yaml", c.text);
+    try {
+      (void)otrack::read_ros_camera_info(p);
+      FAIL_CHECK("did not throw");
+    } catch (const otrack::FileError& e) {
+      CHECK(e.path() == p);
+      CHECK_THAT(e.what(), Contains("bad.yaml"));
+      for (const std::string& x : c.expected) CHECK_THAT(e.what(), Contains(x));
+    }
+  }
+}
+
+}  // namespace
+
+TEST_CASE("ROS camera_info: a file cut short is refused, naming the key it was cut in") {
+  TempDir tmp;
+  const std::string text = kRosWritten;
+  const auto cut = [&](const std::string& after) { return text.substr(0, text.find(after) + after.size()); };
+  check_ros_refused(tmp, {
+      {cut("data: [535.89999999999998, 0, 342"), {"bad.yaml:7:", "'camera_matrix'", "cannot parse as YAML", "cut short"}},
+      {cut("camera_matrix:\n  rows: 3\n"), {"'camera_matrix.cols'", "missing", "cut short"}},
+      {cut("camera_matrix:\n  rows: 3\n  cols: 3\n  data:"), {"'camera_matrix.data'", "has no value", "cut short"}},
+      {cut("distortion_model: plumb_bob\n"), {"'distortion_coefficients'", "missing"}},
+      {cut("distortion_model: plumb_bob\ndist"), {"'distortion_coefficients'", "missing"}},
+  });
+
+  SECTION("cut at any byte: a FileError naming a key, or (cut after the distortion) a camera") {
+    for (std::size_t n = std::string("image_width").size() + 1; n < text.size(); ++n) {
+      INFO("cut after " << n << " bytes: " << text.substr(0, n));
+      const fs::path p = tmp.write("cut.yaml", text.substr(0, n));
+      std::vector<std::string> warnings;  // the cut key, when it is one
+      try {
+        (void)otrack::read_ros_camera_info(p, &warnings);
+        CHECK(n + 1 >= text.find("rectification_matrix"));
+      } catch (const otrack::FileError& e) {
+        CHECK_FALSE(e.key().empty());
+        CHECK_THAT(e.what(), Contains("cut.yaml") && Contains(otrack::detail::concat("key '", e.key(), "'")));
+      }
+    }
+  }
+}
+
+TEST_CASE("ROS camera_info: wrong types, NaN and infinite values are refused, naming the key") {
+  TempDir tmp;
+  check_ros_refused(tmp, {
+      {ros_edit("image_width: 640", "image_width: [640]"), {"bad.yaml:1:", "'image_width'", "expected a number, got a list of 1"}},
+      {ros_edit("image_height: 480", "image_height: 480.5"), {"'image_height'", "whole number"}},
+      {ros_edit("camera_name: narrow_stereo", "camera_name: {a: 1}"), {"bad.yaml:3:", "'camera_name'", "expected a name"}},
+      {ros_edit("camera_matrix:\n  rows: 3\n  cols: 3\n  data: [535.89999999999998, 0, 342.30000000000001, 0, 535.89999999999998, 235.59999999999999, 0, 0, 1]",
+                "camera_matrix: 535.9"),
+       {"bad.yaml:4:", "'camera_matrix'", "expected a matrix {rows, cols, data}"}},
+      {ros_edit("  rows: 3\n  cols: 3\n  data: [535.89999999999998", "  rows: three\n  cols: 3\n  data: [535.89999999999998"),
+       {"'camera_matrix.rows'", "expected a number, got 'three'"}},
+      {ros_edit("data: [535.89999999999998, 0, 342.30000000000001", "data: [535.89999999999998, 0, cx"),
+       {"bad.yaml:7:", "'camera_matrix.data[2]'", "expected a number, got 'cx'"}},
+      {ros_edit("data: [535.89999999999998, 0, 342.30000000000001", "data: [.nan, 0, 342.30000000000001"),
+       {"'camera_matrix.data[0]'", "finite", ".nan"}},
+      {ros_edit("data: [-0.26600000000000001,", "data: [-.inf,"), {"'distortion_coefficients.data[0]'", "finite"}},
+      {ros_edit("data: [1, 0, 0, 0, 1, 0, 0, 0, 1]", "data: [1, 0, 0, 0, 1, 0, 0, 0, .Inf]"), {"'rectification_matrix.data[8]'", "finite"}},
+      {ros_edit("0, 535.89999999999998, 235.59999999999999, 0, 0, 0, 1, 0]", "0, 535.89999999999998, 235.59999999999999, 0, 0, 0, 1, .nan]"),
+       {"'projection_matrix.data[11]'", "finite"}},
+      {ros_edit("distortion_model: plumb_bob", "distortion_model: [plumb_bob]"), {"'distortion_model'", "expected a name"}},
+  });
+}
+
+TEST_CASE("ROS camera_info: an impossible camera, rectification or projection matrix is refused") {
+  TempDir tmp;
+  const std::string k = "data: [535.89999999999998, 0, 342.30000000000001, 0, 535.89999999999998, 235.59999999999999, 0, 0, 1]";
+  check_ros_refused(tmp, {
+      {ros_edit(k, "data: [0, 0, 342.3, 0, 535.9, 235.6, 0, 0, 1]"), {"bad.yaml:4:", "'camera_matrix'", "focal lengths must be > 0"}},
+      {ros_edit(k, "data: [1e-200, 0, 342.3, 0, 1e-200, 235.6, 0, 0, 1]"), {"'camera_matrix'", "singular", "det = 0"}},
+      {ros_edit(k, "data: [535.9, 0, 342.3, 0, 535.9, 235.6, 0, 0.5, 1]"), {"'camera_matrix'", "[fx s cx; 0 fy cy; 0 0 1]"}},
+      {ros_edit(k, "data: [535.9, 0, 700, 0, 535.9, 235.6, 0, 0, 1]"),
+       {"'camera_matrix'", "principal point (cx 700, cy 235.6) lies outside the 640x480 image"}},
+      {ros_edit("image_width: 640\nimage_height: 480", "image_width: 320\nimage_height: 240"), {"'camera_matrix'", "outside the 320x240 image"}},
+      {ros_edit("image_height: 480", "image_height: 0"), {"bad.yaml:2:", "'image_height'", "must be > 0"}},
+      {ros_edit("image_width: 640", "image_width: -640"), {"'image_width'", "whole number >= 0"}},
+      {ros_edit("data: [1, 0, 0, 0, 1, 0, 0, 0, 1]", "data: [1, 0, 0, 0, 2, 0, 0, 0, 1]"),
+       {"bad.yaml:13:", "'rectification_matrix'", "not a rotation matrix"}},
+      {ros_edit("data: [1, 0, 0, 0, 1, 0, 0, 0, 1]", "data: [0, 0, 0, 0, 0, 0, 0, 0, 0]"), {"'rectification_matrix'", "not a rotation"}},
+      {ros_edit("0, 535.89999999999998, 235.59999999999999, 0, 0, 0, 1, 0]", "0, 535.89999999999998, 235.59999999999999, 0, 0, 0, 0, 0]"),
+       {"bad.yaml:17:", "'projection_matrix'", "[fx' 0 cx' Tx; 0 fy' cy' Ty; 0 0 1 0]"}},
+      {ros_edit("  data: [-0.26600000000000001, -0.038600000000000002, 0.0017800000000000001, -0.00028000000000000003, 0.23800000000000002]",
+                "  data: [[1], 0, 0, 0, 0]"),
+       {"'distortion_coefficients.data[0]'", "expected a number"}},
+  });
+}
+
+TEST_CASE("ROS camera_info: a key given twice is refused, unknown keys are warned about") {
+  TempDir tmp;
+  check_ros_refused(tmp, {
+      {std::string(kRosWritten) + "image_width: 1280\n", {"bad.yaml:21:", "'image_width'", "duplicate key"}},
+      {ros_edit("  rows: 3\n  cols: 3\n  data: [535.89999999999998", "  rows: 3\n  rows: 3\n  cols: 3\n  data: [535.89999999999998"),
+       {"bad.yaml:6:", "'camera_matrix.rows'", "duplicate key"}},
+  });
+
+  const fs::path p = tmp.write("extra.yaml", std::string(kRosWritten) + "binning_x: 2\nroi: {x_offset: 0}\n");
+  std::vector<std::string> warnings;
+  CHECK(otrack::read_ros_camera_info(p, &warnings).camera.fx() == 535.9);
+  REQUIRE(warnings.size() == 2);
+  CHECK_THAT(warnings[0], Contains("extra.yaml:21: key 'binning_x': unknown key, ignored"));
+  CHECK_THAT(warnings[1], Contains("extra.yaml:22: key 'roi': unknown key, ignored"));
+
+  SECTION("what ROS writes and what otrack writes warn about nothing") {
+    warnings.clear();
+    (void)otrack::read_ros_camera_info(tmp.write("ros.yaml", kRosWritten), &warnings);
+    otrack::save_ros_camera_info(tmp.dir / "ours.yaml", left_camera(8), "left");
+    (void)otrack::load_ros_camera_info(tmp.dir / "ours.yaml", &warnings);
+    CHECK(warnings.empty());
+  }
 }

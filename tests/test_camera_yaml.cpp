@@ -17,6 +17,7 @@
 #include <Eigen/Geometry>
 #include <opencv2/core.hpp>
 
+#include <otrack/calib/calibration_yaml.hpp>
 #include <otrack/io/camera_yaml.hpp>
 
 namespace fs = std::filesystem;
@@ -54,6 +55,24 @@ std::string file_error(F&& f, const fs::path& expected_path) {
   }
   FAIL_CHECK("did not throw");
   return {};
+}
+
+// A file load_camera must refuse, and what its message must say besides the file name (the
+// key and the problem).
+struct Refused {
+  const char* file;
+  std::string text;
+  std::vector<std::string> expected;
+};
+
+void check_refused(const TempDir& tmp, const std::vector<Refused>& cases) {
+  for (const Refused& c : cases) {
+    INFO(c.file);
+    const fs::path p = tmp.write(c.file, c.text);
+    const std::string m = file_error([&] { (void)otrack::load_camera(p); }, p);
+    CHECK_THAT(m, Contains(c.file));
+    for (const std::string& e : c.expected) CHECK_THAT(m, Contains(e));
+  }
 }
 
 // An installed sample file of Debian's opencv-doc, or the copy in tests/data when the
@@ -268,12 +287,7 @@ TEST_CASE("load_camera reads a rig pose: rotation as 3x3 or as a Rodrigues vecto
 
 TEST_CASE("every kind of broken camera file is a FileError naming the file and the key") {
   TempDir tmp;
-  struct Case {
-    const char* file;
-    std::string text;
-    std::vector<std::string> expected;  // besides the file name
-  };
-  const std::vector<Case> cases = {
+  check_refused(tmp, {
       {"no_width.yml", camera_file("image_height: 480\n" + kK + kD), {"'image_width'", "missing"}},
       {"zero_height.yml", camera_file("image_width: 640\nimage_height: 0\n" + kK + kD), {"'image_height'", "> 0"}},
       {"neg_width.yml", camera_file("image_width: -640\nimage_height: 480\n" + kK + kD), {"'image_width'", "> 0"}},
@@ -321,14 +335,7 @@ TEST_CASE("every kind of broken camera file is a FileError naming the file and t
       {"parse.yml", "%YAML:1.0\n---\nimage_width: 640\ncamera_matrix: [ 1, 2\nfoo: }}}\n", {"parse"}},
       {"no_header.yml", kSize + kK + kD, {"%YAML:1.0"}},
       {"empty.yml", "", {"empty"}},
-  };
-  for (const Case& c : cases) {
-    INFO(c.file);
-    const fs::path p = tmp.write(c.file, c.text);
-    const std::string m = file_error([&] { (void)otrack::load_camera(p); }, p);
-    CHECK_THAT(m, Contains(c.file));
-    for (const std::string& e : c.expected) CHECK_THAT(m, Contains(e));
-  }
+  });
 
   SECTION("a parse error names the line OpenCV stopped at") {
     const fs::path p = tmp.write("line.yml", "%YAML:1.0\n---\nimage_width: 640\ncamera_matrix: [ 1, 2\nfoo: }}}\n");
@@ -345,10 +352,222 @@ TEST_CASE("every kind of broken camera file is a FileError naming the file and t
     CHECK_THAT(file_error([&] { otrack::save_camera(p, otrack::CameraModel{}); }, p),
                Contains("unset.yml") && Contains("not a valid camera"));
     CHECK_FALSE(fs::exists(p));
+    CHECK_THAT(file_error([&] { otrack::save_camera(p, otrack::CameraModel(640, 480, 500, 500, 700, 240)); }, p),
+               Contains("not a valid camera") && Contains("cx 700"));
+    CHECK_FALSE(fs::exists(p));
   }
   SECTION("saving where no directory is") {
     const fs::path p = tmp.dir / "no_dir" / "camera.yml";
     CHECK_THAT(file_error([&] { otrack::save_camera(p, otrack::CameraModel(640, 480, 500, 500, 320, 240)); }, p),
                Contains("camera.yml") && Contains("does not exist"));
+  }
+}
+
+// Issue 15, "Bad files": each way a camera file can be wrong is refused with a message that
+// names the file, the key and the problem (formats.md, "What a loader refuses").
+
+TEST_CASE("a camera file cut short is refused, naming the key it was cut in") {
+  TempDir tmp;
+  check_refused(tmp, {
+      {"cut_key.yml", camera_file(kSize + "camera_matr"), {"cut_key.yml:5:", "'camera_matr'", "cut short"}},
+      {"cut_data.yml", camera_file(kSize + kK.substr(0, kK.find("240."))), {"cut_data.yml:9:", "'camera_matrix'", "cut short"}},
+      {"cut_rows.yml", camera_file(kSize + "camera_matrix: !!opencv-matrix\n   rows: 3\n"),
+       {"'camera_matrix.cols'", "missing", "cut short"}},
+      {"cut_value.yml", camera_file(kSize + kK + "distortion_coefficients: !!opencv-matrix\n   rows: 5\n   cols: 1\n   dt: d\n   data:"),
+       {"'distortion_coefficients.data'", "expected a sequence of numbers, got nothing", "cut short"}},
+      {"cut_header.yml", "%YAML:1.0\n---\n", {"no keys", "cut short"}},
+      {"cut_attribute.yml", "<?xml version=", {"ends after '='", "cut short"}},  // crashed OpenCV's XML parser
+  });
+
+  SECTION("cut at any byte: a FileError naming a key, or (cut between keys) a camera") {
+    const std::string full = camera_file(kSize + kK + kD + matrix("rotation", 3, 1, "0.1, -0.2, 0.3") +
+                                         matrix("translation", 3, 1, "-100.5, 2.25, 30."));
+    const std::size_t header = camera_file("").size();
+    int refused = 0;
+    for (std::size_t n = header + 1; n < full.size(); ++n) {
+      INFO("cut after " << n << " bytes: ..." << full.substr(n > 20 ? n - 20 : 0, n > 20 ? 20 : n));
+      const fs::path p = tmp.write("cut.yml", full.substr(0, n));
+      try {
+        (void)otrack::load_camera(p);
+      } catch (const otrack::FileError& e) {
+        ++refused;
+        CHECK_FALSE(e.key().empty());
+        CHECK_THAT(e.what(), Contains("cut.yml") && Contains(otrack::detail::concat("key '", e.key(), "'")));
+      }
+    }
+    CHECK(refused > static_cast<int>(full.size() - header) - 10);  // only cuts between keys (and in the last number) load
+  }
+}
+
+TEST_CASE("a camera file with a value of the wrong type is refused, naming the key") {
+  TempDir tmp;
+  const std::string t = matrix("translation", 3, 1, "0., 0., 0.");
+  check_refused(tmp, {
+      {"width_list.yml", camera_file("image_width: [ 640 ]\nimage_height: 480\n" + kK + kD),
+       {"'image_width'", "expected a number, got a sequence"}},
+      {"width_fraction.yml", camera_file("image_width: 640.5\nimage_height: 480\n" + kK + kD),
+       {"'image_width'", "whole number"}},
+      {"height_empty.yml", camera_file("image_width: 640\nimage_height:\n" + kK + kD), {"height_empty.yml:4:", "'image_height'", "has no value"}},
+      {"height_blank.yml", camera_file("image_width: 640\nimage_height: \"\"\n" + kK + kD), {"'image_height'", "expected a number, got nothing"}},
+      {"data_text.yml", camera_file(kSize + matrix("camera_matrix", 3, 3, "500., 0., abc, 0., 510., 240., 0., 0., 1.") + kD),
+       {"'camera_matrix[2]'", "expected a number, got a string"}},
+      {"data_list.yml", camera_file(kSize + matrix("camera_matrix", 3, 3, "[ 500., 0., 320. ], 0., 510., 240., 0., 0., 1., 2., 3.") + kD),
+       {"'camera_matrix[0]'", "expected a number, got a sequence"}},
+      {"data_map.yml", camera_file(kSize + "camera_matrix: !!opencv-matrix\n   rows: 3\n   cols: 3\n   dt: d\n   data: { a: 1 }\n" + kD),
+       {"'camera_matrix.data'", "expected a sequence of numbers, got a map"}},
+      {"rows_text.yml", camera_file(kSize + "camera_matrix: !!opencv-matrix\n   rows: three\n   cols: 3\n   dt: d\n   data: [ 1. ]\n" + kD),
+       {"'camera_matrix.rows'", "expected a whole number, got a string"}},
+      {"dist_scalar.yml", camera_file(kSize + kK + "distortion_coefficients: 0.1\n"),
+       {"'distortion_coefficients'", "expected a matrix", "got a number"}},
+      {"rotation_text.yml", camera_file(kSize + kK + kD + "rotation: identity\n" + t), {"'rotation'", "expected a matrix", "got a string"}},
+      {"fisheye_text.yml", camera_file(kSize + "fisheye_model: \"no\"\n" + kK + kD), {"'fisheye_model'", "expected 0 or 1"}},
+  });
+}
+
+TEST_CASE("a camera file with NaN or infinite values is refused, naming the key") {
+  TempDir tmp;
+  const std::string t = matrix("translation", 3, 1, "0., 0., 0.");
+  check_refused(tmp, {
+      // .Nan, .Inf and -.Inf are how cv::FileStorage writes them; .nan and .inf are YAML's.
+      {"nan_fx.yml", camera_file(kSize + matrix("camera_matrix", 3, 3, ".Nan, 0., 320., 0., 510., 240., 0., 0., 1.") + kD),
+       {"'camera_matrix[0]'", "expected a finite number, got NaN"}},
+      {"inf_width.yml", camera_file("image_width: .inf\nimage_height: 480\n" + kK + kD), {"'image_width'", "finite", "inf"}},
+      {"inf_dist.yml", camera_file(kSize + kK + matrix("distortion_coefficients", 5, 1, "0., 0., 0., 0., -.Inf")),
+       {"'distortion_coefficients[4]'", "finite", "-inf"}},
+      {"nan_rvec.yml", camera_file(kSize + kK + kD + matrix("rotation", 3, 1, "0., .Nan, 0.") + t), {"'rotation[1]'", "finite"}},
+      {"inf_t.yml", camera_file(kSize + kK + kD + matrix("rotation", 3, 1, "0., 0., 0.") + matrix("translation", 3, 1, "0., 0., .Inf")),
+       {"'translation[2]'", "finite"}},
+  });
+
+  SECTION("as OpenCV writes a failed calibration") {
+    const fs::path p = tmp.dir / "failed.yml";
+    {
+      cv::FileStorage out(p.string(), cv::FileStorage::WRITE);
+      out << "image_width" << 640 << "image_height" << 480;
+      out << "camera_matrix" << cv::Mat((cv::Mat_<double>(3, 3) << 500., 0., 320., 0., std::nan(""), 240., 0., 0., 1.));
+      out << "distortion_coefficients" << cv::Mat::zeros(5, 1, CV_64F);
+    }
+    CHECK_THAT(file_error([&] { (void)otrack::load_camera(p); }, p),
+               Contains("failed.yml") && Contains("'camera_matrix[4]'") && Contains("finite"));
+  }
+}
+
+TEST_CASE("a singular or non-positive camera matrix, or one for another image size, is refused") {
+  TempDir tmp;
+  const auto K = [](const std::string& data) { return matrix("camera_matrix", 3, 3, data); };
+  check_refused(tmp, {
+      {"K_zero.yml", camera_file(kSize + K("0., 0., 0., 0., 0., 0., 0., 0., 0.") + kD), {"'camera_matrix'", "focal lengths must be > 0"}},
+      {"K_negative.yml", camera_file(kSize + K("-500., 0., 320., 0., 510., 240., 0., 0., 1.") + kD), {"'camera_matrix'", "fx -500"}},
+      {"K_det0.yml", camera_file(kSize + K("1e-200, 0., 320., 0., 1e-200, 240., 0., 0., 1.") + kD),
+       {"K_det0.yml:5:", "'camera_matrix'", "singular", "det = 0"}},
+      {"K_row.yml", camera_file(kSize + K("500., 0., 320., 0., 510., 240., 0.1, 0., 1.") + kD), {"'camera_matrix'", "[fx s cx; 0 fy cy; 0 0 1]"}},
+      {"cx_outside.yml", camera_file(kSize + K("500., 0., 700., 0., 510., 240., 0., 0., 1.") + kD),
+       {"'camera_matrix'", "principal point (cx 700, cy 240) lies outside the 640x480 image"}},
+      {"cy_negative.yml", camera_file(kSize + K("500., 0., 320., 0., 510., -2., 0., 0., 1.") + kD), {"'camera_matrix'", "cy -2", "outside"}},
+      {"other_size.yml", camera_file("image_width: 300\nimage_height: 400\n" + kK + kD), {"'camera_matrix'", "outside the 300x400 image"}},
+  });
+}
+
+TEST_CASE("a camera file that gives a key twice is refused (cv::FileStorage would read the first)") {
+  TempDir tmp;
+  check_refused(tmp, {
+      {"twice.yml", camera_file(kSize + kK + kD + "image_width: 1280\n"), {"twice.yml:15:", "'image_width'", "duplicate key"}},
+      {"twice_rows.yml", camera_file(kSize + "camera_matrix: !!opencv-matrix\n   rows: 3\n   rows: 1\n   cols: 3\n   dt: d\n"
+                                             "   data: [ 500., 0., 320., 0., 510., 240., 0., 0., 1. ]\n" + kD),
+       {"'camera_matrix.rows'", "duplicate key"}},
+  });
+}
+
+TEST_CASE("input OpenCV's parser would crash or hang on is refused before it sees it") {
+  TempDir tmp;
+  const fs::path b64 = tmp.dir / "base64.yml";
+  {
+    cv::FileStorage out(b64.string(), cv::FileStorage::WRITE | cv::FileStorage::BASE64);
+    out << "image_width" << 640 << "image_height" << 480;
+    out << "camera_matrix" << cv::Mat((cv::Mat_<double>(3, 3) << 500., 0., 320., 0., 510., 240., 0., 0., 1.));
+    out << "distortion_coefficients" << cv::Mat::zeros(5, 1, CV_64F);
+  }
+  // The matrix header "1d" (one channel of doubles) made "34": OpenCV 4.6 loops forever on it.
+  std::string damaged_base64 = read_text(b64);
+  damaged_base64.replace(damaged_base64.find("MWQg"), 4, "MzQg");
+  std::string elements;
+  for (int i = 0; i < 100000; ++i) elements += "<a>";
+  check_refused(tmp, {
+      // Each of these crashed (stack overflow) or hung OpenCV 4.6.
+      {"deep.yml", camera_file("image_width: " + std::string(100000, '[')), {"deep.yml:3:", "'image_width'", "nested more than 64 levels"}},
+      {"deep_xml.yml", "<?xml version=\"1.0\"?>\n<opencv_storage>\n" + elements, {"deep_xml.yml:3:", "nested more than 64 levels"}},
+      {"damaged_base64.yml", damaged_base64, {"'camera_matrix'", "base64"}},
+      // These OpenCV refuses with a std::length_error, or a message that names no cause.
+      {"damaged_tag.yml", camera_file(kSize + kK + "distortion_coefficients: !5!opencv-matrix\n   rows: 5\n   cols: 1\n   dt: d\n"
+                                                   "   :data: [ 0.1, -0.2, 0.001, -0.002, 0.05 ]\n"),
+       {"cannot parse"}},
+      {"binary.yml", std::string("\x7f" "ELF\x02\x01\x01\0\0\0", 10), {"binary.yml:1:", "NUL byte", "not a text file"}},
+  });
+  SECTION("a file cv::FileStorage::BASE64 wrote is refused too, saying why") {
+    CHECK_THAT(file_error([&] { (void)otrack::load_camera(b64); }, b64), Contains("base64") && Contains("cv::FileStorage::BASE64"));
+  }
+}
+
+TEST_CASE("unknown keys in a camera file are warned about, naming file, line and key; calibration programs' keys are not") {
+  TempDir tmp;
+  const fs::path p = tmp.write("extra.yml", camera_file(kSize + kK + kD + "rotaton: [ 0.1, 0.2, 0.3 ]\nmy_note: hello\n"));
+  std::vector<std::string> warnings;
+  const otrack::CameraModel c = otrack::load_camera(p, &warnings);
+  CHECK(c.fx() == 500.0);
+  CHECK(c.T_camera_rig().matrix() == Eigen::Matrix4d::Identity());
+  REQUIRE(warnings.size() == 2);
+  CHECK_THAT(warnings[0], Contains("extra.yml:15: key 'rotaton': unknown key, ignored; did you mean 'rotation'?"));
+  CHECK_THAT(warnings[1], Contains("extra.yml:16: key 'my_note': unknown key, ignored") && Contains("otrack reads"));
+
+  SECTION("the files OpenCV's samples wrote") {
+    for (const fs::path& sample_file : {sample("/usr/share/doc/opencv-doc/examples/data", "left_intrinsics.yml"),
+                                        sample("/usr/share/doc/opencv-doc/examples/aruco", "tutorial_camera_charuco.yml")}) {
+      INFO(sample_file);
+      warnings.clear();
+      (void)otrack::load_camera(sample_file, &warnings);
+      CHECK(warnings.empty());
+    }
+  }
+  SECTION("every key of OpenCV's calibration samples (cpp/calibration.cpp, the tutorial's camera_calibration.cpp)") {
+    const fs::path f = tmp.dir / "sample_keys.yml";
+    {
+      cv::FileStorage out(f.string(), cv::FileStorage::WRITE);
+      out << "calibration_time" << "Mon 01 Jan 2024 12:00:00 PM CET" << "nframes" << 2 << "nr_of_frames" << 2;
+      out << "image_width" << 640 << "image_height" << 480 << "board_width" << 9 << "board_height" << 6;
+      out << "square_size" << 25.0 << "marker_size" << 12.0 << "aspectRatio" << 1.0 << "fix_aspect_ratio" << 1.0;
+      out << "flags" << 2 << "fisheye_model" << 0;
+      out << "camera_matrix" << cv::Mat((cv::Mat_<double>(3, 3) << 500., 0., 320., 0., 500., 240., 0., 0., 1.));
+      out << "distortion_coefficients" << cv::Mat::zeros(5, 1, CV_64F);
+      out << "avg_reprojection_error" << 0.2 << "per_view_reprojection_errors" << cv::Mat::zeros(2, 1, CV_32F);
+      out << "extrinsic_parameters" << cv::Mat::zeros(2, 6, CV_64F) << "image_points" << cv::Mat::zeros(2, 54, CV_32FC2);
+      out << "grid_points" << cv::Mat::zeros(54, 1, CV_32FC3) << "info" << "a note";
+    }
+    warnings.clear();
+    (void)otrack::load_camera(f, &warnings);
+    CHECK(warnings.empty());
+  }
+  SECTION("what otrack's save_calibration and save_camera write") {
+    otrack::IntrinsicsResult r;
+    r.camera = otrack::CameraModel(640, 480, 500.0, 500.0, 320.0, 240.0);
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    T.translation() = Eigen::Vector3d(100.0, 0.0, 0.0);
+    r.camera.set_T_camera_rig(T);
+    r.rms_px = 0.2;
+    r.views = {{"a.png", true, true, 54, 0.2, Eigen::Isometry3d::Identity()}, {"b.png", true, false, 54, 2.0, Eigen::Isometry3d::Identity()}};
+    r.rejected = {{1, "b.png", "outlier"}};
+    otrack::IntrinsicsOptions options;
+    options.fix_aspect_ratio = true;
+    for (const otrack::CalibrationBoard& board : {otrack::CalibrationBoard{otrack::Chessboard{}}, otrack::CalibrationBoard{otrack::CharucoBoard{}}}) {
+      const fs::path f = tmp.dir / "calibration.yml";
+      otrack::save_calibration(f, r, board, options);
+      warnings.clear();
+      CHECK(otrack::load_camera(f, &warnings).T_camera_rig().translation().x() == 100.0);
+      CHECK(warnings.empty());
+    }
+    const fs::path f = tmp.dir / "camera.yml";
+    otrack::save_camera(f, r.camera);
+    warnings.clear();
+    (void)otrack::load_camera(f, &warnings);
+    CHECK(warnings.empty());
   }
 }

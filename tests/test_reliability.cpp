@@ -136,6 +136,23 @@ TEST_CASE("the bad frames of a folder keep their place in time") {
   CHECK_THAT(source.last_problem(), Catch::Contains("b.png") && Catch::Contains("cannot be decoded"));
 }
 
+TEST_CASE("a truncated JPEG is a bad frame, though OpenCV decodes it grey below the cut") {
+  TempDir tmp;
+  cv::Mat img(240, 320, CV_8UC3);
+  cv::randu(img, 0, 256);
+  cv::imwrite((tmp.dir / "a.jpg").string(), img);
+  cv::imwrite((tmp.dir / "b.jpg").string(), img);
+  truncate_to(tmp.dir / "b.jpg", 0.6);
+  REQUIRE_FALSE(cv::imread((tmp.dir / "b.jpg").string()).empty());  // what OpenCV alone would track
+  otrack::VideoSource source(tmp.dir);
+  auto a = source.next();
+  auto b = source.next();
+  REQUIRE((a && b));
+  CHECK_FALSE(a->stamp.bad_frame);
+  CHECK(b->stamp.bad_frame);
+  CHECK_THAT(source.last_problem(), Catch::Contains("b.jpg") && Catch::Contains("no JPEG end-of-image marker"));
+}
+
 TEST_CASE("a pattern that matches nothing, or has no number field, is an error naming it") {
   TempDir tmp;
   REQUIRE_THROWS_WITH(otrack::VideoSource(tmp.dir / "f_%05d.png"), Catch::Contains("no file matches") &&

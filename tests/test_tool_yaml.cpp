@@ -83,6 +83,21 @@ markers:
 tip: [0, 0, -80]
 )";
 
+// Tool texts parse_tool must refuse, and what the message must say (file, line, key, problem).
+struct Refused {
+  std::string text;
+  std::vector<std::string> expected;
+};
+
+void check_refused(const std::vector<Refused>& cases) {
+  for (const Refused& c : cases) {
+    INFO(c.text);
+    const std::string m = parse_error(c.text, "bad.yaml");
+    CHECK_THAT(m, Contains("bad.yaml"));
+    for (const std::string& e : c.expected) CHECK_THAT(m, Contains(e));
+  }
+}
+
 // Replaces the first occurrence of `from` (which must be there).
 std::string edit(std::string text, const std::string& from, const std::string& to) {
   const auto at = text.find(from);
@@ -268,4 +283,144 @@ TEST_CASE("save_tool writes what load_tool reads back, for both kinds") {
       REQUIRE(back.aruco[i].T_tool_marker.isApprox(tool.aruco[i].T_tool_marker, 1e-12));
     }
   }
+}
+
+// Issue 15, "Bad files": each way a tool file can be wrong is refused with a message that
+// names the file, the key and the problem (formats.md, "What a loader refuses").
+
+TEST_CASE("a tool file cut short is refused, naming the key it was cut in") {
+  const auto cut = [](const std::string& text, const std::string& after) {
+    const auto at = text.find(after);
+    REQUIRE(at != std::string::npos);
+    return text.substr(0, at + after.size());
+  };
+  check_refused({
+      {cut(kSpheres, "tip: [0.0, -12"), {"bad.yaml:13:", "'tip'", "cannot parse YAML", "cut short"}},
+      {cut(kSpheres, "    - [75.0, 0"), {"'markers'", "cannot parse YAML", "cut short"}},
+      {cut(kSpheres, "tip:"), {"bad.yaml:13:", "'tip'", "has no value"}},
+      {cut(kSpheres, "\nti"), {"bad.yaml:13:", "'ti'", "unknown key"}},
+      {cut(kSpheres, "  radius:"), {"bad.yaml:4:", "'markers.radius'", "has no value"}},
+      {cut(kAruco, "size:"), {"'markers.size'", "has no value"}},
+      {cut(kList, "T_tool_marker: [0, 0, 25, 0, 0"), {"bad.yaml:3:", "'markers'", "cut short"}},
+  });
+
+  SECTION("cut at any byte: a FileError naming a key, or (cut between keys) a tool") {
+    for (const std::string& text : {kSpheres, kAruco, kList}) {
+      for (std::size_t n = std::string("name").size() + 1; n < text.size(); ++n) {
+        INFO("cut after " << n << " bytes: " << text.substr(0, n));
+        try {
+          (void)otrack::parse_tool(text.substr(0, n), "cut.yaml");
+        } catch (const otrack::FileError& e) {
+          CHECK_FALSE(e.key().empty());
+          CHECK_THAT(e.what(), Contains("cut.yaml") && Contains(otrack::detail::concat("key '", e.key(), "'")));
+        }
+      }
+    }
+  }
+}
+
+TEST_CASE("a tool file with a value of the wrong type is refused, naming the key") {
+  check_refused({
+      {edit(kSpheres, "name: sphere_pointer", "name: [a, b]"), {"bad.yaml:1:", "'name'", "expected a name", "a list of 2"}},
+      {edit(kSpheres, "radius: 10.0", "radius: [10.0]"), {"'markers.radius'", "expected a number", "a list of 1"}},
+      {edit(kSpheres, "hsv_low:  [20, 100, 100]", "hsv_low: yellow"), {"'markers.color.hsv_low'", "[H, S, V]", "'yellow'"}},
+      {edit(kSpheres, "                       # HSV range, OpenCV units: H 0..179, S and V 0..255\n    hsv_low:  [20, 100, 100]\n"
+                      "    hsv_high: [35, 255, 255]", " red"),
+       {"bad.yaml:5:", "'markers.color'", "expected a map", "'red'"}},
+      {edit(kSpheres, "[43.0, 42.0, 17.0]", "{x: 43.0, y: 42.0, z: 17.0}"), {"bad.yaml:12:", "'markers.points[3]'", "[x, y, z]", "a map"}},
+      {edit(kSpheres, "[23.0, 104.0, 0.0]", "[23.0, one, 0.0]"), {"'markers.points[2][1]'", "expected a number", "'one'"}},
+      {edit(kSpheres, "tip: [0.0, -120.0, 0.0]", "tip: -120.0"), {"bad.yaml:13:", "'tip'", "[x, y, z]", "'-120.0'"}},
+      {edit(kSpheres, "kind: spheres", "kind: [spheres]"), {"'markers.kind'", "expected a name"}},
+      {"name: x\nmarkers: spheres\n", {"bad.yaml:2:", "'markers'", "expected a map", "'spheres'"}},
+      {edit(kAruco, "id: 7", "id: 7.5"), {"'markers.id'", "expected an integer", "'7.5'"}},
+      {edit(kAruco, "size: 50.0", "size: fifty"), {"'markers.size'", "expected a number", "'fifty'"}},
+      {edit(kList, "T_tool_marker: [0, 0, 25, 0, 0, 0, 1]", "T_tool_marker: identity"),
+       {"'markers[0].T_tool_marker'", "[tx, ty, tz, qx, qy, qz, qw]", "'identity'"}},
+      {edit(kList, "  - {kind: aruco, dictionary: DICT_6X6_250, id: 3, size: 40.0, T_tool_marker: [0, 0, 25, 0, 0, 0, 1]}", "  - 3"),
+       {"'markers[0]'", "expected a map", "'3'"}},
+  });
+}
+
+TEST_CASE("a tool file without a required key is refused, naming the key") {
+  check_refused({
+      {edit(kSpheres, "  kind: spheres\n", ""), {"'markers.kind'", "missing"}},
+      {edit(kSpheres, "    hsv_low:  [20, 100, 100]\n", ""), {"'markers.color.hsv_low'", "missing"}},
+      {edit(edit(kSpheres, "  color:                       # HSV range, OpenCV units: H 0..179, S and V 0..255\n", ""),
+            "    hsv_low:  [20, 100, 100]\n    hsv_high: [35, 255, 255]\n", ""),
+       {"'markers.color'", "missing"}},
+      {edit(kSpheres, "  points:                      # sphere centres, tool frame\n    - [0.0, 0.0, 0.0]\n    - [75.0, 0.0, 0.0]\n"
+                      "    - [23.0, 104.0, 0.0]\n    - [43.0, 42.0, 17.0]\n", ""),
+       {"'markers.points'", "missing"}},
+      {edit(kAruco, "  dictionary: DICT_4X4_50      # any cv::aruco predefined dictionary name\n", ""), {"'markers.dictionary'", "missing"}},
+      {edit(kAruco, "  size: 50.0                   # side of the black square\n", ""), {"'markers.size'", "missing"}},
+      {"tip: [0, 0, 0]\n", {"bad.yaml:1:", "'markers'", "missing"}},
+  });
+}
+
+TEST_CASE("a key given without a value is refused, not taken as left out") {
+  // "tip:" with nothing after it would otherwise put the tip at the tool origin.
+  check_refused({
+      {edit(kSpheres, "tip: [0.0, -120.0, 0.0]", "tip:"), {"bad.yaml:13:", "'tip'", "has no value", "leave the key out"}},
+      {edit(kSpheres, "tip: [0.0, -120.0, 0.0]", "tip: ~"), {"'tip'", "has no value"}},
+      {edit(kSpheres, "name: sphere_pointer", "name:"), {"bad.yaml:1:", "'name'", "has no value"}},
+      {edit(kAruco, "size: 50.0", "size: null"), {"bad.yaml:6:", "'markers.size'", "has no value"}},
+      {edit(kAruco, "  size: 50.0", "  T_tool_marker:\n  size: 50.0"), {"'markers.T_tool_marker'", "has no value"}},
+  });
+}
+
+TEST_CASE("a tool file with NaN or infinite values is refused, naming the key") {
+  check_refused({
+      {edit(kSpheres, "tip: [0.0, -120.0, 0.0]", "tip: [.nan, -120.0, 0.0]"), {"bad.yaml:13:", "'tip[0]'", "finite", ".nan"}},
+      {edit(kSpheres, "tip: [0.0, -120.0, 0.0]", "tip: [0.0, -.inf, 0.0]"), {"'tip[1]'", "finite", "-.inf"}},
+      {edit(kSpheres, "tip: [0.0, -120.0, 0.0]", "tip: [0.0, 0.0, .Inf]"), {"'tip[2]'", "finite"}},
+      {edit(kSpheres, "[75.0, 0.0, 0.0]", "[.inf, 0.0, 0.0]"), {"bad.yaml:10:", "'markers.points[1][0]'", "finite"}},
+      {edit(kSpheres, "radius: 10.0", "radius: .inf"), {"'markers.radius'", "finite"}},
+      {edit(kAruco, "size: 50.0", "size: .NaN"), {"'markers.size'", "finite"}},
+      {edit(kList, "T_tool_marker: [0, 0, 25, 0, 0, 0, 1]", "T_tool_marker: [0, 0, 25, 0, 0, .nan, 1]"),
+       {"'markers[0].T_tool_marker[5]'", "finite"}},
+  });
+}
+
+TEST_CASE("duplicate or degenerate marker geometry is refused, naming the marker") {
+  check_refused({
+      // Spheres: too few, non-positive size, two in one place or overlapping, all on a line.
+      {edit(kSpheres, "    - [23.0, 104.0, 0.0]\n    - [43.0, 42.0, 17.0]\n", ""), {"'markers.points'", "at least 3"}},
+      {edit(kSpheres, "radius: 10.0", "radius: 0"), {"'markers.radius'", "must be > 0, got 0"}},
+      {edit(kSpheres, "radius: 10.0", "radius: -10"), {"'markers.radius'", "must be > 0, got -10"}},
+      {edit(kSpheres, "[43.0, 42.0, 17.0]", "[75.0, 0.0, 0.0]"), {"bad.yaml:12:", "'markers.points[3]'", "same place as sphere 1"}},
+      {edit(kSpheres, "[43.0, 42.0, 17.0]", "[80.0, 5.0, 0.0]"), {"'markers.points[3]'", "overlaps sphere 1"}},
+      {edit(edit(kSpheres, "[23.0, 104.0, 0.0]", "[150.0, 0.0, 0.0]"), "[43.0, 42.0, 17.0]", "[225.0, 0.0, 0.0]"),
+       {"'markers.points'", "one line"}},
+      // ArUco: non-positive size, one marker listed twice (also across the nested dictionaries),
+      // two printed over each other.
+      {edit(kAruco, "size: 50.0", "size: -50.0"), {"'markers.size'", "must be > 0"}},
+      {edit(kList, "id: 4", "id: 3"), {"bad.yaml:6:", "'markers[1].id'", "DICT_6X6_250 id 3 is already markers[0]"}},
+      {edit(edit(kList, "id: 4", "id: 3"), "    dictionary: DICT_6X6_250", "    dictionary: DICT_6X6_1000"),
+       {"'markers[1].id'", "DICT_6X6_1000 id 3 is already markers[0]", "first markers of the larger"}},
+      {edit(kList, "T_tool_marker: [25, 0, 0, 0, 0.7071, 0, 0.7071]", "T_tool_marker: [10, 5, 25, 0, 0, 0, 1]"),
+       {"bad.yaml:8:", "'markers[1].T_tool_marker'", "overlaps markers[0]"}},
+      // Planar markers have no corner list: their corners follow from size and T_tool_marker.
+      {edit(kAruco, "  size: 50.0", "  corners: [[0, 0, 0], [50, 0, 0], [50, 50, 0], [50, 50, 0]]\n  size: 50.0"),
+       {"'markers.corners'", "unknown key"}},
+  });
+
+  SECTION("markers back to back, or side by side, are a real tool") {
+    const otrack::Tool paddle = otrack::parse_tool(R"(name: paddle
+markers:
+  - {kind: aruco, dictionary: DICT_4X4_50, id: 1, size: 40, T_tool_marker: [0, 0, 1, 0, 0, 0, 1]}
+  - {kind: aruco, dictionary: DICT_4X4_50, id: 2, size: 40, T_tool_marker: [0, 0, -1, 1, 0, 0, 0]}
+  - {kind: aruco, dictionary: DICT_4X4_50, id: 3, size: 40, T_tool_marker: [40, 0, 1, 0, 0, 0, 1]}
+  - {kind: aruco, dictionary: DICT_4X4_100, id: 4, size: 40, T_tool_marker: [80, 0, 1, 0, 0, 0, 1]}
+)", "paddle.yaml");
+    CHECK(paddle.aruco.size() == 4);
+  }
+}
+
+TEST_CASE("input yaml-cpp might choke on is a FileError, not a crash") {
+  check_refused({
+      {"name: x\nmarkers: " + std::string(100000, '['), {"bad.yaml:", "cannot parse YAML"}},
+      {"name: x\nmarkers: " + std::string(100000, '{'), {"bad.yaml:", "cannot parse YAML"}},
+      {std::string("name: x\0\xff\xfe\nmarkers: 1\n", 22), {"bad.yaml"}},
+      {"&a [*a]\n", {"bad.yaml"}},
+  });
 }

@@ -6,10 +6,14 @@
 // Read: image_width, image_height, camera_matrix (alias cameraMatrix), distortion_coefficients
 // (alias distCoeffs; 4, 5, 8, 12 or 14 of them as 1xN or Nx1) and, for a camera in a rig,
 // rotation (3x3, or a 3x1 Rodrigues vector) with translation (3x1, mm) = T_camera_rig.
-// Other keys (the sample's flags, reprojection errors, extrinsics per view ...) are ignored.
-// Anything wrong is a FileError naming the file and the key.
+// The keys calibration programs write beside these (the sample's flags, reprojection errors,
+// extrinsics per view ...) are ignored; any other key is ignored with a warning, since it may
+// be a misspelt one of these. Anything wrong is a FileError naming the file, the key and the
+// problem (formats.md, "What a loader refuses").
 
 #include <filesystem>
+#include <string>
+#include <vector>
 
 #include <opencv2/core/persistence.hpp>
 
@@ -19,8 +23,10 @@
 
 namespace otrack {
 
-// Reads a camera from an OpenCV FileStorage YAML file. Throws FileError.
-OTRACK_INLINE CameraModel load_camera(const std::filesystem::path& path);
+// Reads a camera from an OpenCV FileStorage YAML file. Throws FileError. Warnings (unknown
+// keys), worded like a FileError, go to `warnings` if given, else to stderr.
+OTRACK_INLINE CameraModel load_camera(const std::filesystem::path& path,
+                                      std::vector<std::string>* warnings = nullptr);
 
 // Writes a camera as OpenCV FileStorage YAML (full double precision, so load_camera gives
 // back exactly this camera). Throws FileError.

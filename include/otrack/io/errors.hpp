@@ -7,12 +7,15 @@
 //   "pointer.yaml:7: key 'markers.radius': must be > 0, got -10"
 // so every FileError message is built the same way from those three parts.
 
+#include <algorithm>
 #include <charconv>
+#include <cstdio>
 #include <filesystem>
 #include <stdexcept>
 #include <string>
 #include <string_view>
 #include <utility>
+#include <vector>
 
 namespace otrack {
 
@@ -75,6 +78,58 @@ inline std::string number_text(double v) {
   char buf[32];
   const auto r = std::to_chars(buf, buf + sizeof buf, v);
   return std::string(buf, r.ptr);
+}
+
+// Something a reader tolerates but the user should hear of (a key it does not know), worded
+// like a FileError: kept in `warnings` when the caller collects them, else printed on stderr.
+inline void warn(std::vector<std::string>* warnings, const std::filesystem::path& path, std::string_view key,
+                 int line, std::string_view problem) {
+  const FileError as_error(path, key, line, problem);
+  if (warnings != nullptr)
+    warnings->emplace_back(as_error.what());
+  else
+    std::fprintf(stderr, "otrack: warning: %s\n", as_error.what());
+}
+
+// Levenshtein distance, for "did you mean" hints on misspelt keys.
+inline std::size_t edit_distance(std::string_view a, std::string_view b) {
+  std::vector<std::size_t> row(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    std::size_t diagonal = row[0];
+    row[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      const std::size_t up = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] == b[j - 1] ? 0u : 1u)});
+      diagonal = up;
+    }
+  }
+  return row[b.size()];
+}
+
+// The top-level key a line of block-style YAML starts ("image_width: 640" -> "image_width"):
+// the text before its ':' (all of it when there is none: a key cut short), or empty for an
+// indented line, a comment, a list item or a directive.
+inline std::string_view yaml_top_level_key(std::string_view line) {
+  if (line.empty() || std::string_view(" \t\r#-%[]{}'\"<.").find(line[0]) != std::string_view::npos)
+    return {};
+  std::string_view k = line.substr(0, line.find(':'));
+  while (!k.empty() && (k.back() == ' ' || k.back() == '\t' || k.back() == '\r')) k.remove_suffix(1);
+  return k;
+}
+
+// The top-level key whose entry holds 1-based `line` of a block-style YAML text, empty if
+// none: parsers say where they stopped by line only, and a user looks for the key.
+inline std::string yaml_key_at_line(std::string_view text, int line) {
+  std::string_view key;
+  int n = 1;
+  for (std::size_t begin = 0; begin <= text.size() && n <= line; ++n) {
+    std::size_t end = text.find('\n', begin);
+    if (end == std::string_view::npos) end = text.size();
+    if (const std::string_view k = yaml_top_level_key(text.substr(begin, end - begin)); !k.empty()) key = k;
+    begin = end + 1;
+  }
+  return std::string(key);
 }
 }  // namespace detail
 

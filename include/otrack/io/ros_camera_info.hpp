@@ -14,12 +14,15 @@
 // The coefficients are OpenCV's, in OpenCV's order (ROS uses OpenCV's model). ROS keeps a
 // camera's place in a rig in tf, not here: T_camera_rig is neither written nor read.
 // Read with yaml-cpp; every problem is a FileError naming the file, the 1-based line and
-// the key ("left.yaml:5: key 'camera_matrix.data': a 3x3 matrix needs 9 values, got 8").
+// the key ("left.yaml:5: key 'camera_matrix.data': a 3x3 matrix needs 9 values, got 8"), and
+// keys ROS's parser does not read either are warned about (formats.md, "What a loader refuses").
 
+#include <algorithm>
 #include <cmath>
 #include <cstddef>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <string>
 #include <string_view>
 #include <system_error>
@@ -27,6 +30,7 @@
 #include <vector>
 
 #include <Eigen/Core>
+#include <Eigen/LU>
 #include <yaml-cpp/yaml.h>
 
 #include <otrack/core/camera.hpp>
@@ -81,8 +85,28 @@ class Reader {
 
   YAML::Node require(const YAML::Node& map, const char* key) const {
     YAML::Node n = map[key];
-    if (!n.IsDefined() || n.IsNull()) fail(map, key, "missing");
+    if (!n.IsDefined()) fail(map, key, "missing");
+    if (n.IsNull()) fail(key_node(map, key), key, "has no value");
     return n;
+  }
+
+  // The key itself, for its line (yaml-cpp marks a map value at its first child).
+  static YAML::Node key_node(const YAML::Node& map, std::string_view key) {
+    for (auto it = map.begin(); it != map.end(); ++it)
+      if (it->first.IsScalar() && it->first.Scalar() == key) return it->first;
+    return map;
+  }
+
+  // yaml-cpp keeps both of two equal keys and lookups see the first: say so instead.
+  void refuse_duplicates(const YAML::Node& map, const std::string& prefix) const {
+    std::vector<std::string> seen;
+    for (auto it = map.begin(); it != map.end(); ++it) {
+      const std::string name = it->first.IsScalar() ? it->first.Scalar() : std::string("?");
+      if (std::find(seen.begin(), seen.end(), name) != seen.end())
+        fail(it->first, prefix.empty() ? name : detail::concat(prefix, ".", name),
+             "duplicate key: the file gives it twice");
+      seen.push_back(name);
+    }
   }
 
   double number(const YAML::Node& n, std::string_view key) const {
@@ -108,6 +132,7 @@ class Reader {
   // {rows, cols, data}; `rows`/`cols` < 0 accept any.
   Matrix matrix(const YAML::Node& n, const std::string& key, int rows, int cols) const {
     if (!n.IsMap()) fail(n, key, detail::concat("expected a matrix {rows, cols, data}, got ", kind(n)));
+    refuse_duplicates(n, key);
     Matrix m;
     m.rows = count(require_in(n, key, "rows"), key + ".rows");
     m.cols = count(require_in(n, key, "cols"), key + ".cols");
@@ -130,12 +155,20 @@ class Reader {
  private:
   YAML::Node require_in(const YAML::Node& map, const std::string& prefix, const char* key) const {
     YAML::Node n = map[key];
-    if (!n.IsDefined() || n.IsNull()) fail(map, detail::concat(prefix, ".", key), "missing");
+    if (!n.IsDefined()) fail(map, detail::concat(prefix, ".", key), "missing (is the file cut short?)");
+    if (n.IsNull()) fail(key_node(map, key), detail::concat(prefix, ".", key), "has no value (is the file cut short?)");
     return n;
   }
 
   std::filesystem::path path_;
 };
+
+// The keys ROS's camera_calibration_parsers read; any other is ignored by ROS too, so it is
+// warned about (binning or an ROI would change what the intrinsics mean).
+inline constexpr std::string_view kKeys[] = {"image_width",          "image_height",
+                                             "camera_name",          "camera_matrix",
+                                             "distortion_model",     "distortion_coefficients",
+                                             "rectification_matrix", "projection_matrix"};
 
 // Numbers as the shortest text that reads back exactly (a file written and read again gives
 // the same camera).
@@ -169,25 +202,44 @@ inline std::string scalar(std::string_view name) {
 
 }  // namespace detail::ros_camera_info
 
-// Reads a ROS camera_info YAML file. Throws FileError.
-inline RosCameraInfo read_ros_camera_info(const std::filesystem::path& path) {
+// Reads a ROS camera_info YAML file. Throws FileError. Warnings (unknown keys), worded like a
+// FileError, go to `warnings` if given, else to stderr.
+inline RosCameraInfo read_ros_camera_info(const std::filesystem::path& path,
+                                          std::vector<std::string>* warnings = nullptr) {
   namespace rc = detail::ros_camera_info;
   std::error_code ec;
   if (!std::filesystem::exists(path, ec)) throw FileError(path, "cannot open: no such file");
   if (std::filesystem::is_directory(path, ec)) throw FileError(path, "cannot open: is a directory");
+  std::string text;
+  {
+    std::ifstream in(path, std::ios::binary);
+    if (!in) throw FileError(path, "cannot open for reading");
+    char buffer[4096];
+    while (in.read(buffer, sizeof buffer) || in.gcount() > 0)
+      text.append(buffer, static_cast<std::size_t>(in.gcount()));
+    if (in.bad()) throw FileError(path, "cannot read: read error");
+  }
   YAML::Node root;
   try {
-    root = YAML::LoadFile(path.string());
-  } catch (const YAML::ParserException& e) {
-    throw FileError(path, {}, e.mark.is_null() ? 0 : e.mark.line + 1, detail::concat("cannot parse as YAML: ", e.msg));
-  } catch (const YAML::BadFile&) {
-    throw FileError(path, "cannot open for reading");
+    root = YAML::Load(text);
+  } catch (const YAML::Exception& e) {
+    // yaml-cpp says the line only; the key there, and whether the text ends there (a file
+    // cut short), tell the user more.
+    const int line = e.mark.is_null() ? 0 : e.mark.line + 1;
+    const auto lines =
+        std::count(text.begin(), text.end(), '\n') + (text.empty() || text.back() == '\n' ? 0 : 1);
+    std::string problem = detail::concat("cannot parse as YAML: ", e.msg);
+    if (line > 0 && line >= lines) problem += " (at the end of the file: is it cut short?)";
+    throw FileError(path, line > 0 ? detail::yaml_key_at_line(text, line) : std::string(), line, problem);
+  } catch (const std::exception& e) {
+    throw FileError(path, detail::concat("cannot parse as YAML: ", e.what()));
   }
   const rc::Reader r(path);
   if (!root.IsMap()) r.fail(root, {}, "expected a ROS camera_info map (image_width, camera_matrix, ...)");
 
   RosCameraInfo info;
   try {
+    r.refuse_duplicates(root, "");
     const int width = r.positive_int(r.require(root, "image_width"), "image_width");
     const int height = r.positive_int(r.require(root, "image_height"), "image_height");
     if (const YAML::Node name = root["camera_name"]; name.IsDefined() && !name.IsNull()) {
@@ -197,18 +249,32 @@ inline RosCameraInfo read_ros_camera_info(const std::filesystem::path& path) {
 
     const YAML::Node k_node = r.require(root, "camera_matrix");
     const rc::Matrix km = r.matrix(k_node, "camera_matrix", 3, 3);
+    const YAML::Node k_key = rc::Reader::key_node(root, "camera_matrix");
     Eigen::Matrix3d K;
     for (int i = 0; i < 9; ++i) K(i / 3, i % 3) = km.data[static_cast<std::size_t>(i)];
     if (K(0, 0) <= 0.0 || K(1, 1) <= 0.0)
-      r.fail(k_node, "camera_matrix", detail::concat("focal lengths must be > 0, got fx ", detail::number_text(K(0, 0)),
-                                                     ", fy ", detail::number_text(K(1, 1))));
+      r.fail(k_key, "camera_matrix",
+             detail::concat("focal lengths must be > 0, got fx ", detail::number_text(K(0, 0)), ", fy ",
+                            detail::number_text(K(1, 1))));
     constexpr double tol = 1e-9;
     if (std::abs(K(1, 0)) > tol || std::abs(K(2, 0)) > tol || std::abs(K(2, 1)) > tol || std::abs(K(2, 2) - 1.0) > tol)
-      r.fail(k_node, "camera_matrix", "expected a camera matrix [fx s cx; 0 fy cy; 0 0 1]");
+      r.fail(k_key, "camera_matrix", "expected a camera matrix [fx s cx; 0 fy cy; 0 0 1]");
+    // The checks load_camera makes (camera_yaml_impl.hpp): det K = fx fy, and where cx, cy lie.
+    if (!std::isnormal(K.determinant()))
+      r.fail(
+          k_key, "camera_matrix",
+          detail::concat("singular in double precision (det = ", detail::number_text(K.determinant()), ")"));
+    if (K(0, 2) < 0.0 || K(0, 2) > width || K(1, 2) < 0.0 || K(1, 2) > height)
+      r.fail(k_key, "camera_matrix",
+             detail::concat("principal point (cx ", detail::number_text(K(0, 2)), ", cy ",
+                            detail::number_text(K(1, 2)), ") lies outside the ", std::to_string(width), "x",
+                            std::to_string(height), " image (image_width, image_height)"));
 
+    // Required, as ROS's own parser requires it: without, a file cut short would load as a
+    // camera without distortion.
     std::vector<double> dist;
-    const YAML::Node d_node = root["distortion_coefficients"];
-    if (d_node.IsDefined() && !d_node.IsNull()) {
+    const YAML::Node d_node = r.require(root, "distortion_coefficients");
+    {
       const rc::Matrix dm = r.matrix(d_node, "distortion_coefficients", -1, -1);
       if (dm.rows != 1 && dm.cols != 1 && !dm.data.empty())
         r.fail(d_node, "distortion_coefficients",
@@ -222,14 +288,14 @@ inline RosCameraInfo read_ros_camera_info(const std::filesystem::path& path) {
       if (!m_node.IsScalar()) r.fail(m_node, "distortion_model", detail::concat("expected a name, got ", rc::Reader::kind(m_node)));
       model = m_node.Scalar();
     }
-    const YAML::Node& where = d_node.IsDefined() ? d_node : root;
     if (model == "plumb_bob") {
       if (!dist.empty() && dist.size() != 4 && dist.size() != 5)
-        r.fail(where, "distortion_coefficients",
-               detail::concat("plumb_bob has 5 coefficients (k1 k2 p1 p2 k3), got ", std::to_string(dist.size())));
+        r.fail(d_node, "distortion_coefficients",
+               detail::concat("plumb_bob has 5 coefficients (k1 k2 p1 p2 k3), got ",
+                              std::to_string(dist.size())));
     } else if (model == "rational_polynomial") {
       if (!dist.empty() && dist.size() != 5 && dist.size() != 8 && dist.size() != 12 && dist.size() != 14)
-        r.fail(where, "distortion_coefficients",
+        r.fail(d_node, "distortion_coefficients",
                detail::concat("rational_polynomial has 8 coefficients (k1 k2 p1 p2 k3 k4 k5 k6), got ",
                               std::to_string(dist.size())));
     } else if (model == "equidistant" || model == "fisheye") {
@@ -245,22 +311,50 @@ inline RosCameraInfo read_ros_camera_info(const std::filesystem::path& path) {
 
     if (const YAML::Node n = root["rectification_matrix"]; n.IsDefined() && !n.IsNull()) {
       const rc::Matrix m = r.matrix(n, "rectification_matrix", 3, 3);
+      const YAML::Node key = rc::Reader::key_node(root, "rectification_matrix");
       for (int i = 0; i < 9; ++i) info.rectification(i / 3, i % 3) = m.data[static_cast<std::size_t>(i)];
+      // The rotation of a rectified stereo camera; 1e-3 allows for rounded digits.
+      const Eigen::Matrix3d& R = info.rectification;
+      const double off = (R.transpose() * R - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
+      if (!(off <= 1e-3) || !(R.determinant() > 0.0))
+        r.fail(key, "rectification_matrix",
+               detail::concat("not a rotation matrix (|R^T R - I| = ", detail::number_text(off),
+                              ", det = ", detail::number_text(R.determinant()), ")"));
     }
     if (const YAML::Node n = root["projection_matrix"]; n.IsDefined() && !n.IsNull()) {
       const rc::Matrix m = r.matrix(n, "projection_matrix", 3, 4);
+      const YAML::Node key = rc::Reader::key_node(root, "projection_matrix");
       for (int i = 0; i < 12; ++i) info.projection(i / 4, i % 4) = m.data[static_cast<std::size_t>(i)];
+      const auto& P = info.projection;
+      if (!(P(0, 0) > 0.0) || !(P(1, 1) > 0.0) || std::abs(P(1, 0)) > tol || std::abs(P(2, 2) - 1.0) > tol ||
+          std::abs(P(2, 0)) > tol || std::abs(P(2, 1)) > tol || std::abs(P(2, 3)) > tol)
+        r.fail(key, "projection_matrix", "expected [fx' 0 cx' Tx; 0 fy' cy' Ty; 0 0 1 0] with fx', fy' > 0");
     } else {
       info.projection.leftCols<3>() = K;
     }
+    for (auto it = root.begin(); it != root.end(); ++it) {
+      const std::string key = it->first.IsScalar() ? it->first.Scalar() : std::string("?");
+      if (std::find(std::begin(rc::kKeys), std::end(rc::kKeys), key) == std::end(rc::kKeys))
+        detail::warn(warnings, path, key, rc::Reader::line_of(it->first),
+                     "unknown key, ignored (ROS camera_info has image_width, image_height, camera_name, "
+                     "camera_matrix, distortion_model, distortion_coefficients, rectification_matrix, "
+                     "projection_matrix)");
+    }
+  } catch (const FileError&) {
+    throw;
   } catch (const YAML::Exception& e) {
     throw FileError(path, {}, e.mark.is_null() ? 0 : e.mark.line + 1, detail::concat("cannot read: ", e.msg));
+  } catch (const std::exception& e) {
+    throw FileError(path, detail::concat("cannot read: ", e.what()));
   }
   return info;
 }
 
 // The camera of a ROS camera_info file. Throws FileError.
-inline CameraModel load_ros_camera_info(const std::filesystem::path& path) { return read_ros_camera_info(path).camera; }
+inline CameraModel load_ros_camera_info(const std::filesystem::path& path,
+                                        std::vector<std::string>* warnings = nullptr) {
+  return read_ros_camera_info(path, warnings).camera;
+}
 
 // Writes a ROS camera_info YAML file. Throws FileError, also for a camera ROS cannot describe
 // (OpenCV's thin-prism or tilt coefficients).

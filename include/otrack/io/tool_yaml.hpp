@@ -5,8 +5,10 @@
 // map, several as a list with T_tool_marker each); all lengths in mm, in the tool frame.
 // Everything is checked on load, so that a tracker never starts with a tool that cannot
 // work (an id its dictionary lacks, an HSV range OpenCV would clamp, two spheres in one
-// place, a typo in a key): each problem is a FileError naming the file, the 1-based line
-// and the key, e.g. "pointer.yaml:5: key 'markers.radius': must be > 0, got -10".
+// place, one marker listed twice, a typo in a key, a "tip:" without a value): each problem
+// is a FileError naming the file, the 1-based line and the key, e.g.
+// "pointer.yaml:5: key 'markers.radius': must be > 0, got -10" (formats.md, "What a loader
+// refuses"). Nothing but FileError escapes, whatever the bytes.
 
 #include <filesystem>
 #include <string>

@@ -5,7 +5,8 @@
 // frame (Stamp::bad_frame, an empty image) in its place in time, so that every stage passes
 // it on as lost (LostReason::bad_frame) and a log gets a row for it. What was wrong and where
 // is printed to stderr (the first kMaxMessages times) and kept in last_problem().
-// Bad: an empty, truncated or corrupt image file, a file missing from a numbered sequence,
+// Bad: an empty, truncated (also a JPEG, which OpenCV would decode grey below the cut) or
+// corrupt image file, a file missing from a numbered sequence,
 // a frame of another size than expected (expect_size, or else the first good frame) or of
 // another pixel format. A video that ends before the frame count it announces ends there and
 // says so (ended_early()): the frames after it do not exist, so none is invented.
@@ -128,6 +129,7 @@ class VideoSource {
       if (std::filesystem::file_size(path, ec) == 0) return ec ? "cannot be opened" : "empty file";
       return "cannot be decoded (truncated or corrupt)";
     }
+    if (!video() && !ends_like_a_jpeg(files_[index_ - 1])) return "truncated (no JPEG end-of-image marker)";
     if (image_.type() != CV_8UC3) return "pixel format is not 8-bit BGR";
     if (width_ == 0) {
       width_ = image_.cols;
@@ -192,6 +194,23 @@ class VideoSource {
       files_.push_back(path);
       ++expected;
     }
+  }
+
+  // libjpeg decodes a truncated JPEG into an image grey below the cut, with only a warning.
+  // Its end-of-image marker (FF D9) cannot occur in the coded data (an FF there is followed
+  // by 00), so a file whose last bytes lack it was cut short. Other files: true.
+  static bool ends_like_a_jpeg(const std::filesystem::path& path) {
+    const auto ext = lower(path.extension().string());
+    if (ext != ".jpg" && ext != ".jpeg") return true;
+    std::FILE* f = std::fopen(path.c_str(), "rb");
+    if (f == nullptr) return false;
+    unsigned char tail[4096];
+    if (std::fseek(f, -static_cast<long>(sizeof tail), SEEK_END) != 0) std::rewind(f);  // a small file: all of it
+    const std::size_t n = std::fread(tail, 1, sizeof tail, f);
+    std::fclose(f);
+    for (std::size_t i = 0; i + 1 < n; ++i)
+      if (tail[i] == 0xFF && tail[i + 1] == 0xD9) return true;
+    return false;
   }
 
   static std::string lower(std::string s) {

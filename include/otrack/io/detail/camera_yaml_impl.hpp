@@ -2,13 +2,16 @@
 // The definitions behind otrack/io/camera_yaml.hpp: inline in the header-only library, compiled once
 // into otrack::compiled otherwise (core/config.hpp).
 
+#include <algorithm>
 #include <cmath>
 #include <cstddef>
 #include <filesystem>
+#include <fstream>
 #include <initializer_list>
 #include <string>
 #include <string_view>
 #include <system_error>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
@@ -37,6 +40,97 @@ struct Matrix {
   }
 };
 
+// The file as text, scanned before OpenCV parses it: cv::FileStorage reports no lines for
+// keys, so the scan keeps each top-level key's line for the messages.
+struct Source {
+  struct Key {
+    std::string name;
+    int line = 0;
+  };
+  std::filesystem::path path;
+  std::string text;
+  std::vector<Key> keys;  // top-level keys in file order (none for a JSON or XML file)
+  int lines = 0;
+
+  // The line of the `occurrence`-th (0-based) top-level `key`; "camera_matrix[2]" and
+  // "camera_matrix.rows" are reported at camera_matrix's line. 0 if unknown.
+  [[nodiscard]] int line_of(std::string_view key, int occurrence = 0) const {
+    const std::string_view base = key.substr(0, key.find_first_of("[."));
+    for (const Key& k : keys)
+      if (k.name == base && occurrence-- == 0) return k.line;
+    return 0;
+  }
+  [[noreturn]] void fail(std::string_view key, std::string_view problem) const {
+    throw FileError(path, key, line_of(key), problem);
+  }
+};
+
+// What OpenCV's parser cannot be trusted with is refused before it sees the file: it
+// recurses once per nested '[', '{' or XML element (some ten thousand levels overflow the
+// stack), and it loops forever on some damaged base64 (the !!binary data that
+// cv::FileStorage::BASE64 writes), so base64 is not read at all. NUL bytes too: a binary
+// file, or UTF-16, which OpenCV does not read.
+inline constexpr int kMaxNesting = 64;
+
+inline Source scan(const std::filesystem::path& path, std::string text) {
+  Source src{path, std::move(text), {}, 0};
+  const std::string_view t = src.text;
+  const auto key_here = [&] { return src.keys.empty() ? std::string() : src.keys.back().name; };
+  const auto is_letter = [](char c) { return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || c == '_'; };
+  int flow = 0, elements = 0;  // open '[' and '{'; open XML elements
+  // Comments are skipped in YAML only (OpenCV reads XML and JSON too, by their content).
+  const std::size_t first = t.find_first_not_of(" \t\r\n");
+  const bool yaml = first != std::string_view::npos && t.substr(first).starts_with("%YAML");
+  int line = 0;
+  for (std::size_t begin = 0; begin < t.size(); ++line) {
+    std::size_t end = t.find('\n', begin);
+    if (end == std::string_view::npos) end = t.size();
+    const std::string_view l = t.substr(begin, end - begin);
+    begin = end + 1;
+    if (l.find('\0') != std::string_view::npos)
+      throw FileError(path, {}, line + 1,
+                      "holds a NUL byte: not a text file (OpenCV reads YAML, XML or JSON as ASCII or UTF-8)");
+    const std::size_t indent = l.find_first_not_of(" \t\r");
+    if (indent == std::string_view::npos || (yaml && l[indent] == '#')) continue;  // blank, or a comment
+    if (const std::string_view k = detail::yaml_top_level_key(l); !k.empty())
+      src.keys.push_back({std::string(k), line + 1});
+    const auto has = [&](std::string_view s) { return l.find(s) != std::string_view::npos; };
+    if (has("$base64$") || ((has("!") || has("type_id")) && has("binary")))
+      throw FileError(path, key_here(), line + 1,
+                      "base64 (binary) data is not read: OpenCV's parser can hang on damaged base64; "
+                      "write the file without cv::FileStorage::BASE64");
+    for (std::size_t i = 0; i < l.size(); ++i) {
+      const char c = l[i], next = i + 1 < l.size() ? l[i + 1] : '\0';
+      if (c == '[' || c == '{') ++flow;
+      if ((c == ']' || c == '}') && flow > 0) --flow;
+      if (!yaml && c == '<' && is_letter(next)) ++elements;
+      if (((c == '<' && next == '/') || (c == '/' && next == '>')) && elements > 0) --elements;
+      if (flow > kMaxNesting || elements > kMaxNesting)
+        throw FileError(path, key_here(), line + 1,
+                        detail::concat("nested more than ", std::to_string(kMaxNesting),
+                                       " levels deep; not a camera file"));
+    }
+  }
+  src.lines = line;
+  // OpenCV's XML parser reads past the end of a file cut after an attribute's '=' (and
+  // crashes); no camera file ends in '='.
+  if (const std::size_t last = t.find_last_not_of(" \t\r\n");
+      last != std::string_view::npos && t[last] == '=')
+    throw FileError(path, key_here(), src.lines, "the file ends after '=': is it cut short?");
+  return src;
+}
+
+inline std::string read_text(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw FileError(path, "cannot open for reading");
+  std::string text;
+  char buffer[4096];
+  while (in.read(buffer, sizeof buffer) || in.gcount() > 0)
+    text.append(buffer, static_cast<std::size_t>(in.gcount()));
+  if (in.bad()) throw FileError(path, "cannot read: read error");
+  return text;
+}
+
 struct Found {
   cv::FileNode node;
   std::string name;  // the spelling found in the file, for messages
@@ -53,7 +147,7 @@ inline Found find(const cv::FileNode& root, Names names) {
   return {cv::FileNode(), *names.begin()};
 }
 
-inline Found require(const std::filesystem::path& path, const cv::FileNode& root, Names names) {
+inline Found require(const Source& src, const cv::FileNode& root, Names names) {
   Found f = find(root, names);
   if (!f.node.isNone()) return f;
   std::string problem = "missing";
@@ -62,38 +156,53 @@ inline Found require(const std::filesystem::path& path, const cv::FileNode& root
     for (auto it = names.begin() + 1; it != names.end(); ++it) problem += detail::concat(" '", *it, "'");
     problem += ")";
   }
-  throw FileError(path, *names.begin(), problem);
+  src.fail(*names.begin(), problem);
+}
+
+// A map's keys once each: cv::FileStorage keeps both of two equal keys and reads the first.
+inline void refuse_duplicates(const Source& src, const cv::FileNode& map, const std::string& prefix) {
+  const std::vector<std::string> keys = map.keys();
+  for (std::size_t i = 0; i < keys.size(); ++i)
+    for (std::size_t j = 0; j < i; ++j)
+      if (keys[i] == keys[j]) {
+        const std::string key = prefix.empty() ? keys[i] : detail::concat(prefix, ".", keys[i]);
+        throw FileError(src.path, key, prefix.empty() ? src.line_of(key, 1) : src.line_of(key),
+                        "duplicate key: the file gives it twice");
+      }
 }
 
 inline const char* kind_text(const cv::FileNode& n) {
-  if (n.isString()) return "a string";
+  // OpenCV reads an empty value at the end of the file as "...", its end-of-document mark.
+  if (n.isString() && n.string() == "...") return "nothing (the file ends there: is it cut short?)";
+  if (n.isString()) return n.string().empty() ? "nothing" : "a string";
   if (n.isInt() || n.isReal()) return "a number";
   if (n.isSeq()) return "a sequence";
   if (n.isMap()) return "a map";
   return "nothing";
 }
 
-inline double read_number(const std::filesystem::path& path, const std::string& key, const cv::FileNode& n) {
-  if (!n.isInt() && !n.isReal())
-    throw FileError(path, key, detail::concat("expected a number, got ", kind_text(n)));
+inline std::string value_text(double v) {
+  return std::isnan(v) ? std::string("NaN") : detail::number_text(v);
+}
+
+inline double read_number(const Source& src, const std::string& key, const cv::FileNode& n) {
+  if (!n.isInt() && !n.isReal()) src.fail(key, detail::concat("expected a number, got ", kind_text(n)));
   const double v = n.real();
-  if (!std::isfinite(v))
-    throw FileError(path, key, detail::concat("expected a finite number, got ", detail::number_text(v)));
+  if (!std::isfinite(v)) src.fail(key, detail::concat("expected a finite number, got ", value_text(v)));
   return v;
 }
 
-inline int read_positive_int(const std::filesystem::path& path, const Found& f) {
-  const double v = read_number(path, f.name, f.node);
+inline int read_positive_int(const Source& src, const Found& f) {
+  const double v = read_number(src, f.name, f.node);
   // OpenCV writes ints, but a hand-edited "640." is still a whole number.
   if (v != std::floor(v) || v > 1e9)
-    throw FileError(path, f.name,
-                    detail::concat("expected a whole number of pixels, got ", detail::number_text(v)));
-  if (v <= 0) throw FileError(path, f.name, detail::concat("must be > 0, got ", detail::number_text(v)));
+    src.fail(f.name, detail::concat("expected a whole number of pixels, got ", detail::number_text(v)));
+  if (v <= 0) src.fail(f.name, detail::concat("must be > 0, got ", detail::number_text(v)));
   return static_cast<int>(v);
 }
 
 // An !!opencv-matrix (rows, cols, dt, data), or a plain sequence of numbers (read as Nx1).
-inline Matrix read_matrix(const std::filesystem::path& path, const Found& f) {
+inline Matrix read_matrix(const Source& src, const Found& f) {
   const cv::FileNode& node = f.node;
   Matrix m;
   cv::FileNode data;
@@ -102,15 +211,24 @@ inline Matrix read_matrix(const std::filesystem::path& path, const Found& f) {
     m.rows = static_cast<int>(node.size());
     m.cols = 1;
   } else if (node.isMap()) {
+    refuse_duplicates(src, node, f.name);
+    // A matrix cut short (a truncated file) lacks its last parts: say which.
+    for (const char* part : {"rows", "cols", "data"})
+      if (node[part].isNone())
+        src.fail(detail::concat(f.name, ".", part),
+                 "missing (an !!opencv-matrix has rows, cols, dt and data; is the file cut short?)");
     const cv::FileNode rows = node["rows"], cols = node["cols"];
     data = node["data"];
-    if (!rows.isInt() || !cols.isInt() || !data.isSeq())
-      throw FileError(path, f.name,
-                      "expected an !!opencv-matrix with integer rows and cols and a data sequence");
+    if (!rows.isInt())
+      src.fail(f.name + ".rows", detail::concat("expected a whole number, got ", kind_text(rows)));
+    if (!cols.isInt())
+      src.fail(f.name + ".cols", detail::concat("expected a whole number, got ", kind_text(cols)));
+    if (!data.isSeq())
+      src.fail(f.name + ".data", detail::concat("expected a sequence of numbers, got ", kind_text(data)));
     m.rows = static_cast<int>(rows);
     m.cols = static_cast<int>(cols);
     if (m.rows < 0 || m.cols < 0)
-      throw FileError(path, f.name, detail::concat("rows and cols must not be negative, got ", m.shape()));
+      src.fail(f.name, detail::concat("rows and cols must not be negative, got ", m.shape()));
     const cv::FileNode dt = node["dt"];
     if (!dt.isNone()) {
       // dt is a type letter (u c w s i f d h) with an optional channel count in front ("3d").
@@ -118,77 +236,82 @@ inline Matrix read_matrix(const std::filesystem::path& path, const Found& f) {
       const bool letter_only =
           type.size() == 1 && std::string_view("ucwsifdh").find(type[0]) != std::string_view::npos;
       if (!letter_only)
-        throw FileError(path, f.name,
-                        detail::concat("expected a single-channel matrix (dt one of u c w s i f d), got dt '",
-                                       type, "'"));
+        src.fail(f.name,
+                 detail::concat("expected a single-channel matrix (dt one of u c w s i f d), got dt '", type,
+                                "'"));
     }
   } else {
-    throw FileError(path, f.name,
-                    detail::concat("expected a matrix (!!opencv-matrix), got ", kind_text(node)));
+    src.fail(f.name, detail::concat("expected a matrix (!!opencv-matrix), got ", kind_text(node)));
   }
   const std::size_t count = static_cast<std::size_t>(m.rows) * static_cast<std::size_t>(m.cols);
   if (data.size() != count)
-    throw FileError(path, f.name,
-                    detail::concat("a ", m.shape(), " matrix needs ", std::to_string(count),
-                                   " data values, got ", std::to_string(data.size())));
+    src.fail(f.name, detail::concat("a ", m.shape(), " matrix needs ", std::to_string(count),
+                                    " data values, got ", std::to_string(data.size())));
   m.values.reserve(count);
   for (std::size_t i = 0; i < count; ++i)
     m.values.push_back(
-        read_number(path, detail::concat(f.name, "[", std::to_string(i), "]"), data[static_cast<int>(i)]));
+        read_number(src, detail::concat(f.name, "[", std::to_string(i), "]"), data[static_cast<int>(i)]));
   return m;
 }
 
-inline Eigen::Matrix3d read_camera_matrix(const std::filesystem::path& path, const Found& f) {
-  const Matrix m = read_matrix(path, f);
-  if (m.rows != 3 || m.cols != 3)
-    throw FileError(path, f.name, detail::concat("expected a 3x3 matrix, got ", m.shape()));
+inline Eigen::Matrix3d read_camera_matrix(const Source& src, const Found& f, int width, int height) {
+  const Matrix m = read_matrix(src, f);
+  if (m.rows != 3 || m.cols != 3) src.fail(f.name, detail::concat("expected a 3x3 matrix, got ", m.shape()));
   Eigen::Matrix3d K;
   for (int r = 0; r < 3; ++r)
     for (int c = 0; c < 3; ++c) K(r, c) = m.at(r, c);
   if (K(0, 0) <= 0.0 || K(1, 1) <= 0.0)
-    throw FileError(path, f.name,
-                    detail::concat("focal lengths must be > 0, got fx ", detail::number_text(K(0, 0)),
-                                   ", fy ", detail::number_text(K(1, 1))));
+    src.fail(f.name, detail::concat("focal lengths must be > 0, got fx ", detail::number_text(K(0, 0)),
+                                    ", fy ", detail::number_text(K(1, 1))));
   // CameraModel (like OpenCV) reads K as [fx s cx; 0 fy cy; 0 0 1]; anything else would be
   // silently misread.
   constexpr double tol = 1e-9;
   if (std::abs(K(1, 0)) > tol || std::abs(K(2, 0)) > tol || std::abs(K(2, 1)) > tol ||
       std::abs(K(2, 2) - 1.0) > tol)
-    throw FileError(path, f.name, "expected a camera matrix [fx s cx; 0 fy cy; 0 0 1]");
+    src.fail(f.name, "expected a camera matrix [fx s cx; 0 fy cy; 0 0 1]");
+  // det K = fx fy: zero (or infinite) in double precision when the focal lengths are absurd.
+  const double det = K.determinant();
+  if (!std::isnormal(det))
+    src.fail(f.name,
+             detail::concat("singular in double precision (det = ", detail::number_text(det), ", fx ",
+                            detail::number_text(K(0, 0)), ", fy ", detail::number_text(K(1, 1)), ")"));
+  // A principal point off the image is a matrix for another image size (or cx, cy swapped).
+  const double cx = K(0, 2), cy = K(1, 2);
+  if (cx < 0.0 || cx > width || cy < 0.0 || cy > height)
+    src.fail(f.name, detail::concat("principal point (cx ", detail::number_text(cx), ", cy ",
+                                    detail::number_text(cy), ") lies outside the ", std::to_string(width),
+                                    "x", std::to_string(height), " image (image_width, image_height)"));
   return K;
 }
 
-inline Matrix read_distortion(const std::filesystem::path& path, const Found& f) {
-  Matrix m = read_matrix(path, f);
+inline Matrix read_distortion(const Source& src, const Found& f) {
+  Matrix m = read_matrix(src, f);
   const int n = m.rows * m.cols;
   const bool vector = m.rows == 1 || m.cols == 1;
   if (!vector || (n != 4 && n != 5 && n != 8 && n != 12 && n != 14))
-    throw FileError(
-        path, f.name,
-        detail::concat("expected 4, 5, 8, 12 or 14 coefficients as a 1xN or Nx1 matrix, got ", m.shape()));
+    src.fail(f.name, detail::concat("expected 4, 5, 8, 12 or 14 coefficients as a 1xN or Nx1 matrix, got ",
+                                    m.shape()));
   return m;
 }
 
-inline Eigen::Matrix3d read_rotation(const std::filesystem::path& path, const Found& f) {
-  const Matrix m = read_matrix(path, f);
+inline Eigen::Matrix3d read_rotation(const Source& src, const Found& f) {
+  const Matrix m = read_matrix(src, f);
   if (m.is_vector(3)) {
     // A Rodrigues vector, as cv::stereoCalibrate's rvec: axis * angle (rad).
     return so3_exp(Eigen::Vector3d(m.values[0], m.values[1], m.values[2]));
   }
   if (m.rows != 3 || m.cols != 3)
-    throw FileError(
-        path, f.name,
-        detail::concat("expected a 3x3 rotation matrix or a 3x1 rotation vector, got ", m.shape()));
+    src.fail(f.name,
+             detail::concat("expected a 3x3 rotation matrix or a 3x1 rotation vector, got ", m.shape()));
   Eigen::Matrix3d R;
   for (int r = 0; r < 3; ++r)
     for (int c = 0; c < 3; ++c) R(r, c) = m.at(r, c);
   const double off = (R.transpose() * R - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
   const double det = R.determinant();
   // Hand-typed matrices carry a few digits; more than 1e-3 off is not a rotation at all.
-  if (off > 1e-3 || det <= 0.0)
-    throw FileError(path, f.name,
-                    detail::concat("not a rotation matrix (|R^T R - I| = ", detail::number_text(off),
-                                   ", det = ", detail::number_text(det), ")"));
+  if (!(off <= 1e-3) || !(det > 0.0))
+    src.fail(f.name, detail::concat("not a rotation matrix (|R^T R - I| = ", value_text(off),
+                                    ", det = ", value_text(det), ")"));
   if (off > 1e-9) {
     // Rounded digits: use the nearest rotation, so that T_camera_rig stays an isometry.
     R = nearest_rotation(R);
@@ -196,38 +319,102 @@ inline Eigen::Matrix3d read_rotation(const std::filesystem::path& path, const Fo
   return R;
 }
 
-inline Eigen::Vector3d read_translation(const std::filesystem::path& path, const Found& f) {
-  const Matrix m = read_matrix(path, f);
-  if (!m.is_vector(3))
-    throw FileError(path, f.name, detail::concat("expected a 3x1 translation (mm), got ", m.shape()));
+inline Eigen::Vector3d read_translation(const Source& src, const Found& f) {
+  const Matrix m = read_matrix(src, f);
+  if (!m.is_vector(3)) src.fail(f.name, detail::concat("expected a 3x1 translation (mm), got ", m.shape()));
   return {m.values[0], m.values[1], m.values[2]};
 }
 
 // Files that describe a camera model CameraModel cannot represent are refused, not misread:
 // a fisheye camera's 4 coefficients would otherwise pass as (k1, k2, p1, p2).
-inline void check_model(const std::filesystem::path& path, const cv::FileNode& root) {
+inline void check_model(const Source& src, const cv::FileNode& root) {
   const cv::FileNode fisheye = root["fisheye_model"];
-  if (!fisheye.isNone() && (fisheye.isInt() || fisheye.isReal()) && fisheye.real() != 0.0)
-    throw FileError(
-        path, "fisheye_model",
-        "the fisheye model is not supported; otrack uses OpenCV's pinhole model (cv::calibrateCamera)");
+  if (!fisheye.isNone()) {
+    if (!fisheye.isInt() && !fisheye.isReal())
+      src.fail("fisheye_model", detail::concat("expected 0 or 1, got ", kind_text(fisheye)));
+    if (fisheye.real() != 0.0)
+      src.fail(
+          "fisheye_model",
+          "the fisheye model is not supported; otrack uses OpenCV's pinhole model (cv::calibrateCamera)");
+  }
   const cv::FileNode model = root["distortion_model"];
   if (!model.isNone()) {
     const std::string name = model.isString() ? model.string() : std::string();
     if (name != "plumb_bob" && name != "rational_polynomial")
-      throw FileError(path, "distortion_model",
-                      detail::concat("unsupported model '", name,
-                                     "'; expected plumb_bob or rational_polynomial (OpenCV's)"));
+      src.fail("distortion_model", detail::concat("unsupported model '", name,
+                                                  "'; expected plumb_bob or rational_polynomial (OpenCV's)"));
   }
 }
 
+// The top-level keys load_camera reads ...
+inline constexpr std::string_view kReadKeys[] = {
+    "image_width", "image_height", "camera_matrix", "cameraMatrix",  "distortion_coefficients", "distCoeffs",
+    "dist_coeffs", "rotation",     "translation",   "fisheye_model", "distortion_model"};
+// ... and those that calibration programs write beside them, which it may ignore quietly:
+// otrack's save_calibration, OpenCV's calibration sample (samples/cpp/calibration.cpp), its
+// tutorial version (camera_calibration.cpp) and the aruco samples.
+inline constexpr std::string_view kWrittenKeys[] = {"nframes",
+                                                    "board_width",
+                                                    "board_height",
+                                                    "square_size",
+                                                    "marker_size",
+                                                    "dictionary",
+                                                    "aspectRatio",
+                                                    "flags",
+                                                    "avg_reprojection_error",
+                                                    "per_view_reprojection_errors",
+                                                    "extrinsic_parameters",
+                                                    "views",
+                                                    "rejected_views",
+                                                    "calibration_time",
+                                                    "image_points",
+                                                    "grid_points",
+                                                    "nr_of_frames",
+                                                    "fix_aspect_ratio",
+                                                    "info"};
+
+// Any other key is someone else's, or a misspelt one of ours ("rotaton" would leave the
+// camera at the rig origin): not an error, since other programs add keys, but not silent.
+inline void warn_unknown_keys(const Source& src, const cv::FileNode& root,
+                              std::vector<std::string>* warnings) {
+  for (const std::string& key : root.keys()) {
+    bool known = false;
+    for (std::string_view k : kReadKeys) known = known || k == key;
+    for (std::string_view k : kWrittenKeys) known = known || k == key;
+    if (known) continue;
+    std::string_view closest;
+    std::size_t best = 3;  // suggest only keys within two edits
+    for (std::string_view k : kReadKeys)
+      if (const std::size_t d = detail::edit_distance(key, k); d < best) {
+        best = d;
+        closest = k;
+      }
+    detail::warn(warnings, src.path, key, src.line_of(key),
+                 closest.empty()
+                     ? "unknown key, ignored (otrack reads image_width, image_height, camera_matrix, "
+                       "distortion_coefficients, rotation, translation)"
+                     : detail::concat("unknown key, ignored; did you mean '", closest, "'?"));
+  }
+}
+
+// 1-based line `n` of `text`, without its newline.
+inline std::string_view line_text(std::string_view text, int n) {
+  std::size_t begin = 0;
+  for (int i = 1; i < n && begin != std::string_view::npos; ++i) {
+    begin = text.find('\n', begin);
+    if (begin != std::string_view::npos) ++begin;
+  }
+  if (begin == std::string_view::npos || begin > text.size()) return {};
+  return text.substr(begin, text.find('\n', begin) - begin);
+}
+
 // OpenCV's YAML parser reports "file(line): reason" in cv::Exception::func.
-inline FileError parse_error(const std::filesystem::path& path, const cv::Exception& e) {
+inline FileError parse_error(const Source& src, const cv::Exception& e) {
   const std::string_view where = e.func;
   const auto close = where.find("): ");
   if (close != std::string_view::npos) {
     const auto open = where.rfind('(', close);
-    if (open != std::string_view::npos && open + 1 < close) {
+    if (open != std::string_view::npos && open + 1 < close && close - open < 10) {
       int line = 0;
       bool digits = true;
       for (char c : where.substr(open + 1, close - open - 1)) {
@@ -237,16 +424,28 @@ inline FileError parse_error(const std::filesystem::path& path, const cv::Except
         }
         line = line * 10 + (c - '0');
       }
-      if (digits)
-        return FileError(
-            path, {}, line,
-            detail::concat("cannot parse as OpenCV FileStorage YAML: ", where.substr(close + 3)));
+      if (digits) {
+        const std::string_view reason = where.substr(close + 3);
+        // "key:" with no value, then the next key: OpenCV stops at the next key's line.
+        for (std::size_t i = src.keys.size(); i-- > 1;)
+          if (src.keys[i].line == line) {
+            const std::string_view before = line_text(src.text, src.keys[i - 1].line);
+            const std::string_view value = before.substr(std::min(before.find(':') + 1, before.size()));
+            if (src.keys[i - 1].line == line - 1 &&
+                value.find_first_not_of(" \t\r") == std::string_view::npos)
+              return FileError(src.path, src.keys[i - 1].name, line - 1,
+                               detail::concat("has no value (OpenCV: ", reason, ")"));
+          }
+        std::string problem = detail::concat("cannot parse as OpenCV FileStorage YAML: ", reason);
+        if (line >= src.lines) problem += " (at the end of the file: is it cut short?)";
+        return FileError(src.path, detail::yaml_key_at_line(src.text, line), line, problem);
+      }
     }
   }
   std::string problem = detail::concat("cannot read as OpenCV FileStorage: ", e.err);
   if (e.err.find("Input file is invalid") != std::string::npos)
     problem += " (an OpenCV FileStorage YAML file starts with '%YAML:1.0')";
-  return FileError(path, problem);
+  return FileError(src.path, problem);
 }
 
 inline bool is_identity(const Eigen::Isometry3d& T) { return T.matrix() == Eigen::Matrix4d::Identity(); }
@@ -285,35 +484,45 @@ OTRACK_INLINE void write_rig_pose(cv::FileStorage& fs, const CameraModel& camera
 
 }  // namespace detail::camera_yaml
 
-// Reads a camera from an OpenCV FileStorage YAML file. Throws FileError.
-OTRACK_INLINE CameraModel load_camera(const std::filesystem::path& path) {
+// Reads a camera from an OpenCV FileStorage YAML file. Throws FileError; warns about keys
+// it does not know.
+OTRACK_INLINE CameraModel load_camera(const std::filesystem::path& path, std::vector<std::string>* warnings) {
   namespace cy = detail::camera_yaml;
   // Checked first: OpenCV would log to stderr and then fail with a message that names no cause.
   std::error_code ec;
   if (!std::filesystem::exists(path, ec)) throw FileError(path, "cannot open: no such file");
   if (std::filesystem::is_directory(path, ec)) throw FileError(path, "cannot open: is a directory");
-  if (std::filesystem::is_regular_file(path, ec) && std::filesystem::file_size(path, ec) == 0)
-    throw FileError(path, "cannot read: the file is empty");
+  const cy::Source src = cy::scan(path, cy::read_text(path));
+  if (src.text.empty()) throw FileError(path, "cannot read: the file is empty");
 
+  // OpenCV's parser throws cv::Exception on malformed text, and std::exception too (a
+  // std::length_error on some broken tags): each becomes a FileError naming the file.
   cv::FileStorage fs;
   try {
     if (!fs.open(path.string(), cv::FileStorage::READ)) throw FileError(path, "cannot open for reading");
+  } catch (const FileError&) {
+    throw;
   } catch (const cv::Exception& e) {
-    throw cy::parse_error(path, e);
+    throw cy::parse_error(src, e);
+  } catch (const std::exception& e) {
+    throw FileError(path, detail::concat("cannot parse as OpenCV FileStorage YAML (", e.what(), ")"));
   }
 
   CameraModel camera;
   try {
     const cv::FileNode root = fs.root();
+    if (root.isNone() || (root.isMap() && root.empty()))
+      throw FileError(path, "holds no keys after the %YAML header: is the file cut short?");
     if (!root.isMap()) throw FileError(path, "expected a map of keys at the top level");
-    cy::check_model(path, root);
+    cy::refuse_duplicates(src, root, "");
+    cy::check_model(src, root);
 
-    const int width = cy::read_positive_int(path, cy::require(path, root, {"image_width"}));
-    const int height = cy::read_positive_int(path, cy::require(path, root, {"image_height"}));
+    const int width = cy::read_positive_int(src, cy::require(src, root, {"image_width"}));
+    const int height = cy::read_positive_int(src, cy::require(src, root, {"image_height"}));
     const Eigen::Matrix3d K =
-        cy::read_camera_matrix(path, cy::require(path, root, {"camera_matrix", "cameraMatrix"}));
+        cy::read_camera_matrix(src, cy::require(src, root, {"camera_matrix", "cameraMatrix"}), width, height);
     const cy::Matrix dist = cy::read_distortion(
-        path, cy::require(path, root, {"distortion_coefficients", "distCoeffs", "dist_coeffs"}));
+        src, cy::require(src, root, {"distortion_coefficients", "distCoeffs", "dist_coeffs"}));
 
     const cy::Found rotation = cy::find(root, {"rotation"});
     const cy::Found translation = cy::find(root, {"translation"});
@@ -321,21 +530,25 @@ OTRACK_INLINE CameraModel load_camera(const std::filesystem::path& path) {
     if (rotation.node.isNone() != translation.node.isNone()) {
       const char* missing = rotation.node.isNone() ? "rotation" : "translation";
       const char* given = rotation.node.isNone() ? "translation" : "rotation";
-      throw FileError(path, missing,
-                      detail::concat("missing, but '", given, "' is given (a rig pose needs both)"));
+      src.fail(missing, detail::concat("missing, but '", given, "' is given (a rig pose needs both)"));
     }
     Eigen::Isometry3d T_camera_rig = Eigen::Isometry3d::Identity();
     if (!rotation.node.isNone()) {
-      T_camera_rig.linear() = cy::read_rotation(path, rotation);
-      T_camera_rig.translation() = cy::read_translation(path, translation);
+      T_camera_rig.linear() = cy::read_rotation(src, rotation);
+      T_camera_rig.translation() = cy::read_translation(src, translation);
     }
 
     camera.set_image_size(width, height);
     camera.set_camera_matrix(K);
     camera.set_distortion(dist.values.data(), dist.values.size());
     camera.set_T_camera_rig(T_camera_rig);
+    cy::warn_unknown_keys(src, root, warnings);
+  } catch (const FileError&) {
+    throw;
   } catch (const cv::Exception& e) {
     throw FileError(path, detail::concat("cannot read: OpenCV: ", e.err));
+  } catch (const std::exception& e) {
+    throw FileError(path, detail::concat("cannot read: ", e.what()));
   }
   return camera;
 }
@@ -346,11 +559,14 @@ OTRACK_INLINE void save_camera(const std::filesystem::path& path, const CameraMo
   namespace cy = detail::camera_yaml;
   // A file that load_camera would refuse is not written.
   const Eigen::Matrix3d& K = camera.K();
-  if (camera.width() <= 0 || camera.height() <= 0 || !K.allFinite() || !(K(0, 0) > 0.0) || !(K(1, 1) > 0.0))
+  if (camera.width() <= 0 || camera.height() <= 0 || !K.allFinite() || !(K(0, 0) > 0.0) || !(K(1, 1) > 0.0) ||
+      !std::isnormal(K.determinant()) || K(0, 2) < 0.0 || K(0, 2) > camera.width() || K(1, 2) < 0.0 ||
+      K(1, 2) > camera.height())
     throw FileError(
         path, detail::concat("cannot write: not a valid camera (image ", std::to_string(camera.width()), "x",
                              std::to_string(camera.height()), ", fx ", detail::number_text(K(0, 0)), ", fy ",
-                             detail::number_text(K(1, 1)), ")"));
+                             detail::number_text(K(1, 1)), ", cx ", detail::number_text(K(0, 2)), ", cy ",
+                             detail::number_text(K(1, 2)), ")"));
   for (double d : camera.distortion())
     if (!std::isfinite(d)) throw FileError(path, "cannot write: a distortion coefficient is not finite");
   if (!camera.T_camera_rig().matrix().allFinite())

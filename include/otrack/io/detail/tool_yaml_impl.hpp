@@ -77,7 +77,26 @@ class Reader {
   // A child of a map that must be there; a missing one is reported at the map's line.
   YAML::Node require(const YAML::Node& map, const std::string& prefix, const char* key) const {
     YAML::Node n = map[key];
-    if (!n.IsDefined() || n.IsNull()) fail(map, join(prefix, key), "missing");
+    if (!n.IsDefined()) fail(map, join(prefix, key), "missing");
+    if (n.IsNull()) fail(key_node(map, key), join(prefix, key), "has no value");
+    return n;
+  }
+
+  // The key itself, for its line (yaml-cpp marks an empty value at the next token).
+  static YAML::Node key_node(const YAML::Node& map, std::string_view key) {
+    for (auto it = map.begin(); it != map.end(); ++it)
+      if (it->first.IsScalar() && it->first.Scalar() == key) return it->first;
+    return map;
+  }
+
+  // A child that may be left out; given without a value ("tip:") it is refused rather than
+  // taken as left out, since a value was meant (a tip silently at the origin is dangerous).
+  YAML::Node optional(const YAML::Node& map, const std::string& prefix, const char* key,
+                      std::string_view instead) const {
+    YAML::Node n = map[key];
+    if (n.IsDefined() && n.IsNull())
+      fail(key_node(map, key), join(prefix, key),
+           detail::concat("has no value; give one, or leave the key out ", instead));
     return n;
   }
 
@@ -183,6 +202,9 @@ inline SphereMarkers read_spheres(const Reader& r, const YAML::Node& m, const st
   for (std::size_t i = 0; i < s.points.size(); ++i)
     for (std::size_t j = i + 1; j < s.points.size(); ++j) {
       const double d = (s.points[i] - s.points[j]).norm();
+      if (d == 0.0)
+        r.fail(points[j], index(pkey, j),
+               detail::concat("sphere is at the same place as sphere ", std::to_string(i)));
       if (d < 2.0 * s.radius)
         r.fail(
             points[j], index(pkey, j),
@@ -238,11 +260,45 @@ inline ArucoMarker read_aruco(const Reader& r, const YAML::Node& m, const std::s
                           std::to_string(a.id)));
   a.size = r.positive(r.require(m, key, "size"), join(key, "size"));
   const YAML::Node pose = m["T_tool_marker"];
-  if (pose.IsDefined() && !pose.IsNull())
-    a.T_tool_marker = read_pose(r, pose, join(key, "T_tool_marker"));
-  else if (pose_required)
+  if (pose_required && !pose.IsDefined())
     r.fail(m, join(key, "T_tool_marker"), "missing; each marker of a list needs its place on the tool");
+  if (r.optional(m, key, "T_tool_marker", "(the marker frame is then the tool frame)").IsDefined())
+    a.T_tool_marker = read_pose(r, pose, join(key, "T_tool_marker"));
   return a;
+}
+
+// DICT_4X4_50, _100 and _250 are the first markers of DICT_4X4_1000 (likewise 5X5, 6X6,
+// 7X7): the same id in two of them is one printed marker.
+inline std::string_view marker_family(std::string_view dictionary) {
+  const bool sized = dictionary.size() > 8 && dictionary.substr(0, 5) == "DICT_" && dictionary[6] == 'X' &&
+                     dictionary[8] == '_';
+  return sized ? dictionary.substr(0, 8) : dictionary;
+}
+
+// Markers of a list that cannot both be on the tool: one printed marker listed twice, or two
+// printed over each other (same plane and side, centres closer than half their sides summed,
+// so the squares' inscribed circles overlap); a typo in an id or a T_tool_marker.
+inline void check_marker_pair(const Reader& r, const YAML::Node& m, const std::string& key,
+                              const ArucoMarker& a, const ArucoMarker& b, std::size_t j) {
+  if (marker_family(a.dictionary) == marker_family(b.dictionary) && a.id == b.id) {
+    const std::string same =
+        a.dictionary == b.dictionary
+            ? std::string()
+            : detail::concat(" (", b.dictionary, " id ", std::to_string(b.id),
+                             ": the smaller dictionaries are the first markers of the larger)");
+    r.fail(m["id"], join(key, "id"),
+           detail::concat("marker ", a.dictionary, " id ", std::to_string(a.id), " is already markers[",
+                          std::to_string(j), "]", same));
+  }
+  const Eigen::Vector3d offset = a.T_tool_marker.translation() - b.T_tool_marker.translation();
+  const Eigen::Vector3d normal = b.T_tool_marker.linear().col(2);
+  const double reach = 0.5 * (a.size + b.size);
+  if (a.T_tool_marker.linear().col(2).dot(normal) > 0.9998 && std::abs(normal.dot(offset)) < 1e-3 * reach &&
+      offset.norm() < reach)
+    r.fail(m["T_tool_marker"], join(key, "T_tool_marker"),
+           detail::concat("the marker overlaps markers[", std::to_string(j), "]: in its plane, centres ",
+                          detail::number_text(offset.norm()),
+                          " mm apart, less than half their sides summed (", detail::number_text(reach), ")"));
 }
 
 inline std::string read_kind(const Reader& r, const YAML::Node& m, const std::string& key) {
@@ -260,7 +316,8 @@ inline Tool read_tool(const Reader& r, const YAML::Node& root) {
   r.only_keys(root, "", {"name", "markers", "tip"});
   Tool tool;
   // No name: the file's stem ("pointer.yaml" -> "pointer").
-  if (const YAML::Node name = root["name"]; name.IsDefined() && !name.IsNull())
+  if (const YAML::Node name = r.optional(root, "", "name", "(the tool is then named after its file)");
+      name.IsDefined())
     tool.name = r.text(name, "name");
   else
     tool.name = std::filesystem::path(r.file()).stem().string();
@@ -284,11 +341,7 @@ inline Tool read_tool(const Reader& r, const YAML::Node& root) {
       if (read_kind(r, m, key) != "aruco")
         r.fail(m, join(key, "kind"), "a marker list holds ArUco markers only; spheres are one 'markers' map");
       ArucoMarker a = read_aruco(r, m, key, true);
-      for (std::size_t j = 0; j < tool.aruco.size(); ++j)
-        if (tool.aruco[j].dictionary == a.dictionary && tool.aruco[j].id == a.id)
-          r.fail(m["id"], join(key, "id"),
-                 detail::concat("marker ", a.dictionary, " id ", std::to_string(a.id), " is already markers[",
-                                std::to_string(j), "]"));
+      for (std::size_t j = 0; j < tool.aruco.size(); ++j) check_marker_pair(r, m, key, a, tool.aruco[j], j);
       tool.aruco.push_back(std::move(a));
     }
   } else {
@@ -298,7 +351,8 @@ inline Tool read_tool(const Reader& r, const YAML::Node& root) {
   }
 
   // No tip: the tool origin (a reference body has no tip to speak of).
-  if (const YAML::Node tip = root["tip"]; tip.IsDefined() && !tip.IsNull()) tool.tip = r.vec3(tip, "tip");
+  if (const YAML::Node tip = r.optional(root, "", "tip", "for a tip at the tool origin"); tip.IsDefined())
+    tool.tip = r.vec3(tip, "tip");
   return tool;
 }
 
@@ -312,14 +366,27 @@ OTRACK_INLINE Tool parse_tool(std::string_view yaml_text, std::string_view name_
   try {
     root = YAML::Load(std::string(yaml_text));
   } catch (const YAML::Exception& e) {
-    throw FileError(name_for_errors, {}, e.mark.is_null() ? 0 : e.mark.line + 1,
-                    detail::concat("cannot parse YAML: ", e.msg));
+    // yaml-cpp says the line only; the key there, and whether the text ends there (a file
+    // cut short), tell the user more.
+    const int line = e.mark.is_null() ? 0 : e.mark.line + 1;
+    const auto lines = std::count(yaml_text.begin(), yaml_text.end(), '\n') +
+                       (yaml_text.empty() || yaml_text.back() == '\n' ? 0 : 1);
+    std::string problem = detail::concat("cannot parse YAML: ", e.msg);
+    if (line > 0 && line >= lines) problem += " (at the end of the file: is it cut short?)";
+    throw FileError(name_for_errors, line > 0 ? detail::yaml_key_at_line(yaml_text, line) : std::string(),
+                    line, problem);
+  } catch (const std::exception& e) {
+    throw FileError(name_for_errors, detail::concat("cannot parse YAML: ", e.what()));
   }
   try {
     return detail::tool_yaml::read_tool(reader, root);
+  } catch (const FileError&) {
+    throw;
   } catch (const YAML::Exception& e) {
     // yaml-cpp's own errors (a malformed tree it only notices when walked).
     throw FileError(name_for_errors, {}, e.mark.is_null() ? 0 : e.mark.line + 1, e.msg);
+  } catch (const std::exception& e) {
+    throw FileError(name_for_errors, detail::concat("cannot read: ", e.what()));
   }
 }
 
