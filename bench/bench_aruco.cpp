@@ -41,6 +41,8 @@
 #endif
 #include <otrack/synth.hpp>
 
+#include "row_times.hpp"
+
 namespace {
 
 struct Scene {
@@ -380,18 +382,10 @@ void against_truth(std::vector<std::string>& lines) {
   lines.emplace_back(line);
 }
 
-class RatioReporter : public benchmark::ConsoleReporter {
+class RatioReporter : public RowTimes {
  public:
-  void ReportRuns(const std::vector<Run>& runs) override {
-    for (const auto& r : runs)
-      if (r.run_type == Run::RT_Iteration) ms_[r.benchmark_name()] = r.GetAdjustedCPUTime();
-    ConsoleReporter::ReportRuns(runs);
-  }
   void print_ratios() const {
-    auto t = [&](const std::string& name) {
-      auto it = ms_.lower_bound(name);  // the row's name, with its "/min_time:..." suffix
-      return it == ms_.end() || it->first.compare(0, name.size(), name) != 0 ? 0.0 : it->second;
-    };
+    auto t = [&](const std::string& name) { return cpu(name); };
     auto ratio = [](double a, double b) { return b > 0 ? a / b : 0.0; };
     const double standard = t("BM_Aruco<OpenCv<Mode::standard>>"), aruco3 = t("BM_Aruco<OpenCv<Mode::aruco3>>");
     const double full = t("BM_Aruco<OtrackFull<otrack::CornerRefinement::subpix>>");
@@ -425,8 +419,6 @@ class RatioReporter : public benchmark::ConsoleReporter {
     }
   }
 
- private:
-  std::map<std::string, double> ms_;
 };
 
 void rows(benchmark::internal::Benchmark* b) { b->Unit(benchmark::kMillisecond)->MinTime(1.0); }

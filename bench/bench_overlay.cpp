@@ -4,7 +4,6 @@
 #include <benchmark/benchmark.h>
 
 #include <cstdio>
-#include <map>
 #include <string>
 #include <vector>
 
@@ -17,6 +16,8 @@
 #include <otrack/synth/synthetic_source.hpp>
 #include <otrack/threshold/hsv_threshold.hpp>
 #include <otrack/viz.hpp>
+
+#include "row_times.hpp"
 
 namespace {
 
@@ -84,30 +85,14 @@ void BM_ConstructScene(benchmark::State& state) {
   }
 }
 
-class RatioReporter : public benchmark::ConsoleReporter {
- public:
-  void ReportRuns(const std::vector<Run>& runs) override {
-    for (const auto& r : runs)
-      if (r.run_type == Run::RT_Iteration) ms_[r.benchmark_name()] = r.GetAdjustedCPUTime();
-    ConsoleReporter::ReportRuns(runs);
-  }
-  void print() const {
-    const double plain = at("BM_Plain"), watched = at("BM_TapsAndDisabledOverlay");
-    if (plain > 0)
-      std::printf("\ntaps + disabled overlay / plain, CPU time per 1080p frame: %.3f (%.3f ms against %.3f ms)\n",
-                  watched / plain, watched, plain);
-    std::printf("synthetic 1080p spheres: %.2f ms per rendered frame, %.0f ms to construct the scene\n",
-                at("BM_RenderFrame"), at("BM_ConstructScene"));
-  }
-
- private:
-  double at(const std::string& name) const {
-    for (const auto& [k, v] : ms_)  // "name" or "name/iterations:3"
-      if (k == name || k.rfind(name + "/", 0) == 0) return v;
-    return 0.0;
-  }
-  std::map<std::string, double> ms_;
-};
+void print_ratios(const RowTimes& rows) {
+  const double plain = rows.cpu("BM_Plain"), watched = rows.cpu("BM_TapsAndDisabledOverlay");
+  if (plain > 0)
+    std::printf("\ntaps + disabled overlay / plain, CPU time per 1080p frame: %.3f (%.3f ms against %.3f ms)\n",
+                watched / plain, watched, plain);
+  std::printf("synthetic 1080p spheres: %.2f ms per rendered frame, %.0f ms to construct the scene\n",
+              rows.cpu("BM_RenderFrame"), rows.cpu("BM_ConstructScene"));
+}
 
 }  // namespace
 
@@ -118,8 +103,8 @@ BENCHMARK(BM_ConstructScene)->Unit(benchmark::kMillisecond)->Iterations(3);
 
 int main(int argc, char** argv) {
   benchmark::Initialize(&argc, argv);
-  RatioReporter reporter;
-  benchmark::RunSpecifiedBenchmarks(&reporter);
-  reporter.print();
+  RowTimes rows;
+  benchmark::RunSpecifiedBenchmarks(&rows);
+  print_ratios(rows);
   benchmark::Shutdown();
 }

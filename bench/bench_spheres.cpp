@@ -24,6 +24,7 @@
 #include <otrack/synth.hpp>
 
 #include "mott_baseline.hpp"
+#include "row_times.hpp"
 
 namespace {
 
@@ -239,26 +240,15 @@ void resolutions(benchmark::internal::Benchmark* b) {
 }
 
 // Collects the rows to print the ratios of this run.
-class RatioReporter : public benchmark::ConsoleReporter {
+class RatioReporter : public RowTimes {
  public:
-  void ReportRuns(const std::vector<Run>& runs) override {
-    for (const auto& r : runs)
-      if (r.run_type == Run::RT_Iteration) {
-        ms_[r.benchmark_name()] = r.GetAdjustedCPUTime();  // in the row's unit
-        wall_[r.benchmark_name()] = r.GetAdjustedRealTime();
-      }
-    ConsoleReporter::ReportRuns(runs);
-  }
   void print_ratios() const {
     std::printf("\nRatios of CPU time per frame (same run, one thread; > 1 means the first is slower):\n");
     std::printf("%-11s %14s %14s %14s %14s %14s\n", "resolution", "baseline/fused", "fused/memcpy", "unfused/fused",
                 "pipeline/hand", "yuv/hsv fused");
     for (auto [w, h] : {std::pair{640, 480}, {1280, 720}, {1920, 1080}, {3840, 2160}}) {
       const std::string res = "/" + std::to_string(w) + "/" + std::to_string(h);
-      auto t = [&](const std::string& name) {
-        auto it = ms_.find(name + res);
-        return it == ms_.end() ? 0.0 : it->second;
-      };
+      auto t = [&](const std::string& name) { return cpu(name + res); };
       const double fused = t("BM_Spheres<Otrack<Hsv, 0, true>>");
       auto ratio = [](double a, double b) { return b > 0 ? a / b : 0.0; };
       if (const double after = t("BM_AfterDecode"); after > 0)
@@ -271,11 +261,7 @@ class RatioReporter : public benchmark::ConsoleReporter {
                   ratio(fused, t("BM_HandWritten<Hsv, 0>")), ratio(t("BM_Spheres<Otrack<Yuv, 0, true>>"), fused));
     }
     // Parallel branches: wall time per bundle (the rows use real time).
-    auto wall = [&](const std::string& name) {
-      for (const auto& [k, v] : wall_)
-        if (k.rfind(name, 0) == 0) return v;
-      return 0.0;
-    };
+    auto wall = [&](const std::string& name) { return real(name); };
     const double one = wall("BM_TwoBranches<1>"), two = wall("BM_TwoBranches<2>");
     if (one > 0 && two > 0)
       std::printf("two branches over a 1280x720 bundle, wall time per bundle: 1 thread %.3f ms, 2 threads %.3f ms: "
@@ -283,8 +269,6 @@ class RatioReporter : public benchmark::ConsoleReporter {
                   one, two, one / two);
   }
 
- private:
-  std::map<std::string, double> ms_, wall_;
 };
 
 }  // namespace

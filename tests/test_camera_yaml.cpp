@@ -502,6 +502,8 @@ TEST_CASE("input OpenCV's parser would crash or hang on is refused before it see
                                                    "   :data: [ 0.1, -0.2, 0.001, -0.002, 0.05 ]\n"),
        {"cannot parse"}},
       {"binary.yml", std::string("\x7f" "ELF\x02\x01\x01\0\0\0", 10), {"binary.yml:1:", "NUL byte", "not a text file"}},
+      // OpenCV 4.6 loops for ever on a line indented less than an indented first key (fuzzing).
+      {"dedent.yml", "%YAML:1.0\n image_width: 640\nx---x\n", {"dedent.yml:3:", "indented less than the first key (line 2)"}},
   });
   SECTION("a file cv::FileStorage::BASE64 wrote is refused too, saying why") {
     CHECK_THAT(file_error([&] { (void)otrack::load_camera(b64); }, b64), Contains("base64") && Contains("cv::FileStorage::BASE64"));

@@ -6,7 +6,6 @@
 #include <cmath>
 #include <cstddef>
 #include <filesystem>
-#include <fstream>
 #include <initializer_list>
 #include <string>
 #include <string_view>
@@ -22,6 +21,7 @@
 #include <otrack/core/camera.hpp>
 #include <otrack/core/se3.hpp>
 #include <otrack/io/camera_yaml.hpp>
+#include <otrack/io/detail/file_text.hpp>
 #include <otrack/io/errors.hpp>
 
 namespace otrack {
@@ -81,7 +81,8 @@ inline Source scan(const std::filesystem::path& path, std::string text) {
   // Comments are skipped in YAML only (OpenCV reads XML and JSON too, by their content).
   const std::size_t first = t.find_first_not_of(" \t\r\n");
   const bool yaml = first != std::string_view::npos && t.substr(first).starts_with("%YAML");
-  int line = 0;
+  std::size_t first_indent = std::string_view::npos;  // of the first key, in YAML
+  int line = 0, first_line = 0;
   for (std::size_t begin = 0; begin < t.size(); ++line) {
     std::size_t end = t.find('\n', begin);
     if (end == std::string_view::npos) end = t.size();
@@ -92,6 +93,18 @@ inline Source scan(const std::filesystem::path& path, std::string text) {
                       "holds a NUL byte: not a text file (OpenCV reads YAML, XML or JSON as ASCII or UTF-8)");
     const std::size_t indent = l.find_first_not_of(" \t\r");
     if (indent == std::string_view::npos || (yaml && l[indent] == '#')) continue;  // blank, or a comment
+    // OpenCV's YAML parser loops for ever on a line indented less than an indented first key
+    // (" t: 1" then "x---x", found by fuzzing); a well-formed file has no such line.
+    if (yaml && l[indent] != '%' && !l.substr(indent).starts_with("---") && flow == 0) {
+      if (first_indent == std::string_view::npos) {
+        first_indent = indent;
+        first_line = line + 1;
+      } else if (indent < first_indent) {
+        throw FileError(path, key_here(), line + 1,
+                        detail::concat("indented less than the first key (line ", std::to_string(first_line),
+                                       "): the file's structure is broken"));
+      }
+    }
     if (const std::string_view k = detail::yaml_top_level_key(l); !k.empty())
       src.keys.push_back({std::string(k), line + 1});
     const auto has = [&](std::string_view s) { return l.find(s) != std::string_view::npos; };
@@ -118,17 +131,6 @@ inline Source scan(const std::filesystem::path& path, std::string text) {
       last != std::string_view::npos && t[last] == '=')
     throw FileError(path, key_here(), src.lines, "the file ends after '=': is it cut short?");
   return src;
-}
-
-inline std::string read_text(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw FileError(path, "cannot open for reading");
-  std::string text;
-  char buffer[4096];
-  while (in.read(buffer, sizeof buffer) || in.gcount() > 0)
-    text.append(buffer, static_cast<std::size_t>(in.gcount()));
-  if (in.bad()) throw FileError(path, "cannot read: read error");
-  return text;
 }
 
 struct Found {
@@ -488,11 +490,9 @@ OTRACK_INLINE void write_rig_pose(cv::FileStorage& fs, const CameraModel& camera
 // it does not know.
 OTRACK_INLINE CameraModel load_camera(const std::filesystem::path& path, std::vector<std::string>* warnings) {
   namespace cy = detail::camera_yaml;
-  // Checked first: OpenCV would log to stderr and then fail with a message that names no cause.
-  std::error_code ec;
-  if (!std::filesystem::exists(path, ec)) throw FileError(path, "cannot open: no such file");
-  if (std::filesystem::is_directory(path, ec)) throw FileError(path, "cannot open: is a directory");
-  const cy::Source src = cy::scan(path, cy::read_text(path));
+  // Read and scanned first: OpenCV would log to stderr and then fail with a message that
+  // names no cause (or crash, or hang: scan()).
+  const cy::Source src = cy::scan(path, detail::read_file_text(path));
   if (src.text.empty()) throw FileError(path, "cannot read: the file is empty");
 
   // OpenCV's parser throws cv::Exception on malformed text, and std::exception too (a

@@ -22,6 +22,7 @@
 
 #include <otrack/core/tool.hpp>
 #include <otrack/io/aruco_dictionary.hpp>
+#include <otrack/io/detail/file_text.hpp>
 #include <otrack/io/errors.hpp>
 #include <otrack/io/tool_yaml.hpp>
 
@@ -392,17 +393,7 @@ OTRACK_INLINE Tool parse_tool(std::string_view yaml_text, std::string_view name_
 
 // Reads a tool file. Throws FileError.
 OTRACK_INLINE Tool load_tool(const std::filesystem::path& path) {
-  std::error_code ec;
-  if (!std::filesystem::exists(path, ec)) throw FileError(path, "cannot open: no such file");
-  if (std::filesystem::is_directory(path, ec)) throw FileError(path, "cannot open: is a directory");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw FileError(path, "cannot open for reading");
-  std::string text;
-  char buffer[4096];
-  while (in.read(buffer, sizeof buffer) || in.gcount() > 0)
-    text.append(buffer, static_cast<std::size_t>(in.gcount()));
-  if (in.bad()) throw FileError(path, "read error");
-  return parse_tool(text, path.string());
+  return parse_tool(detail::read_file_text(path), path.string());
 }
 
 // A tool as formats.md's YAML (the single-marker ArUco form when there is one marker at
