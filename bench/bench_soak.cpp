@@ -1,6 +1,8 @@
 // The soak: a long run at a small resolution, as a tracker left on for an hour would see
-// it, through the whole otrack-track pipeline (method, CSV log, TUM trajectory). After
-// warm-up, resident memory must not grow and a frame must not touch the heap.
+// it, through the stages otrack-track runs after its source (method, CSV log, TUM
+// trajectory), from frames in memory (no decoding). After warm-up, resident memory must not
+// grow and a frame must not call operator new (cv::Mat buffers come from malloc through
+// cv::fastMalloc and are not counted; resident memory would show them piling up).
 //
 //   build/bench/bench_soak [--soak_frames=100000]
 //
@@ -66,10 +68,10 @@ void soak(benchmark::State& state, const char* preset, MakeTracker make) {
     const double rss_warm = otrack::process_rss_mib();
     const long allocations_warm = g_allocations.load();
     tracked = 0;
-    tracker.run(count, {.max_frames = g_frames - kWarmUp});
+    const auto report = tracker.run(count, {.max_frames = g_frames - kWarmUp});
     const long allocations = g_allocations.load() - allocations_warm;
     const double rss_end = otrack::process_rss_mib();
-    const double frames = static_cast<double>(g_frames - kWarmUp);
+    const double frames = static_cast<double>(std::max<std::uint64_t>(report.frames, 1));
     state.counters["rss_warm_MiB"] = rss_warm;
     state.counters["rss_end_MiB"] = rss_end;
     state.counters["rss_growth_MiB"] = rss_end - rss_warm;

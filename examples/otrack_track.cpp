@@ -59,6 +59,10 @@ int run(Tracker& tracker, const otrack::Tool& tool, const char* method, std::uin
   summary.print();
   const otrack::VideoSource& source = std::get<0>(tracker.stages());  // what it said about the input
   if (source.ended_early()) std::printf("warning  %s\n", source.last_problem().c_str());
+  if (summary.frames() > 0 && summary.lost(otrack::LostReason::bad_frame) == summary.frames()) {
+    std::printf("error    no frame could be read (is the camera file's image size the recording's?)\n");
+    return 1;
+  }
   const bool complete = failure.empty() && report.reason != otrack::StopReason::stop_requested;
   return complete ? 0 : 1;
 }
@@ -108,7 +112,8 @@ int main(int argc, char** argv) {
       return 2;
     }
   }
-  // OpenCV warns when an image sequence ends; the end of the input is not a problem here.
+  // OpenCV's warnings about a frame (a decoder's complaint) would repeat what VideoSource
+  // says once, naming the file.
   cv::utils::logging::setLogLevel(cv::utils::logging::LOG_LEVEL_ERROR);
 
   try {

@@ -134,7 +134,7 @@ TEST_CASE("ROS camera_info: broken files name file, line and key") {
   CHECK_THROWS_WITH(otrack::read_ros_camera_info(with("  rows: 3\n  cols: 4", "  rows: 3\n  cols: 3")),
                     Contains("key 'projection_matrix': expected a 3x4 matrix, got 3x3"));
   CHECK_THROWS_WITH(otrack::read_ros_camera_info(with("image_height: 480", "image_height: [480")),
-                    Contains("bad.yaml:") && Contains("cannot parse as YAML"));
+                    Contains("bad.yaml:") && Contains("cannot parse YAML"));
   // A camera ROS has no model for is not written.
   otrack::CameraModel prism(640, 480, 500, 500, 320, 240);
   const double d[12] = {0.1, 0, 0, 0, 0, 0, 0, 0, 0.001, 0, 0, 0};
@@ -208,7 +208,7 @@ TEST_CASE("ROS camera_info: a file cut short is refused, naming the key it was c
   const std::string text = kRosWritten;
   const auto cut = [&](const std::string& after) { return text.substr(0, text.find(after) + after.size()); };
   check_ros_refused(tmp, {
-      {cut("data: [535.89999999999998, 0, 342"), {"bad.yaml:7:", "'camera_matrix'", "cannot parse as YAML", "cut short"}},
+      {cut("data: [535.89999999999998, 0, 342"), {"bad.yaml:7:", "'camera_matrix'", "cannot parse YAML", "cut short"}},
       {cut("camera_matrix:\n  rows: 3\n"), {"'camera_matrix.cols'", "missing", "cut short"}},
       {cut("camera_matrix:\n  rows: 3\n  cols: 3\n  data:"), {"'camera_matrix.data'", "has no value", "cut short"}},
       {cut("distortion_model: plumb_bob\n"), {"'distortion_coefficients'", "missing"}},

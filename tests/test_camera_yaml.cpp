@@ -504,6 +504,9 @@ TEST_CASE("input OpenCV's parser would crash or hang on is refused before it see
       {"binary.yml", std::string("\x7f" "ELF\x02\x01\x01\0\0\0", 10), {"binary.yml:1:", "NUL byte", "not a text file"}},
       // OpenCV 4.6 loops for ever on a line indented less than an indented first key (fuzzing).
       {"dedent.yml", "%YAML:1.0\n image_width: 640\nx---x\n", {"dedent.yml:3:", "indented less than the first key (line 2)"}},
+      {"dedent_after_comment.yml", "%YAML:1.0\n image_width: 640 # [\nx---x\n", {"dedent_after_comment.yml:3:", "indented less"}},
+      {"dashes.yml", "%YAML:1.0\n---@image_width: 640\nim--@ida ]\n", {"dashes.yml:2:", "'--' inside a line"}},
+      {"dedent_after_string.yml", "%YAML:1.0\n camera_name: \"a[b\"\nx---x\n", {"dedent_after_string.yml:3:", "indented less"}},
   });
   SECTION("a file cv::FileStorage::BASE64 wrote is refused too, saying why") {
     CHECK_THAT(file_error([&] { (void)otrack::load_camera(b64); }, b64), Contains("base64") && Contains("cv::FileStorage::BASE64"));

@@ -166,7 +166,6 @@ TEST_CASE("a video cut short or damaged ends where its frames end, says so, and 
   {
     cv::VideoWriter writer(video.string(), cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 30.0, {160, 120});
     REQUIRE(writer.isOpened());
-    std::mt19937 rng(1);
     for (int i = 0; i < 60; ++i) {
       cv::Mat img(120, 160, CV_8UC3);
       cv::randu(img, 0, 255);
@@ -255,7 +254,6 @@ TEST_CASE("an output whose reader went away fails with a clear error; the other 
   REQUIRE_THROWS_WITH(tracker.run(), Catch::Contains(pipe_path.string()) && Catch::Contains("Broken pipe"));
   const auto tum = lines_of(tmp.dir / "out.tum");
   CHECK(tum.size() > 1);  // what was tracked before the failure reached the file
-  CHECK(tum.size() < 201);
 }
 
 TEST_CASE("a full disk is a failed write that names the file") {

@@ -20,6 +20,7 @@ inline void install_stop_on_signal() {
     if (stop_signal.exchange(true)) _exit(128 + sig);
   };
   sigemptyset(&action.sa_mask);
+  action.sa_flags = SA_RESTART;  // a write blocked on a pipe goes on, rather than failing with EINTR
   sigaction(SIGINT, &action, nullptr);
   sigaction(SIGTERM, &action, nullptr);
   std::signal(SIGPIPE, SIG_IGN);

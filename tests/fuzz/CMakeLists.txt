@@ -11,6 +11,8 @@ foreach(target ${otrack_fuzz_targets})
   else()
     add_executable(${target} ${target}.cpp replay_main.cpp)
     add_test(NAME "${target}: its corpus and the faults fuzzing found" COMMAND ${target} ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${target})
+    # The corpus holds inputs that hung OpenCV: a regression must fail, not stall the suite.
+    set_tests_properties("${target}: its corpus and the faults fuzzing found" PROPERTIES TIMEOUT 120)
   endif()
   target_link_libraries(${target} PRIVATE otrack::compiled otrack_warnings)
 endforeach()

@@ -59,7 +59,7 @@ otrack::BgrFrame frame_of(cv::Mat& image, std::uint64_t sequence, bool bad) {
   return f;
 }
 
-// `make()`: a tracker in its initial state (each input starts afresh, so a finding replays).
+// `make()`: a new tracker (each input starts afresh, so a finding replays).
 template <class Make>
 void run(Make make, Scene& s, const std::uint8_t* data, std::size_t size) {
   auto tracker = make();
@@ -99,16 +99,29 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   if (size < 8) return 0;
   static Scene spheres = scene("spheres");
   static Scene planar = scene("aruco");
-  // Built once (the colour tables take a while), copied per input; the source is not used.
-  static const auto sphere_method =
-      otrack::sphere_tracker(source_of(spheres), spheres.config.rig[0], spheres.config.tools[0]);
-  static const auto aruco_method = otrack::aruco_tracker(source_of(planar), planar.config.rig[0], planar.config.tools[0]);
+  // A tracker per input; the sphere method's colour table is built once (a copy of the
+  // thresholder shares it: it is immutable). The source is not used.
+  static const otrack::HsvThreshold sphere_colour{spheres.config.tools[0].spheres.color};
+  const auto sphere_method = [] {
+    const auto& tool = spheres.config.tools[0];
+    const auto& camera = spheres.config.rig[0];
+    const otrack::SphereMethodOptions options;  // what sphere_tracker composes, by hand
+    otrack::SpherePoseOptions pose = options.pose;
+    pose.min_depth_mm = options.range.min_mm;
+    pose.max_depth_mm = options.range.max_mm;
+    return source_of(spheres) | otrack::HsvThreshold{sphere_colour} |
+           otrack::Blobs{otrack::sphere_blob_limits(tool, camera, pose)} | otrack::SpherePose{tool, camera, pose} |
+           otrack::Kalman{options.filter};
+  };
+  const auto aruco_method = [] {
+    return otrack::aruco_tracker(source_of(planar), planar.config.rig[0], planar.config.tools[0]);
+  };
 #ifdef OTRACK_FUZZ_APRILTAG
   static Scene tag = scene("aruco", "DICT_APRILTAG_36h11");
 #endif
   switch (data[0] % 3) {
-    case 0: run([] { return sphere_method; }, spheres, data, size); break;
-    case 1: run([] { return aruco_method; }, planar, data, size); break;
+    case 0: run(sphere_method, spheres, data, size); break;
+    case 1: run(aruco_method, planar, data, size); break;
     default:
 #ifdef OTRACK_FUZZ_APRILTAG
       run([] { return otrack::apriltag_tracker(source_of(tag), tag.config.rig[0], tag.config.tools[0]); }, tag, data, size);

@@ -121,13 +121,13 @@ struct not_polymorphic {
   static constexpr bool value = true;
 };
 
-// A stop flag that can be requested from another thread and still lets the pipeline move
-// and be copied (a pipeline of copyable stages is copyable).
+// A stop flag that can be requested from another thread and still lets the pipeline move.
+// Not copyable: a copy of a pipeline would share its stages' cv::Mat buffers.
 class StopFlag {
  public:
   StopFlag() = default;
-  StopFlag(const StopFlag& o) noexcept : flag_(o.flag_.load()) {}
-  StopFlag& operator=(const StopFlag& o) noexcept {
+  StopFlag(StopFlag&& o) noexcept : flag_(o.flag_.load()) {}
+  StopFlag& operator=(StopFlag&& o) noexcept {
     flag_.store(o.flag_.load());
     return *this;
   }

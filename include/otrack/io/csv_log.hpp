@@ -9,7 +9,7 @@
 // frame: a corrupt file, the wrong size; see the source's message); in a lost row the pose, tip and
 // reprojection columns are empty (there is no pose to report), `markers` is the count the
 // pose carries, and latency_us is the time from the frame's arrival to this row (empty if the
-// frame carries no arrival time). Rows reach the file at least once a second.
+// frame carries no arrival time). Rows are flushed to the file at least once a second.
 
 #include <chrono>
 #include <cstdio>

@@ -34,6 +34,8 @@
 #include <yaml-cpp/yaml.h>
 
 #include <otrack/core/camera.hpp>
+#include <otrack/io/detail/file_text.hpp>
+#include <otrack/io/detail/yaml_text.hpp>
 #include <otrack/io/errors.hpp>
 
 namespace otrack {
@@ -207,33 +209,7 @@ inline std::string scalar(std::string_view name) {
 inline RosCameraInfo read_ros_camera_info(const std::filesystem::path& path,
                                           std::vector<std::string>* warnings = nullptr) {
   namespace rc = detail::ros_camera_info;
-  std::error_code ec;
-  if (!std::filesystem::exists(path, ec)) throw FileError(path, "cannot open: no such file");
-  if (std::filesystem::is_directory(path, ec)) throw FileError(path, "cannot open: is a directory");
-  std::string text;
-  {
-    std::ifstream in(path, std::ios::binary);
-    if (!in) throw FileError(path, "cannot open for reading");
-    char buffer[4096];
-    while (in.read(buffer, sizeof buffer) || in.gcount() > 0)
-      text.append(buffer, static_cast<std::size_t>(in.gcount()));
-    if (in.bad()) throw FileError(path, "cannot read: read error");
-  }
-  YAML::Node root;
-  try {
-    root = YAML::Load(text);
-  } catch (const YAML::Exception& e) {
-    // yaml-cpp says the line only; the key there, and whether the text ends there (a file
-    // cut short), tell the user more.
-    const int line = e.mark.is_null() ? 0 : e.mark.line + 1;
-    const auto lines =
-        std::count(text.begin(), text.end(), '\n') + (text.empty() || text.back() == '\n' ? 0 : 1);
-    std::string problem = detail::concat("cannot parse as YAML: ", e.msg);
-    if (line > 0 && line >= lines) problem += " (at the end of the file: is it cut short?)";
-    throw FileError(path, line > 0 ? detail::yaml_key_at_line(text, line) : std::string(), line, problem);
-  } catch (const std::exception& e) {
-    throw FileError(path, detail::concat("cannot parse as YAML: ", e.what()));
-  }
+  const YAML::Node root = detail::load_yaml(detail::read_file_text(path), path);
   const rc::Reader r(path);
   if (!root.IsMap()) r.fail(root, {}, "expected a ROS camera_info map (image_width, camera_matrix, ...)");
 

@@ -41,14 +41,18 @@ class TumWriter {
   // Writes a line for a tracked pose; a lost pose writes nothing. Throws FileError if the
   // write fails.
   void consume(const ToolPose& pose) {
-    if (!pose.tracked()) return;
+    const auto now = std::chrono::steady_clock::now();
+    if (!pose.tracked()) {
+      out_.after_write(now);  // the lines before a long loss reach the file too
+      return;
+    }
     std::FILE* f = out_.get(kName);
     const Eigen::Vector3d t = pose.T_camera_tool.translation();
     const Eigen::Quaterniond q = detail::unit_quaternion(pose.T_camera_tool);
     // 6 decimals: microseconds and nanometres; 9 for q: ~1e-9 rad.
     out_.check(std::fprintf(f, "%.6f %.6f %.6f %.6f %.9f %.9f %.9f %.9f\n", pose.stamp.timestamp, t.x(), t.y(),
                             t.z(), q.x(), q.y(), q.z(), q.w()));
-    out_.after_write(std::chrono::steady_clock::now());
+    out_.after_write(now);
   }
 
   // Pushes buffered lines to the file (e.g. for a reader following it live).

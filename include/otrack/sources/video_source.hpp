@@ -12,9 +12,11 @@
 // says so (ended_early()): the frames after it do not exist, so none is invented.
 
 #include <algorithm>
+#include <cerrno>
 #include <charconv>
 #include <cstdint>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <map>
 #include <optional>
@@ -41,11 +43,13 @@ class VideoSource {
       : input_(std::move(input)), fps_(fps), camera_id_(camera_id) {
     namespace fs = std::filesystem;
     if (fs::is_directory(input_)) {
+      std::vector<fs::path> found;
       for (const auto& e : fs::directory_iterator(input_)) {
         const auto ext = lower(e.path().extension().string());
-        if (e.is_regular_file() && is_image_extension(ext)) files_.push_back(e.path());
+        if (e.is_regular_file() && is_image_extension(ext)) found.push_back(e.path());
       }
-      std::sort(files_.begin(), files_.end());
+      std::sort(found.begin(), found.end());
+      for (std::size_t i = 0; i < found.size(); ++i) files_.push_back({i, std::move(found[i])});
       if (files_.empty())
         throw std::runtime_error("otrack::VideoSource: folder '" + input_.string() + "' holds no images");
       if (fps_ <= 0.0) fps_ = 30.0;
@@ -63,7 +67,7 @@ class VideoSource {
       const double native = capture_.get(cv::CAP_PROP_FPS);
       fps_ = native > 0.0 ? native : 30.0;
     }
-    const double count = capture_.get(cv::CAP_PROP_FRAME_COUNT);
+    const double count = capture_.get(cv::CAP_PROP_FRAME_COUNT);  // exact for some containers, estimated in others
     announced_ = count > 0.0 ? static_cast<std::uint64_t>(count) : 0;
   }
 
@@ -78,7 +82,9 @@ class VideoSource {
   std::optional<BgrFrame> next() {
     if (video()) {
       if (!capture_.read(image_)) {
-        if (announced_ != 0 && sequence_ + 1 < announced_ && !ended_early_) {  // some headers round by one
+        // More than 1 % short: not the rounding of a container that only estimates its count.
+        if (announced_ != 0 && static_cast<double>(sequence_) + 1.0 < 0.99 * static_cast<double>(announced_) &&
+            !ended_early_) {
           ended_early_ = true;
           report(input_.string(), "the video ends after frame " + std::to_string(sequence_) + " of the " +
                                       std::to_string(announced_) + " it announces (cut short or damaged)",
@@ -88,12 +94,20 @@ class VideoSource {
       }
     } else {
       if (index_ >= files_.size()) return std::nullopt;
-      const auto& path = files_[index_++];
-      image_.release();
-      if (!path.empty()) image_ = cv::imread(path.string(), cv::IMREAD_COLOR);
+      if (count_gaps_ && files_[index_].number > expected_) {  // a number missing: a bad frame in its place
+        report(input_.string() + " number " + std::to_string(expected_++), "missing from the numbered sequence");
+        return stamped(true);
+      }
+      const Numbered& file = files_[index_++];
+      expected_ = file.number + 1;
+      if (const std::string problem = load(file.path); !problem.empty()) {
+        report(file.path.string(), problem);
+        return stamped(true);
+      }
     }
-    if (const std::string problem = check(); !problem.empty()) {
-      report(where(), problem);
+    if (const std::string problem = check_image(); !problem.empty()) {
+      report(video() ? input_.string() + " frame " + std::to_string(sequence_) : files_[index_ - 1].path.string(),
+             problem);
       return stamped(true);
     }
     return stamped(false);
@@ -119,17 +133,32 @@ class VideoSource {
     return frame;
   }
 
-  // What is wrong with the frame just read (empty: nothing).
-  std::string check() {
-    if (image_.empty()) {
-      if (video()) return "cannot be decoded";
-      const auto& path = files_[index_ - 1];
-      std::error_code ec;
-      if (path.empty()) return "missing from the numbered sequence";
-      if (std::filesystem::file_size(path, ec) == 0) return ec ? "cannot be opened" : "empty file";
-      return "cannot be decoded (truncated or corrupt)";
+  // Reads and decodes one image file into image_ (its bytes into a buffer kept from frame
+  // to frame); what is wrong with it, or nothing.
+  std::string load(const std::filesystem::path& path) {
+    std::FILE* f = std::fopen(path.c_str(), "rb");
+    if (f == nullptr) return std::string("cannot be opened: ") + std::strerror(errno);
+    std::size_t size = 0;
+    if (std::fseek(f, 0, SEEK_END) == 0) {
+      const long end = std::ftell(f);
+      size = end > 0 ? static_cast<std::size_t>(end) : 0;
     }
-    if (!video() && !ends_like_a_jpeg(files_[index_ - 1])) return "truncated (no JPEG end-of-image marker)";
+    std::rewind(f);
+    bytes_.resize(size);
+    const std::size_t got = size == 0 ? 0 : std::fread(bytes_.data(), 1, size, f);
+    std::fclose(f);
+    if (size == 0) return "empty file";
+    if (got != size) return "cannot be read in full";
+    if (is_jpeg(path) && !has_jpeg_end(bytes_)) return "truncated (no JPEG end-of-image marker)";
+    image_.release();  // imdecode leaves its target as it was when it cannot decode
+    cv::imdecode(bytes_, cv::IMREAD_COLOR, &image_);
+    if (image_.empty()) return "cannot be decoded (truncated or corrupt)";
+    return {};
+  }
+
+  // What is wrong with a decoded frame (empty: nothing).
+  std::string check_image() {
+    if (image_.empty()) return "cannot be decoded";
     if (image_.type() != CV_8UC3) return "pixel format is not 8-bit BGR";
     if (width_ == 0) {
       width_ = image_.cols;
@@ -141,20 +170,13 @@ class VideoSource {
     return {};
   }
 
-  // The frame just read, for a message: its file, or the video and frame number.
-  [[nodiscard]] std::string where() const {
-    if (video()) return input_.string() + " frame " + std::to_string(sequence_);
-    const auto& path = files_[index_ - 1];
-    if (!path.empty()) return path.string();
-    return input_.string() + " number " + std::to_string(first_number_ + index_ - 1);
-  }
-
   void report(const std::string& where, const std::string& problem, bool bad_frame = true) {
     last_problem_ = where + ": " + problem;
     if (bad_frame) ++bad_frames_;
     if (++messages_ <= kMaxMessages)
       std::fprintf(stderr, "otrack::VideoSource: %s%s\n", last_problem_.c_str(), bad_frame ? "; a bad frame, skipped" : "");
-    if (messages_ == kMaxMessages) std::fprintf(stderr, "otrack::VideoSource: further problems are counted, not printed\n");
+    else if (messages_ == kMaxMessages + 1)
+      std::fprintf(stderr, "otrack::VideoSource: more problems: counted (bad_frames()), not printed\n");
   }
 
   // "dir/frame_%05d.png": the files in dir that match, in number order from the first one;
@@ -187,29 +209,29 @@ class VideoSource {
     }
     if (numbered.empty())
       throw std::runtime_error("otrack::VideoSource: no file matches '" + input_.string() + "'");
-    first_number_ = numbered.begin()->first;
-    std::uint64_t expected = first_number_;
-    for (const auto& [n, path] : numbered) {
-      for (; expected < n; ++expected) files_.emplace_back();  // a gap: a missing frame
-      files_.push_back(path);
-      ++expected;
-    }
+    for (auto& [n, path] : numbered) files_.push_back({n, std::move(path)});
+    expected_ = files_.front().number;
+    // Numbers that are mostly gaps (timestamps as names) are an order, not frame numbers:
+    // the gaps are then not counted as missing frames.
+    const std::uint64_t missing = files_.back().number - files_.front().number + 1 - files_.size();
+    count_gaps_ = missing <= files_.size();
+    if (!count_gaps_)
+      std::fprintf(stderr, "otrack::VideoSource: '%s': %llu numbers missing between %zu files: read in number order, "
+                   "gaps not counted as missing frames\n", input_.string().c_str(),
+                   static_cast<unsigned long long>(missing), files_.size());
   }
 
+  static bool is_jpeg(const std::filesystem::path& path) {
+    const auto ext = lower(path.extension().string());
+    return ext == ".jpg" || ext == ".jpeg";
+  }
   // libjpeg decodes a truncated JPEG into an image grey below the cut, with only a warning.
   // Its end-of-image marker (FF D9) cannot occur in the coded data (an FF there is followed
-  // by 00), so a file whose last bytes lack it was cut short. Other files: true.
-  static bool ends_like_a_jpeg(const std::filesystem::path& path) {
-    const auto ext = lower(path.extension().string());
-    if (ext != ".jpg" && ext != ".jpeg") return true;
-    std::FILE* f = std::fopen(path.c_str(), "rb");
-    if (f == nullptr) return false;
-    unsigned char tail[4096];
-    if (std::fseek(f, -static_cast<long>(sizeof tail), SEEK_END) != 0) std::rewind(f);  // a small file: all of it
-    const std::size_t n = std::fread(tail, 1, sizeof tail, f);
-    std::fclose(f);
-    for (std::size_t i = 0; i + 1 < n; ++i)
-      if (tail[i] == 0xFF && tail[i + 1] == 0xD9) return true;
+  // by 00 or a restart marker), so a file without one was cut short. Searched from the end:
+  // a camera may pad its frames after the marker.
+  static bool has_jpeg_end(const std::vector<unsigned char>& bytes) {
+    for (std::size_t i = bytes.size(); i >= 2; --i)
+      if (bytes[i - 2] == 0xFF && bytes[i - 1] == 0xD9) return true;
     return false;
   }
 
@@ -227,12 +249,18 @@ class VideoSource {
   double fps_;
   int camera_id_;
   cv::VideoCapture capture_;
-  std::vector<std::filesystem::path> files_;  // an empty path: missing from the sequence
-  std::size_t index_ = 0;
+  struct Numbered {
+    std::uint64_t number;  // in a numbered pattern; a folder's files: 0, 1, 2 ...
+    std::filesystem::path path;
+  };
+  std::vector<Numbered> files_;  // in number order
+  std::size_t index_ = 0;        // the next file
+  std::uint64_t expected_ = 0;   // the number the next frame has
+  bool count_gaps_ = false;      // a number missing from a pattern is a bad frame
+  std::vector<unsigned char> bytes_;
   cv::Mat image_;
   int width_ = 0, height_ = 0;
   std::uint64_t sequence_ = 0;
-  std::uint64_t first_number_ = 0;  // of a numbered sequence's first file
   std::uint64_t announced_ = 0;  // the video's frame count (0: unknown)
   std::uint64_t bad_frames_ = 0, messages_ = 0;
   bool ended_early_ = false;

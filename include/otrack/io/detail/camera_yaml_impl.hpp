@@ -94,7 +94,8 @@ inline Source scan(const std::filesystem::path& path, std::string text) {
     const std::size_t indent = l.find_first_not_of(" \t\r");
     if (indent == std::string_view::npos || (yaml && l[indent] == '#')) continue;  // blank, or a comment
     // OpenCV's YAML parser loops for ever on a line indented less than an indented first key
-    // (" t: 1" then "x---x", found by fuzzing); a well-formed file has no such line.
+    // (" t: 1" then "x---x"), and on "--" inside a line ("---@k: 1", "k--: ]"): both found by
+    // fuzzing; a camera file has neither ("---" alone starts a document; numbers have one '-').
     if (yaml && l[indent] != '%' && !l.substr(indent).starts_with("---") && flow == 0) {
       if (first_indent == std::string_view::npos) {
         first_indent = indent;
@@ -112,8 +113,24 @@ inline Source scan(const std::filesystem::path& path, std::string text) {
       throw FileError(path, key_here(), line + 1,
                       "base64 (binary) data is not read: OpenCV's parser can hang on damaged base64; "
                       "write the file without cv::FileStorage::BASE64");
+    char quote = '\0';  // inside a YAML string: brackets there are text, '#' no comment
+    const bool document_start = l.substr(indent).find_first_not_of("-\r") == std::string_view::npos &&
+                                l.size() - indent - (l.back() == '\r' ? 1 : 0) == 3;  // "---" alone
     for (std::size_t i = 0; i < l.size(); ++i) {
       const char c = l[i], next = i + 1 < l.size() ? l[i + 1] : '\0';
+      if (yaml) {
+        if (quote != '\0') {
+          if (c == quote) quote = '\0';
+          continue;
+        }
+        if (c == '"' || c == '\'') {
+          quote = c;
+          continue;
+        }
+        if (c == '#' && (i == 0 || l[i - 1] == ' ' || l[i - 1] == '\t')) break;  // a comment
+        if (c == '-' && next == '-' && !document_start)
+          throw FileError(path, key_here(), line + 1, "'--' inside a line: not a camera file (OpenCV's parser can hang on it)");
+      }
       if (c == '[' || c == '{') ++flow;
       if ((c == ']' || c == '}') && flow > 0) --flow;
       if (!yaml && c == '<' && is_letter(next)) ++elements;
@@ -445,7 +462,8 @@ inline FileError parse_error(const Source& src, const cv::Exception& e) {
     }
   }
   std::string problem = detail::concat("cannot read as OpenCV FileStorage: ", e.err);
-  if (e.err.find("Input file is invalid") != std::string::npos)
+  if (e.err.find("Input file is invalid") != std::string::npos ||
+      e.err.find("Unsupported file storage format") != std::string::npos)
     problem += " (an OpenCV FileStorage YAML file starts with '%YAML:1.0')";
   return FileError(src.path, problem);
 }
@@ -499,7 +517,9 @@ OTRACK_INLINE CameraModel load_camera(const std::filesystem::path& path, std::ve
   // std::length_error on some broken tags): each becomes a FileError naming the file.
   cv::FileStorage fs;
   try {
-    if (!fs.open(path.string(), cv::FileStorage::READ)) throw FileError(path, "cannot open for reading");
+    // The text scan() checked, not the file again (read twice, it could have changed between).
+    if (!fs.open(src.text, cv::FileStorage::READ | cv::FileStorage::MEMORY))
+      throw FileError(path, "cannot open for reading");
   } catch (const FileError&) {
     throw;
   } catch (const cv::Exception& e) {

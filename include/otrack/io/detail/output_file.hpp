@@ -2,8 +2,9 @@
 // A text file that sink stages write into with std::fprintf: no std::string is built per
 // line, so that a sink costs no heap allocation per frame (only the C stream's one buffer).
 //
-// What was written reaches the file at least once a second (after_write), so that a run
-// that dies (power, SIGKILL) leaves its log on disk up to the last second.
+// What was written is handed to the operating system at least once a second (after_write,
+// fflush), so that a run killed outright (SIGKILL, a crash) leaves its log up to the last
+// second. (Not fsync: a power cut may still lose what the kernel had not yet written.)
 //
 // Owns the FILE*, so a stage holding one is movable (pipelines move their stages) and not
 // copyable (two owners would close the file twice).

@@ -23,6 +23,7 @@
 #include <otrack/core/tool.hpp>
 #include <otrack/io/aruco_dictionary.hpp>
 #include <otrack/io/detail/file_text.hpp>
+#include <otrack/io/detail/yaml_text.hpp>
 #include <otrack/io/errors.hpp>
 #include <otrack/io/tool_yaml.hpp>
 
@@ -363,22 +364,7 @@ inline Tool read_tool(const Reader& r, const YAML::Node& root) {
 // `name_for_errors` as the file. Throws FileError.
 OTRACK_INLINE Tool parse_tool(std::string_view yaml_text, std::string_view name_for_errors) {
   const detail::tool_yaml::Reader reader(name_for_errors);
-  YAML::Node root;
-  try {
-    root = YAML::Load(std::string(yaml_text));
-  } catch (const YAML::Exception& e) {
-    // yaml-cpp says the line only; the key there, and whether the text ends there (a file
-    // cut short), tell the user more.
-    const int line = e.mark.is_null() ? 0 : e.mark.line + 1;
-    const auto lines = std::count(yaml_text.begin(), yaml_text.end(), '\n') +
-                       (yaml_text.empty() || yaml_text.back() == '\n' ? 0 : 1);
-    std::string problem = detail::concat("cannot parse YAML: ", e.msg);
-    if (line > 0 && line >= lines) problem += " (at the end of the file: is it cut short?)";
-    throw FileError(name_for_errors, line > 0 ? detail::yaml_key_at_line(yaml_text, line) : std::string(),
-                    line, problem);
-  } catch (const std::exception& e) {
-    throw FileError(name_for_errors, detail::concat("cannot parse YAML: ", e.what()));
-  }
+  const YAML::Node root = detail::load_yaml(yaml_text, std::filesystem::path(name_for_errors));
   try {
     return detail::tool_yaml::read_tool(reader, root);
   } catch (const FileError&) {
