@@ -41,6 +41,7 @@ add_test(NAME "consumer: find_package(otrack) from an install"
 otrack_add_test(test_camera_yaml)
 otrack_add_test(test_tool_yaml)
 otrack_add_test(test_logs)
+target_include_directories(test_logs PRIVATE ${PROJECT_SOURCE_DIR}/bench)  # count_allocations.hpp
 otrack_add_test(test_sphere_pose)
 otrack_add_test(test_synth)
 otrack_add_test(test_synth_aruco)
@@ -48,6 +49,7 @@ otrack_add_test(test_synth_alloc)
 otrack_add_test(test_calib_samples)
 find_package(nlohmann_json 3 REQUIRED)
 otrack_add_test(test_metrics nlohmann_json::nlohmann_json)
+target_include_directories(test_metrics PRIVATE ${PROJECT_SOURCE_DIR}/bench)  # count_allocations.hpp
 if(TARGET otrack-evaluate)  # the program's exit codes, run as a user would
   target_compile_definitions(test_metrics PRIVATE OTRACK_EVALUATE_EXE="$<TARGET_FILE:otrack-evaluate>")
   add_dependencies(test_metrics otrack-evaluate)

@@ -29,16 +29,7 @@
 #include <otrack/io/tum_writer.hpp>
 
 // Counts operator new calls, to check that the sinks do not allocate per frame.
-namespace {
-std::atomic<long> g_allocations{0};
-}
-void* operator new(std::size_t n) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+#include "count_allocations.hpp"  // g_allocations: every operator new of the program
 
 namespace fs = std::filesystem;
 using Catch::Matchers::Contains;
