@@ -200,7 +200,7 @@ class AprilTagExtract {
   // libapriltag on the grey pixels of image(roi), keeping the tool's ids.
   // No tag fits in fewer than kMinSearchSide pixels (after the shrink), and libapriltag
   // crashes on an image that its shrink leaves empty: shrink less, or search nothing.
-  static constexpr int kMinSearchSide = 8;
+  static constexpr int kMinSearchSide = kMinMarkerSearchSide;
   void detect(const cv::Mat& image, const cv::Rect& roi, float decimate, MarkerObservations& out) {
     const int side = std::min(roi.width, roi.height);
     if (side < kMinSearchSide) return;

@@ -185,7 +185,7 @@ class ArucoExtract {
   cv::Ptr<cv::aruco::DetectorParameters> make_parameters(bool aruco3) const;
 
   // Runs the detector on image(roi) for every dictionary, keeping the tool's ids.
-  static constexpr int kMinSearchSide = 8;  // pixels: a 4x4 marker with its border is 6 cells
+  static constexpr int kMinSearchSide = kMinMarkerSearchSide;
 
   void detect_in(const cv::Mat& image, const cv::Rect& roi,
                  const cv::Ptr<cv::aruco::DetectorParameters>& params, MarkerObservations& out,

@@ -13,6 +13,10 @@
 
 namespace otrack {
 
+// No square marker fits in fewer pixels a side (a 4x4 marker with its border is 6 cells),
+// and the detectors fail on less: OpenCV's asserts on a 1-pixel image, libapriltag crashes.
+inline constexpr int kMinMarkerSearchSide = 8;
+
 inline constexpr std::size_t kMaxToolMarkers = 16;
 
 // One decoded marker: its id, which of the tool's markers it is, and its corners in
