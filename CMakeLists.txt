@@ -60,6 +60,24 @@ else()
 endif()
 set(OTRACK_HAS_APRILTAG ${apriltag_FOUND})
 
+# OpenIGTLink streaming (otrack/igtl.hpp) needs libopenigtlink: otrack::igtl where found.
+# Found by hand: the library's own config pulls in UseOpenIGTLink, whose -ftemplate-depth-50
+# would land on every target.
+find_path(OTRACK_IGTL_INCLUDE_DIR igtlTransformMessage.h PATH_SUFFIXES openigtlink)
+find_library(OTRACK_IGTL_LIBRARY OpenIGTLink)
+if(OTRACK_IGTL_INCLUDE_DIR AND OTRACK_IGTL_LIBRARY)
+  add_library(otrack_igtl INTERFACE)
+  add_library(otrack::igtl ALIAS otrack_igtl)
+  set_target_properties(otrack_igtl PROPERTIES EXPORT_NAME igtl)
+  target_include_directories(otrack_igtl SYSTEM INTERFACE ${OTRACK_IGTL_INCLUDE_DIR})
+  target_link_libraries(otrack_igtl INTERFACE otrack ${OTRACK_IGTL_LIBRARY})
+  list(APPEND otrack_targets otrack_igtl)
+  set(OTRACK_HAS_IGTL ON)
+else()
+  message(STATUS "otrack: libopenigtlink not found (apt-get install libopenigtlink-dev): no otrack::igtl")
+  set(OTRACK_HAS_IGTL OFF)
+endif()
+
 install(TARGETS ${otrack_targets} EXPORT otrackTargets)
 install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(EXPORT otrackTargets NAMESPACE otrack:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/otrack)

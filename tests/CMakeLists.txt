@@ -153,3 +153,24 @@ if(TARGET otrack-marker)
                         $<TARGET_FILE:otrack-marker> --dictionary DICT_4X4_50 --id 99 --out x.png)
 endif()
 add_subdirectory(fuzz)
+
+# OpenIGTLink streaming, checked against OpenIGTLink's own example programs (Debian's
+# openigtlink-examples ships their sources; they are built here against libopenigtlink).
+if(TARGET otrack_igtl)
+  otrack_add_test(test_igtl otrack::igtl)
+  set(igtl_examples /usr/share/doc/openigtlink-examples/examples)
+  if(EXISTS ${igtl_examples}/Receiver/ReceiveServer.cxx AND EXISTS ${igtl_examples}/TrackingData/TrackingDataClient.cxx)
+    foreach(peer Receiver/ReceiveServer TrackingData/TrackingDataClient)
+      get_filename_component(peer_name ${peer} NAME)
+      add_executable(igtl_${peer_name} ${igtl_examples}/${peer}.cxx)
+      target_include_directories(igtl_${peer_name} SYSTEM PRIVATE ${OTRACK_IGTL_INCLUDE_DIR})
+      target_link_libraries(igtl_${peer_name} PRIVATE ${OTRACK_IGTL_LIBRARY})
+      target_compile_options(igtl_${peer_name} PRIVATE -w)  # their code, as shipped
+      add_dependencies(test_igtl igtl_${peer_name})
+    endforeach()
+    target_compile_definitions(test_igtl PRIVATE OTRACK_IGTL_RECEIVE_SERVER="$<TARGET_FILE:igtl_ReceiveServer>"
+                                                 OTRACK_IGTL_TRACKING_DATA_CLIENT="$<TARGET_FILE:igtl_TrackingDataClient>")
+  else()
+    message(STATUS "otrack: openigtlink-examples not installed: test_igtl runs without OpenIGTLink's example programs")
+  endif()
+endif()
