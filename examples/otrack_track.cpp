@@ -2,6 +2,7 @@
 //
 //   otrack-track --camera camera.yaml --tool tool.yaml --input session.mp4
 //                --tum out.tum --csv out.csv [--range 200 500]
+//                [--igtl-server 18944 | --igtl slicer-host:18944] [--igtl-name Stylus]
 //
 // The method follows from the tool file's marker kind: otrack::sphere_tracker, or for
 // planar markers otrack::aruco_tracker (OpenCV's ArUco detector) or otrack::apriltag_tracker
@@ -9,6 +10,8 @@
 // so, for tools whose markers are all AprilTag families, which OpenCV 4.6 decodes poorly).
 #include <algorithm>
 #include <cstdio>
+#include <cstdlib>
+#include <optional>
 #include <exception>
 #include <string>
 #include <vector>
@@ -20,6 +23,9 @@
 #include <otrack/otrack.hpp>
 #ifdef OTRACK_HAS_APRILTAG
 #include <otrack/apriltag.hpp>
+#endif
+#ifdef OTRACK_HAS_IGTL
+#include <otrack/igtl.hpp>
 #endif
 
 #include "common/run_summary.hpp"
@@ -67,18 +73,62 @@ int run(Tracker& tracker, const otrack::Tool& tool, const char* method, std::uin
   return complete ? 0 : 1;
 }
 
+// What the command line asked to be written or streamed.
+struct Outputs {
+  std::string tum, csv;
+#ifdef OTRACK_HAS_IGTL
+  std::optional<otrack::IgtlOptions> igtl;
+#endif
+};
+
 // The method's pipeline followed by the sinks the command line asked for.
 template <class Method>
-int track(Method method, const otrack::Tool& tool, const char* name, const std::string& tum, const std::string& csv,
-          std::uint64_t max_frames) {
+int track(Method method, const otrack::Tool& tool, const char* name, const Outputs& outputs, std::uint64_t max_frames) {
   using otrack_examples::MaybeSink;
   MaybeSink<otrack::TumWriter> tum_sink;
   MaybeSink<otrack::CsvLog> csv_sink;
-  if (!tum.empty()) tum_sink.sink.emplace(tum);
-  if (!csv.empty()) csv_sink.sink.emplace(csv);
+  if (!outputs.tum.empty()) tum_sink.sink.emplace(outputs.tum);
+  if (!outputs.csv.empty()) csv_sink.sink.emplace(outputs.csv);
+#ifdef OTRACK_HAS_IGTL
+  MaybeSink<otrack::IgtlSink> igtl_sink;
+  if (outputs.igtl) igtl_sink.sink.emplace(tool.name, *outputs.igtl);
+  auto tracker = std::move(method) | std::move(csv_sink) | std::move(tum_sink) | std::move(igtl_sink) |
+                 otrack_examples::RunSummary{};
+  const int status = run(tracker, tool, name, max_frames);
+  if (const auto& igtl = tracker.template stage<MaybeSink<otrack::IgtlSink>>().sink) {
+    const auto st = igtl->stats();
+    std::printf("igtl     %llu of %llu poses reached a receiver (%llu with none connected, %llu dropped: receivers "
+                "behind); %zu connections\n",
+                static_cast<unsigned long long>(st.sent), static_cast<unsigned long long>(st.frames - st.lost_not_sent),
+                static_cast<unsigned long long>(st.no_receiver), static_cast<unsigned long long>(st.dropped),
+                st.connections);
+  }
+  return status;
+#else
   auto tracker = std::move(method) | std::move(csv_sink) | std::move(tum_sink) | otrack_examples::RunSummary{};
   return run(tracker, tool, name, max_frames);
+#endif
 }
+
+#ifdef OTRACK_HAS_IGTL
+// "host:port" (the receiver's server) or a bare port (otrack's server); empty on a bad one.
+std::optional<otrack::IgtlEndpoint> igtl_endpoint(const std::string& text, otrack::IgtlRole role) {
+  otrack::IgtlEndpoint e;
+  e.role = role;
+  std::string port = text;
+  if (role == otrack::IgtlRole::client) {
+    const auto colon = text.rfind(':');
+    if (colon == std::string::npos || colon == 0) return std::nullopt;
+    e.host = text.substr(0, colon);
+    port = text.substr(colon + 1);
+  }
+  char* end = nullptr;
+  const long p = std::strtol(port.c_str(), &end, 10);
+  if (port.empty() || *end != '\0' || p < 1 || p > 65535) return std::nullopt;
+  e.port = static_cast<int>(p);
+  return e;
+}
+#endif
 
 }  // namespace
 
@@ -103,7 +153,43 @@ int main(int argc, char** argv) {
                  "the tool's working range, mm from the camera: MIN MAX (sizes the sphere method's blob bounds and "
                  "coarse grid; default 100 2000)")
       ->expected(2);
+  std::string igtl_client, igtl_server, igtl_name;
+  bool igtl_status = false;
+  auto* igtl_opt = app.add_option("--igtl", igtl_client,
+                                  "stream poses over OpenIGTLink to a receiver's server, HOST:PORT (3D Slicer's "
+                                  "connector in server mode)");
+  app.add_option("--igtl-server", igtl_server,
+                 "stream poses over OpenIGTLink as a server on PORT (18944: Slicer's and PLUS's default)")
+      ->excludes(igtl_opt);
+  app.add_option("--igtl-name", igtl_name,
+                 "the tool's OpenIGTLink frame name (default: from the tool's name, sphere_pointer -> SpherePointer); "
+                 "device names are <name>ToTracker and <name>TipToTracker, at most 20 characters");
+  app.add_flag("--igtl-status", igtl_status,
+               "while the tool is lost, send a STATUS message (else nothing, as PLUS's 'send valid transforms only')");
   CLI11_PARSE(app, argc, argv);
+  Outputs outputs;
+  outputs.tum = tum;
+  outputs.csv = csv;
+  if (!igtl_client.empty() || !igtl_server.empty()) {
+#ifdef OTRACK_HAS_IGTL
+    const bool client = !igtl_client.empty();
+    const auto endpoint = igtl_endpoint(client ? igtl_client : igtl_server,
+                                        client ? otrack::IgtlRole::client : otrack::IgtlRole::server);
+    if (!endpoint) {
+      std::fprintf(stderr, "otrack-track: %s %s: expected %s\n", client ? "--igtl" : "--igtl-server",
+                   client ? igtl_client.c_str() : igtl_server.c_str(), client ? "HOST:PORT" : "a port, 1 to 65535");
+      return 2;
+    }
+    otrack::IgtlOptions o;
+    o.endpoint = *endpoint;
+    o.tool_frame = igtl_name;
+    o.content.status_when_lost = igtl_status;
+    outputs.igtl = o;
+#else
+    std::fprintf(stderr, "otrack-track: --igtl: this build has no libopenigtlink (apt-get install libopenigtlink-dev, then rebuild)\n");
+    return 2;
+#endif
+  }
   Range range;
   if (!range_mm.empty()) {
     range = {range_mm[0], range_mm[1]};
@@ -128,7 +214,7 @@ int main(int argc, char** argv) {
         // coarser the grid and the faster the frame.
         otrack::SphereMethodOptions options;
         if (range.set()) options.range = {range.min_mm, range.max_mm};
-        return track(otrack::sphere_tracker(std::move(source), camera, tool, options), tool, "spheres", tum, csv,
+        return track(otrack::sphere_tracker(std::move(source), camera, tool, options), tool, "spheres", outputs,
                      max_frames);
       }
       case otrack::MarkerKind::aruco: {
@@ -138,7 +224,7 @@ int main(int argc, char** argv) {
         if (apriltag) {
           otrack::AprilTagMethodOptions options;
           if (range.set()) options.range = {range.min_mm, range.max_mm};
-          return track(otrack::apriltag_tracker(std::move(source), camera, tool, options), tool, "apriltag", tum, csv,
+          return track(otrack::apriltag_tracker(std::move(source), camera, tool, options), tool, "apriltag", outputs,
                        max_frames);
         }
 #else
@@ -149,7 +235,7 @@ int main(int argc, char** argv) {
 #endif
         otrack::ArucoMethodOptions options;
         if (range.set()) options.range = {range.min_mm, range.max_mm};
-        return track(otrack::aruco_tracker(std::move(source), camera, tool, options), tool, "aruco", tum, csv, max_frames);
+        return track(otrack::aruco_tracker(std::move(source), camera, tool, options), tool, "aruco", outputs, max_frames);
       }
     }
   } catch (const std::exception& e) {

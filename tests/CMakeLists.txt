@@ -170,6 +170,11 @@ if(TARGET otrack_igtl)
     endforeach()
     target_compile_definitions(test_igtl PRIVATE OTRACK_IGTL_RECEIVE_SERVER="$<TARGET_FILE:igtl_ReceiveServer>"
                                                  OTRACK_IGTL_TRACKING_DATA_CLIENT="$<TARGET_FILE:igtl_TrackingDataClient>")
+    if(TARGET otrack-track AND TARGET otrack-make-scene)
+      add_test(NAME "otrack-track: --igtl to OpenIGTLink's ReceiveServer"
+               COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/track_igtl.sh $<TARGET_FILE:otrack-make-scene>
+                       $<TARGET_FILE:otrack-track> $<TARGET_FILE:igtl_ReceiveServer> ${CMAKE_CURRENT_BINARY_DIR}/track_igtl)
+    endif()
   else()
     message(STATUS "otrack: openigtlink-examples not installed: test_igtl runs without OpenIGTLink's example programs")
   endif()
