@@ -23,3 +23,9 @@ target_link_libraries(bench_overlay PRIVATE otrack::compiled otrack_warnings ben
 # The soak: 100,000 frames through otrack-track's pipeline; RSS and heap allocations per frame.
 add_executable(bench_soak bench_soak.cpp)
 target_link_libraries(bench_soak PRIVATE otrack::compiled otrack_warnings benchmark::benchmark)
+
+# OpenIGTLink streaming: the frame loop with the sink against without; 1 kHz for 10 s.
+if(TARGET otrack::igtl)
+  add_executable(bench_igtl bench_igtl.cpp)
+  target_link_libraries(bench_igtl PRIVATE otrack::compiled otrack::igtl otrack_warnings benchmark::benchmark)
+endif()

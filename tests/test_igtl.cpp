@@ -377,6 +377,20 @@ TEST_CASE("Receivers that come and go leave no descriptor open (libopenigtlink 1
   sink.finalize();
 }
 
+TEST_CASE("A server restarted on its port listens at once, though the last run's connections wait in TIME_WAIT") {
+  const int port = free_port();
+  for (int run = 0; run < 2; ++run) {
+    LogLines log;
+    otrack::IgtlSink sink("stylus", options(otrack::IgtlRole::server, port, log));
+    INFO(log.all());
+    REQUIRE(log.has("listening on port " + std::to_string(port)));
+    LibraryReceiver r(port);
+    REQUIRE(wait_for([&] { return sink.stats().connections == 1; }));
+    sink.consume(pose_at(run));
+    sink.finalize();  // otrack closes first: its side of the connection goes to TIME_WAIT
+  }
+}
+
 TEST_CASE("A port in use is said, tracking goes on, and the sink listens once the port is free") {
   LogLines log;
   const int port = free_port();

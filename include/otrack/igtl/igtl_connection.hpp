@@ -20,6 +20,7 @@
 #include <utility>
 #include <vector>
 
+#include <arpa/inet.h>
 #include <netinet/in.h>
 #include <poll.h>
 #include <sys/socket.h>
@@ -77,6 +78,16 @@ class StreamSocket : public igtl::ClientSocket {
     m_SocketDescriptor = fd;
     return 0;
   }
+  // "address:port" of the other end (the library's GetSocketAddressAndPort gives this end's).
+  [[nodiscard]] std::string peer_name() const {
+    sockaddr_in a{};
+    socklen_t len = sizeof a;
+    char text[INET_ADDRSTRLEN] = "?";
+    if (::getpeername(m_SocketDescriptor, reinterpret_cast<sockaddr*>(&a), &len) != 0) return "?";
+    ::inet_ntop(AF_INET, &a.sin_addr, text, sizeof text);
+    return std::string(text) + ":" + std::to_string(ntohs(a.sin_port));
+  }
+
   void adopt(int fd) {
     close();
     m_SocketDescriptor = fd;
@@ -130,12 +141,23 @@ class Listener : public igtl::ServerSocket {
     p->UnRegister();
     return p;
   }
-  // 0 when listening on the port, else -1 (and nothing left open).
+  // 0 when listening on the port, else -1 (errno; nothing left open). CreateServer's own
+  // steps, with SO_REUSEADDR, which 1.11 does not set: without it a restarted tracker could
+  // not listen for a minute, while the last run's connections sit in TIME_WAIT.
   int listen_on(int port) {
     close();
-    if (CreateServer(port) == 0) return 0;
-    close();
-    return -1;
+    const int fd = CreateSocket();
+    if (fd < 0) return -1;
+    const int on = 1;
+    if (::setsockopt(fd, SOL_SOCKET, SO_REUSEADDR, &on, sizeof on) != 0 || BindSocket(fd, port) != 0 ||
+        Listen(fd) != 0) {
+      const int saved = errno;
+      ::close(fd);
+      errno = saved;
+      return -1;
+    }
+    m_SocketDescriptor = fd;
+    return 0;
   }
   // A receiver waiting to connect, waiting at most `ms` (>= 1) for one; null if none.
   StreamSocket::Pointer accept_within(unsigned long ms) {
@@ -242,8 +264,9 @@ class IgtlConnection {
       next_try_ = now + endpoint_.retry;
       auto server = detail::Listener::New();
       if (server->listen_on(endpoint_.port) != 0) {
+        const int error = errno;
         if (!said_failure_)
-          log_("cannot listen on port " + std::to_string(endpoint_.port) + " (" + bind_problem(endpoint_.port) +
+          log_("cannot listen on port " + std::to_string(endpoint_.port) + " (" + std::strerror(error) +
                "); tracking goes on, retrying every " + std::to_string(endpoint_.retry.count()) + " ms");
         said_failure_ = true;
         return;
@@ -257,30 +280,10 @@ class IgtlConnection {
     for (;;) {
       detail::StreamSocket::Pointer client = server_->accept_within(1);
       if (client.IsNull()) break;
-      std::string address;
-      int port = 0;
-      client->GetSocketAddressAndPort(address, port);
-      std::string name = address + ":" + std::to_string(port);
+      std::string name = client->peer_name();
       log_("receiver " + name + " connected");
       add(client, std::move(name));
     }
-  }
-
-  // Why a port cannot be bound: CreateServer's errno is gone by the time it returns, so
-  // the bind is tried once more, as the library does it.
-  static std::string bind_problem(int port) {
-    const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
-    if (fd < 0) return std::strerror(errno);
-    const int on = 1;
-    ::setsockopt(fd, SOL_SOCKET, SO_REUSEADDR, &on, sizeof on);
-    sockaddr_in address{};
-    address.sin_family = AF_INET;
-    address.sin_addr.s_addr = htonl(INADDR_ANY);
-    address.sin_port = htons(static_cast<std::uint16_t>(port));
-    const bool bound = ::bind(fd, reinterpret_cast<const sockaddr*>(&address), sizeof address) == 0;
-    const int error = errno;
-    ::close(fd);
-    return bound ? "the library could not listen there" : std::strerror(error);
   }
 
   void service_client(Clock::time_point now) {
