@@ -144,6 +144,7 @@ struct Received {
 // message until the stream ends (or `stop_after` messages, then hangs up).
 struct LibraryReceiver {
   std::vector<Received> got;
+  int bad_bodies = 0;  // CRC or size failures (counted here: Catch's assertions are for the main thread)
   std::atomic<bool> connected{false};
   std::thread thread;
 
@@ -171,7 +172,7 @@ struct LibraryReceiver {
           m->SetMessageHeader(header);
           m->AllocatePack();
           socket->Receive(m->GetPackBodyPointer(), m->GetPackBodySize());
-          REQUIRE((m->Unpack(1) & igtl::MessageHeader::UNPACK_BODY) != 0);
+          if ((m->Unpack(1) & igtl::MessageHeader::UNPACK_BODY) == 0) ++bad_bodies;
           igtl::Matrix4x4 mm;
           m->GetMatrix(mm);
           r.matrices.push_back(to_eigen(mm));
@@ -180,7 +181,7 @@ struct LibraryReceiver {
           m->SetMessageHeader(header);
           m->AllocatePack();
           socket->Receive(m->GetPackBodyPointer(), m->GetPackBodySize());
-          REQUIRE((m->Unpack(1) & igtl::MessageHeader::UNPACK_BODY) != 0);
+          if ((m->Unpack(1) & igtl::MessageHeader::UNPACK_BODY) == 0) ++bad_bodies;
           for (int i = 0; i < m->GetNumberOfTrackingDataElements(); ++i) {
             igtl::TrackingDataElement::Pointer e;
             m->GetTrackingDataElement(i, e);
@@ -292,7 +293,11 @@ TEST_CASE("A lost tool sends nothing, or a STATUS by option, never a TRANSFORM")
 TEST_CASE("As a server, every pose reaches a receiver that keeps up, in order, to float precision") {
   LogLines log;
   const int port = free_port();
-  otrack::IgtlSink sink("stylus", options(otrack::IgtlRole::server, port, log));
+  auto o = options(otrack::IgtlRole::server, port, log);
+  // Room for every pose: on a loaded test machine the sender may be kept off the CPU longer
+  // than the default queue's 128 ms; bench_igtl measures the default queue at 1 kHz for 10 s.
+  o.max_queued = 1000;
+  otrack::IgtlSink sink("stylus", o);
   CHECK(log.has("listening on port " + std::to_string(port)));
   LibraryReceiver receiver(port);
   REQUIRE(wait_for([&] { return sink.stats().connections == 1; }));
@@ -309,6 +314,7 @@ TEST_CASE("As a server, every pose reaches a receiver that keeps up, in order, t
   receiver.join();
 
   const auto st = sink.stats();
+  CHECK(receiver.bad_bodies == 0);
   CHECK(st.frames == n);
   CHECK(st.dropped == 0);
   CHECK(st.sent == n);
