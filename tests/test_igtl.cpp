@@ -441,6 +441,36 @@ TEST_CASE("As a client, a server that is not there is said and retried, and noth
   CHECK(std::string(header->GetDeviceName()) == "StylusToTracker");
 }
 
+TEST_CASE("As a client, a server that does not answer is given up after connect_timeout, and retried") {
+  // A listening socket whose accept queue is full drops the handshake, as a host that is
+  // switched off or behind a firewall does: connect() would wait about two minutes.
+  const int port = free_port();
+  const int silent = ::socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  a.sin_port = htons(static_cast<std::uint16_t>(port));
+  REQUIRE(::bind(silent, reinterpret_cast<sockaddr*>(&a), sizeof a) == 0);
+  REQUIRE(::listen(silent, 0) == 0);
+  std::vector<int> queued;
+  for (int i = 0; i < 4; ++i) {
+    queued.push_back(::socket(AF_INET, SOCK_STREAM, 0));
+    ::fcntl(queued.back(), F_SETFL, O_NONBLOCK);
+    ::connect(queued.back(), reinterpret_cast<sockaddr*>(&a), sizeof a);
+  }
+  LogLines log;
+  const auto start = std::chrono::steady_clock::now();
+  otrack::IgtlSink sink("stylus", options(otrack::IgtlRole::client, port, log));  // connect_timeout 500 ms
+  // Not a speed check: the kernel's own limit is about 127 s; 30 s tells the bound is there.
+  CHECK(std::chrono::steady_clock::now() - start < 30s);
+  CHECK(log.has("cannot connect to 127.0.0.1:" + std::to_string(port) + " (no answer)"));
+  for (int i = 0; i < 50; ++i) sink.consume(pose_at(i));
+  sink.finalize();
+  CHECK(sink.stats().sent == 0);
+  for (const int fd : queued) ::close(fd);
+  ::close(silent);
+}
+
 #if defined(OTRACK_IGTL_RECEIVE_SERVER) && defined(OTRACK_IGTL_TRACKING_DATA_CLIENT)
 namespace {
 
