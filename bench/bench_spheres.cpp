@@ -234,6 +234,32 @@ void BM_Memcpy(benchmark::State& state) {
   state.SetLabel(std::to_string(sc.camera.width()) + "x" + std::to_string(sc.camera.height()));
 }
 
+// The sphere method as sphere_tracker composes it, with search windows from Kalman's
+// prediction while tracking, or (Windows false) every frame searched whole. The frames are
+// played forward and back, so that the motion stays continuous.
+template <bool Windows>
+void BM_SphereMethod(benchmark::State& state) {
+  const Scene& sc = scene(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
+  otrack::SphereWindowOptions w;
+  w.enabled = Windows;
+  auto pipeline = otrack::MemorySource<otrack::Bgr8>(std::vector<cv::Mat>{sc.frames.front()}) | Hsv::make(sc) |
+                  otrack::WindowedBlobs{limits(sc, 0), sc.tool, sc.camera, w} |
+                  otrack::SpherePose{sc.tool, sc.camera, pose_options()} | otrack::Kalman{};
+  auto& frames = const_cast<std::vector<cv::Mat>&>(sc.frames);
+  const std::uint64_t n = frames.size(), period = 2 * n - 2;
+  std::uint64_t i = 0, tracked = 0;
+  for (auto _ : state) {
+    const std::uint64_t k = i % period, index = k < n ? k : period - k;
+    pipeline.process(frame_of(frames[index], i), [&](const otrack::ToolPose& p) { tracked += p.tracked() ? 1 : 0; });
+    ++i;
+  }
+  const auto& blobs = std::get<2>(pipeline.stages());
+  state.counters["tracked_%"] = 100.0 * static_cast<double>(tracked) / static_cast<double>(std::max<std::uint64_t>(i, 1));
+  state.counters["windowed_%"] = 100.0 * static_cast<double>(blobs.window_frames()) /
+                                 static_cast<double>(std::max<std::uint64_t>(blobs.window_frames() + blobs.whole_frames(), 1));
+  state.SetLabel(std::to_string(sc.camera.width()) + "x" + std::to_string(sc.camera.height()));
+}
+
 void resolutions(benchmark::internal::Benchmark* b) {
   for (auto [w, h] : {std::pair{640, 480}, {1280, 720}, {1920, 1080}, {3840, 2160}}) b->Args({w, h});
   b->Unit(benchmark::kMillisecond);
@@ -260,6 +286,19 @@ class RatioReporter : public RowTimes {
                   ratio(t("BM_Spheres<Otrack<Hsv, 1, false>>"), fused),
                   ratio(fused, t("BM_HandWritten<Hsv, 0>")), ratio(t("BM_Spheres<Otrack<Yuv, 0, true>>"), fused));
     }
+    // Search windows while tracking.
+    const auto method = [&](bool windows, int w, int h) {
+      return cpu(std::string("BM_SphereMethod<") + (windows ? "true" : "false") + ">/" + std::to_string(w) + "/" +
+                 std::to_string(h));
+    };
+    for (auto [w, h] : {std::pair{640, 480}, {1280, 720}, {1920, 1080}, {3840, 2160}})
+      if (method(true, w, h) > 0)
+        std::printf("%-11s sphere method, whole frames / windows while tracking: %.1fx (%.3f ms against %.3f ms)\n",
+                    (std::to_string(w) + "x" + std::to_string(h)).c_str(), method(false, w, h) / method(true, w, h),
+                    method(false, w, h), method(true, w, h));
+    if (method(true, 1280, 720) > 0)
+      std::printf("windows: 3840x2160 / 1280x720 per frame: %.2f (the issue asks <= 1.3; whole frames: %.2f)\n",
+                  method(true, 3840, 2160) / method(true, 1280, 720), method(false, 3840, 2160) / method(false, 1280, 720));
     // Parallel branches: wall time per bundle (the rows use real time).
     auto wall = [&](const std::string& name) { return real(name); };
     const double one = wall("BM_TwoBranches<1>"), two = wall("BM_TwoBranches<2>");
@@ -284,6 +323,8 @@ BENCHMARK_TEMPLATE(BM_Spheres, Otrack<Hsv, 0, true>)->Apply(resolutions);
 BENCHMARK_TEMPLATE(BM_Spheres, Otrack<Yuv, 1, false>)->Apply(resolutions);
 BENCHMARK_TEMPLATE(BM_Spheres, Otrack<Yuv, 0, true>)->Apply(resolutions);
 BENCHMARK_TEMPLATE(BM_HandWritten, Hsv, 0)->Apply(resolutions);
+BENCHMARK_TEMPLATE(BM_SphereMethod, true)->Apply(resolutions);
+BENCHMARK_TEMPLATE(BM_SphereMethod, false)->Apply(resolutions);
 BENCHMARK(BM_AfterDecode)->Args({1920, 1080})->Unit(benchmark::kMillisecond);
 BENCHMARK_TEMPLATE(BM_TwoBranches, 1)->Args({1280, 720})->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK_TEMPLATE(BM_TwoBranches, 2)->Args({1280, 720})->Unit(benchmark::kMillisecond)->UseRealTime();

@@ -42,7 +42,7 @@ otrack::SpherePoseOptions working_range() {
   return o;
 }
 
-// The sphere method (otrack::sphere_tracker: HsvThreshold | Blobs | SpherePose | Kalman)
+// The sphere method (otrack::sphere_tracker: HsvThreshold | WindowedBlobs | SpherePose | Kalman)
 // on a scene, for the scenes' working range.
 auto sphere_tracker(otrack::SceneConfig scene) {
   return otrack::sphere_tracker(otrack::SyntheticSource{scene}, scene.rig.at(0), scene.tools.at(0),

@@ -153,6 +153,9 @@ int main(int argc, char** argv) {
                  "the tool's working range, mm from the camera: MIN MAX (sizes the sphere method's blob bounds and "
                  "coarse grid; default 100 2000)")
       ->expected(2);
+  bool no_windows = false;
+  app.add_flag("--no-windows", no_windows,
+               "spheres: search every frame whole (default: only windows around the predicted spheres while tracked)");
   std::string igtl_client, igtl_server, igtl_name;
   bool igtl_status = false;
   auto* igtl_opt = app.add_option("--igtl", igtl_client,
@@ -214,6 +217,7 @@ int main(int argc, char** argv) {
         // coarser the grid and the faster the frame.
         otrack::SphereMethodOptions options;
         if (range.set()) options.range = {range.min_mm, range.max_mm};
+        options.windows.enabled = !no_windows;
         return track(otrack::sphere_tracker(std::move(source), camera, tool, options), tool, "spheres", outputs,
                      max_frames);
       }

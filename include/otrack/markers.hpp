@@ -2,3 +2,4 @@
 // Marker extraction stages.
 
 #include <otrack/markers/blobs.hpp>
+#include <otrack/markers/sphere_windows.hpp>

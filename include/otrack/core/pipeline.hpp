@@ -300,7 +300,11 @@ class Pipeline {
       auto& s = std::get<I>(stages_);
       constexpr std::size_t P = predictor_after<I>();
       if constexpr (fuses_at<I, In>()) {
-        step<I + 2>(std::get<I + 1>(stages_).process_fused(in, s), on_result);
+        constexpr std::size_t PF = predictor_after<I + 1>();
+        if constexpr (FusesWithFeedback<stage_t<I + 1>, stage_t<I>, In, predictor_t<PF>>)
+          step<I + 2>(std::get<I + 1>(stages_).process_fused(in, s, std::as_const(std::get<PF>(stages_))), on_result);
+        else
+          step<I + 2>(std::get<I + 1>(stages_).process_fused(in, s), on_result);
       } else if constexpr (NeedsFeedback<stage_t<I>, In>) {
         static_assert(detail::feedback_provided<stage_t<I>, (P < kCount)>::value);
         if constexpr (P < kCount) step<I + 1>(s.process(in, std::as_const(std::get<P>(stages_))), on_result);

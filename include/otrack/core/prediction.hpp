@@ -46,6 +46,13 @@ concept TakesFeedback = Predictor<P> && requires(S& s, const In& in, const P& p)
   { s.process(in, p) } -> std::same_as<decltype(s.process(in))>;
 };
 
+// An extractor fused with its thresholder that also takes feedback (search windows while
+// tracking: markers/sphere_windows.hpp): process_fused(const In&, threshold, const P&).
+template <class Extract, class Threshold, class In, class P>
+concept FusesWithFeedback = Predictor<P> && requires(Extract& e, Threshold& t, const In& in, const P& p) {
+  e.process_fused(in, t, p);
+};
+
 // The Predictor that knows nothing: handed to a stage, it makes every frame a cold start.
 struct NoPrediction {
   [[nodiscard]] std::optional<PosePrediction> predict(double) const { return std::nullopt; }

@@ -40,6 +40,11 @@ class Blobs {
   enum class Cls : std::uint8_t { out = 0, in = 1 };
 
  public:
+  // A rectangle of the frame, half-open: [x0, x1) x [y0, y1).
+  struct Region {
+    int x0, y0, x1, y1;
+  };
+
   Blobs() = default;
   explicit Blobs(BlobLimits limits) : limits_(limits) {
     if (limits_.decimation < 1) limits_.decimation = 1;
@@ -83,11 +88,30 @@ class Blobs {
       return out;
     }
     find_regions(img, threshold, k);
-    for (std::size_t i = 0; i < regions_.size(); ++i) {
-      const Region r = regions_[i];
-      scan(r.x0, r.y0, r.x1, r.y1, classify);
-      emit_blobs(out);
+    scan_regions(classify, out);
+    return out;
+  }
+
+  // Fused, reading only the given regions (search windows: markers/sphere_windows.hpp), at
+  // full resolution: the same blobs as a pass over the whole frame for every blob wholly
+  // inside a region. Regions are clipped to the frame and merged where they overlap.
+  template <PixelFormat F, PixelClassifier<F> Threshold>
+  BlobObservations process_fused_in(const Frame<F>& frame, const Threshold& threshold, const std::vector<Region>& regions) {
+    const auto& img = frame.image;
+    BlobObservations out;
+    out.stamp = frame.stamp;
+    regions_.clear();
+    for (Region r : regions) {
+      r = {std::max(0, r.x0), std::max(0, r.y0), std::min(img.width(), r.x1), std::min(img.height(), r.y1)};
+      if (r.x0 < r.x1 && r.y0 < r.y1) add_region(r);
     }
+    sort_regions();
+    scan_regions(
+        [&](int y, int x0, int x1, auto&& emit) {
+          const std::uint8_t* row = img.row(y);
+          find_runs(x0, x1, [row, &threshold](int x) { return threshold.classify(row + x * F::kChannels); }, emit);
+        },
+        out);
     return out;
   }
 
@@ -102,10 +126,6 @@ class Blobs {
     double s30 = 0, s21 = 0, s12 = 0, s03 = 0, s40 = 0, s31 = 0, s22 = 0, s13 = 0, s04 = 0;
     int x_min = 0, y_min = 0, x_max = 0, y_max = 0;
   };
-  struct Region {
-    int x0, y0, x1, y1;  // half-open
-  };
-
   static constexpr int kPrefetchRows = 3;
   static void prefetch_row(const std::uint8_t* row, int begin, int end) {
     for (int b = begin; b < end; b += 64) __builtin_prefetch(row + b);
@@ -241,27 +261,42 @@ class Blobs {
       // Clearly no ellipse already on the grid (a square patch of marker colour): sampled
       // ellipses 6+ cells across stay within 4/3 + 0.02, squares reach 1.4 (docs/results.md).
       if (cells >= kKurtosisCells && kurtosis_of(m) > limits_.max_kurtosis + kGridKurtosisSlack) continue;
-      Region r{std::max(0, m.x_min * k - margin), std::max(0, m.y_min * k - margin),
-               std::min(img.width(), m.x_max * k + margin + 1), std::min(img.height(), m.y_max * k + margin + 1)};
-      // Merge with every region it overlaps, repeatedly, until it overlaps none.
-      for (bool merged = true; merged;) {
-        merged = false;
-        for (std::size_t j = 0; j < regions_.size(); ++j) {
-          const Region& o = regions_[j];
-          if (o.x0 < r.x1 && r.x0 < o.x1 && o.y0 < r.y1 && r.y0 < o.y1) {
-            r = {std::min(r.x0, o.x0), std::min(r.y0, o.y0), std::max(r.x1, o.x1), std::max(r.y1, o.y1)};
-            regions_[j] = regions_.back();
-            regions_.pop_back();
-            merged = true;
-            break;
-          }
+      add_region({std::max(0, m.x_min * k - margin), std::max(0, m.y_min * k - margin),
+                  std::min(img.width(), m.x_max * k + margin + 1), std::min(img.height(), m.y_max * k + margin + 1)});
+    }
+    sort_regions();
+  }
+
+  // Adds a region to regions_, merged with every region it overlaps, repeatedly, until it
+  // overlaps none: no blob is found twice.
+  void add_region(Region r) {
+    for (bool merged = true; merged;) {
+      merged = false;
+      for (std::size_t j = 0; j < regions_.size(); ++j) {
+        const Region& o = regions_[j];
+        if (o.x0 < r.x1 && r.x0 < o.x1 && o.y0 < r.y1 && r.y0 < o.y1) {
+          r = {std::min(r.x0, o.x0), std::min(r.y0, o.y0), std::max(r.x1, o.x1), std::max(r.y1, o.y1)};
+          regions_[j] = regions_.back();
+          regions_.pop_back();
+          merged = true;
+          break;
         }
       }
-      regions_.push_back(r);
     }
-    // Raster order, so that blobs come out in the same order as from a full pass.
+    regions_.push_back(r);
+  }
+  // Raster order, so that blobs come out in the same order as from a full pass.
+  void sort_regions() {
     std::sort(regions_.begin(), regions_.end(),
               [](const Region& a, const Region& b) { return a.y0 != b.y0 ? a.y0 < b.y0 : a.x0 < b.x0; });
+  }
+  template <class RowRuns>
+  void scan_regions(RowRuns&& row_runs, BlobObservations& out) {
+    for (std::size_t i = 0; i < regions_.size(); ++i) {
+      const Region r = regions_[i];
+      scan(r.x0, r.y0, r.x1, r.y1, row_runs);
+      emit_blobs(out);
+    }
   }
 
   // Variances along the major and minor axes of a component's moment ellipse.

@@ -10,8 +10,12 @@
 // the tool and the camera worked out by otrack:
 //
 //   auto tracker = source | otrack::HsvThreshold{tool.spheres.color}
-//                | otrack::Blobs{otrack::sphere_blob_limits(tool, camera)}
+//                | otrack::WindowedBlobs{otrack::sphere_blob_limits(tool, camera), tool, camera}
 //                | otrack::SpherePose{tool, camera} | otrack::Kalman{};
+//
+// WindowedBlobs is Blobs that, while Kalman predicts the tool, reads only a window around
+// each sphere (markers/sphere_windows.hpp); `windows.enabled = false` searches every frame
+// whole.
 
 #include <algorithm>
 #include <cmath>
@@ -26,6 +30,7 @@
 #include <otrack/core/tool.hpp>
 #include <otrack/filter/kalman.hpp>
 #include <otrack/markers/blobs.hpp>
+#include <otrack/markers/sphere_windows.hpp>
 #include <otrack/methods/working_range.hpp>
 #include <otrack/pose/sphere_pose.hpp>
 #include <otrack/threshold/hsv_threshold.hpp>
@@ -58,9 +63,11 @@ struct SphereMethodOptions {
   // The pose stage's other settings; its min/max_depth_mm are taken from `range`.
   SpherePoseOptions pose{};
   KalmanOptions filter{};
+  SphereWindowOptions windows{};  // search windows while tracking (enabled by default)
 };
 
-// HsvThreshold | Blobs (fused with it) | SpherePose | Kalman after `source`.
+// HsvThreshold | WindowedBlobs (fused with it, windows from Kalman's prediction) | SpherePose
+// | Kalman after `source`.
 template <Source S>
 auto sphere_tracker(S source, const CameraModel& camera, const Tool& tool, SphereMethodOptions options = {}) {
   if (tool.kind != MarkerKind::spheres)
@@ -69,7 +76,8 @@ auto sphere_tracker(S source, const CameraModel& camera, const Tool& tool, Spher
   SpherePoseOptions pose = options.pose;
   pose.min_depth_mm = options.range.min_mm;
   pose.max_depth_mm = options.range.max_mm;
-  return std::move(source) | HsvThreshold{tool.spheres.color} | Blobs{sphere_blob_limits(tool, camera, pose)} |
+  return std::move(source) | HsvThreshold{tool.spheres.color} |
+         WindowedBlobs{sphere_blob_limits(tool, camera, pose), tool, camera, options.windows} |
          SpherePose{tool, camera, pose} | Kalman{options.filter};
 }
 
