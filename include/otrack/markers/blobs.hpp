@@ -92,18 +92,25 @@ class Blobs {
     return out;
   }
 
-  // Fused, reading only the given regions (search windows: markers/sphere_windows.hpp), at
-  // full resolution: the same blobs as a pass over the whole frame for every blob wholly
-  // inside a region. Regions are clipped to the frame and merged where they overlap.
+  // Fused, reading only the given regions (search windows: markers/sphere_windows.hpp), as
+  // the whole-frame pass reads the frame (the coarse grid first, with `decimation`): the
+  // same blobs as that pass for every blob wholly inside a region. Regions are clipped to
+  // the frame and merged where they overlap.
   template <PixelFormat F, PixelClassifier<F> Threshold>
   BlobObservations process_fused_in(const Frame<F>& frame, const Threshold& threshold, const std::vector<Region>& regions) {
     const auto& img = frame.image;
     BlobObservations out;
     out.stamp = frame.stamp;
+    windows_.clear();
     regions_.clear();
     for (Region r : regions) {
       r = {std::max(0, r.x0), std::max(0, r.y0), std::min(img.width(), r.x1), std::min(img.height(), r.y1)};
       if (r.x0 < r.x1 && r.y0 < r.y1) add_region(r);
+    }
+    if (const int k = limits_.decimation; k > 1) {
+      windows_.swap(regions_);  // the merged windows; the coarse pass fills regions_ anew
+      regions_.clear();
+      for (const Region& w : windows_) find_regions_in(img, threshold, k, w);
     }
     sort_regions();
     scan_regions(
@@ -233,11 +240,21 @@ class Blobs {
   // regions are merged, so no blob is found twice.
   template <PixelFormat F, class Threshold>
   void find_regions(const ImageView<F>& img, const Threshold& threshold, int k) {
-    const int gw = (img.width() + k - 1) / k, gh = (img.height() + k - 1) / k;
+    regions_.clear();
+    find_regions_in(img, threshold, k, {0, 0, img.width(), img.height()});
+    sort_regions();
+  }
+
+  // The coarse pass over one area of the frame (the whole frame, or a search window): adds
+  // its regions to regions_.
+  template <PixelFormat F, class Threshold>
+  void find_regions_in(const ImageView<F>& img, const Threshold& threshold, int k, Region area) {
+    const int ox = area.x0, oy = area.y0;
+    const int gw = (area.x1 - ox + k - 1) / k, gh = (area.y1 - oy + k - 1) / k;
     grid_.resize(static_cast<std::size_t>(gw) * static_cast<std::size_t>(gh));
     for (int gy = 0; gy < gh; ++gy) {
-      if ((gy + 1) * k < img.height()) prefetch_row(img.row((gy + 1) * k), 0, img.width() * F::kChannels);
-      const std::uint8_t* row = img.row(gy * k);
+      if (oy + (gy + 1) * k < area.y1) prefetch_row(img.row(oy + (gy + 1) * k), ox * F::kChannels, area.x1 * F::kChannels);
+      const std::uint8_t* row = img.row(oy + gy * k) + ox * F::kChannels;
       Cls* g = grid_.data() + static_cast<std::size_t>(gy) * static_cast<std::size_t>(gw);
       for (int gx = 0; gx < gw; ++gx) g[gx] = threshold.classify(row + gx * k * F::kChannels) ? Cls::in : Cls::out;
     }
@@ -245,7 +262,6 @@ class Blobs {
       const Cls* g = grid_.data() + static_cast<std::size_t>(y) * static_cast<std::size_t>(gw);
       find_runs(x0, x1, [g](int x) { return g[x] == Cls::in; }, emit);
     });
-    regions_.clear();
     const int margin = k + 1;
     for (std::size_t i = 0; i < runs_.size(); ++i) {
       if (runs_[i].parent != static_cast<int>(i)) continue;
@@ -261,10 +277,9 @@ class Blobs {
       // Clearly no ellipse already on the grid (a square patch of marker colour): sampled
       // ellipses 6+ cells across stay within 4/3 + 0.02, squares reach 1.4 (docs/results.md).
       if (cells >= kKurtosisCells && kurtosis_of(m) > limits_.max_kurtosis + kGridKurtosisSlack) continue;
-      add_region({std::max(0, m.x_min * k - margin), std::max(0, m.y_min * k - margin),
-                  std::min(img.width(), m.x_max * k + margin + 1), std::min(img.height(), m.y_max * k + margin + 1)});
+      add_region({std::max(0, ox + m.x_min * k - margin), std::max(0, oy + m.y_min * k - margin),
+                  std::min(img.width(), ox + m.x_max * k + margin + 1), std::min(img.height(), oy + m.y_max * k + margin + 1)});
     }
-    sort_regions();
   }
 
   // Adds a region to regions_, merged with every region it overlaps, repeatedly, until it
@@ -360,6 +375,7 @@ class Blobs {
   std::vector<Moments> moments_;
   std::vector<Cls> grid_;
   std::vector<Region> regions_;
+  std::vector<Region> windows_;  // process_fused_in's merged windows
 };
 static_assert(MarkerExtractor<Blobs, MaskFrame>);
 static_assert(!std::is_polymorphic_v<Blobs>);
