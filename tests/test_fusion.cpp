@@ -8,6 +8,9 @@
 #include <optional>
 #include <vector>
 
+#include <opencv2/core.hpp>
+
+#include <otrack/core/pipeline.hpp>
 #include <otrack/fusion/product_of_experts.hpp>
 
 TEST_CASE("PoTE Fig. 3: two experts fuse to mean [250, 272.5] and variance diag(8.33, 12.5)") {
@@ -83,6 +86,45 @@ TEST_CASE("poses fuse in the tangent space of SE(3): the information-weighted mi
 
   const std::array<otrack::ToolPose, 1> none{otrack::ToolPose::lost({}, otrack::LostReason::no_markers)};
   CHECK_FALSE(otrack::fuse_poses(none));
+}
+
+namespace {
+struct Step {  // the frame number, as the experts' input
+  int process(const otrack::GrayFrame& f) const { return static_cast<int>(f.stamp.sequence); }
+};
+struct Frames {
+  std::optional<otrack::GrayFrame> next() {
+    if (n == 3) return std::nullopt;
+    otrack::GrayFrame f{otrack::ImageView<otrack::Gray8>::from(image), {}};
+    f.stamp.sequence = static_cast<std::uint64_t>(n++);
+    return f;
+  }
+  int n = 0;
+  cv::Mat image = cv::Mat(2, 2, CV_8UC1, cv::Scalar(0));
+};
+// Fig. 3's two experts; the second abstains on odd frames (a detector below its threshold).
+struct Left {
+  std::optional<otrack::Gaussian2> process(const int&) const {
+    return otrack::box_gaussian({.x = 195, .y = 195, .w = 100, .h = 150});
+  }
+};
+struct Right {
+  std::optional<otrack::Gaussian2> process(const int& frame) const {
+    if (frame % 2 == 1) return std::nullopt;
+    return otrack::box_gaussian({.x = 205, .y = 200, .w = 100, .h = 150});
+  }
+};
+}  // namespace
+
+TEST_CASE("in a pipeline: Experts, then ProductOfExperts over those that answered this frame") {
+  std::vector<double> x;
+  auto p = otrack::make_pipeline(Frames{}, Step{}, otrack::Experts<Left, Right>{Left{}, Right{}},
+                                 otrack::ProductOfExperts{});
+  p.run([&](const std::optional<otrack::Gaussian2>& g) { x.push_back(g ? g->mean.x() : -1.0); });
+  REQUIRE(x.size() == 3);
+  CHECK(x[0] == Approx(250.0));  // both: Fig. 3's fused mean
+  CHECK(x[1] == Approx(245.0));  // the right expert abstained: the left one alone
+  CHECK(x[2] == Approx(250.0));
 }
 
 TEST_CASE("IoU: the PASCAL overlap of two boxes") {

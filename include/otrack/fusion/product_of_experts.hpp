@@ -21,6 +21,7 @@
 #include <Eigen/Geometry>
 
 #include <otrack/core/box.hpp>
+#include <otrack/core/branches.hpp>
 #include <otrack/core/pose.hpp>
 #include <otrack/core/se3.hpp>
 
@@ -138,5 +139,17 @@ inline std::optional<ToolPose> fuse_poses(std::span<const ToolPose> poses, int i
     }
   return ToolPose::tracked_pose(first->stamp, T, tip_tool, markers, rms, covariance);
 }
+
+// The fan-in stage after otrack::Experts (core/branches.hpp): the product of the Gaussians
+// of the experts that answered this frame; nothing when none did.
+//
+//   auto tracker = source | otrack::Experts<KltBox, FlowBox, Detector>{klt, flow, detector}
+//                | otrack::ProductOfExperts{};          // std::optional<Gaussian2> per frame
+struct ProductOfExperts {
+  template <int D, std::size_t N>
+  std::optional<Gaussian<D>> process(const ExpertAnswers<Gaussian<D>, N>& a) const {
+    return product_of_experts<D>(std::span<const Gaussian<D>>(a.answers.begin(), a.answers.size()));
+  }
+};
 
 }  // namespace otrack
