@@ -16,38 +16,12 @@
 
 #include <igtlMessageHeader.h>
 
-#include <otrack/filter/kalman.hpp>
 #include <otrack/igtl.hpp>
-#include <otrack/markers/blobs.hpp>
-#include <otrack/methods/sphere_method.hpp>
-#include <otrack/pose/sphere_pose.hpp>
-#include <otrack/sources/memory_source.hpp>
-#include <otrack/synth/presets.hpp>
-#include <otrack/synth/synthetic_source.hpp>
-#include <otrack/threshold/hsv_threshold.hpp>
 
 #include "row_times.hpp"
+#include "sphere_frames.hpp"
 
 namespace {
-
-const otrack::SceneConfig& scene() {
-  static const otrack::SceneConfig s = [] {
-    otrack::SceneConfig c = otrack::scene_preset("spheres");
-    c.frame_count = 16;
-    return c;
-  }();
-  return s;
-}
-
-const std::vector<cv::Mat>& frames() {
-  static const std::vector<cv::Mat> f = [] {
-    std::vector<cv::Mat> v;
-    otrack::SyntheticSource source(scene());
-    while (auto frame = source.next()) v.push_back(frame->image.mat().clone());
-    return v;
-  }();
-  return f;
-}
 
 // A receiver on loopback that reads every message with libopenigtlink and counts the tool's
 // TRANSFORMs, until the stream ends.
@@ -93,29 +67,9 @@ void wait_connected(const otrack::IgtlSink& sink) {
   while (sink.stats().connections == 0) std::this_thread::sleep_for(std::chrono::milliseconds(5));
 }
 
-template <class Pipeline>
-void run_frames(benchmark::State& state, Pipeline& pipeline) {
-  auto& f = const_cast<std::vector<cv::Mat>&>(frames());
-  std::uint64_t i = 0, tracked = 0;
-  for (auto _ : state) {
-    otrack::BgrFrame frame{otrack::ImageView<otrack::Bgr8>::from(f[i % f.size()]), {}};
-    frame.stamp.sequence = i;
-    frame.stamp.timestamp = static_cast<double>(i++) / scene().fps;
-    pipeline.process(frame, [&](const otrack::ToolPose& p) { tracked += p.tracked() ? 1 : 0; });
-  }
-  state.counters["tracked_%"] = 100.0 * static_cast<double>(tracked) / static_cast<double>(std::max<std::uint64_t>(i, 1));
-}
-
-auto method() {
-  const auto& tool = scene().tools[0];
-  const auto& cam = scene().rig[0];
-  return otrack::MemorySource<otrack::Bgr8>(frames()) | otrack::HsvThreshold{tool.spheres.color} |
-         otrack::Blobs{otrack::sphere_blob_limits(tool, cam)} | otrack::SpherePose{tool, cam} | otrack::Kalman{};
-}
-
 void BM_Plain(benchmark::State& state) {
-  auto p = method();
-  run_frames(state, p);
+  auto p = otrack_bench::sphere_method();
+  otrack_bench::run_sphere_frames(state, p);
 }
 
 void BM_WithIgtlSink(benchmark::State& state) {
@@ -123,8 +77,8 @@ void BM_WithIgtlSink(benchmark::State& state) {
   otrack::IgtlSink sink("stylus", server_on(port));
   Receiver receiver(port);
   wait_connected(sink);
-  auto p = method() | std::move(sink);
-  run_frames(state, p);
+  auto p = otrack_bench::sphere_method() | std::move(sink);
+  otrack_bench::run_sphere_frames(state, p);
   const auto st = p.template stage<otrack::IgtlSink>().stats();
   p.template stage<otrack::IgtlSink>().finalize();
   state.counters["sent_%"] = 100.0 * static_cast<double>(st.sent) / static_cast<double>(std::max<std::uint64_t>(st.frames, 1));
@@ -133,8 +87,8 @@ void BM_WithIgtlSink(benchmark::State& state) {
 
 // The sink's own part: queue and sender thread, nobody connected (nothing sent).
 void BM_WithIgtlSinkNoReceiver(benchmark::State& state) {
-  auto p = method() | otrack::IgtlSink("stylus", server_on(18944 + 9));
-  run_frames(state, p);
+  auto p = otrack_bench::sphere_method() | otrack::IgtlSink("stylus", server_on(18944 + 9));
+  otrack_bench::run_sphere_frames(state, p);
 }
 
 void BM_Stream1kHz(benchmark::State& state) {

@@ -91,6 +91,25 @@ TEST_CASE("no heap allocation per frame after warm-up: the whole sphere method")
   REQUIRE(allocations == 0);
 }
 
+TEST_CASE("no heap allocation per frame after warm-up: sphere_tracker, with its search windows") {
+  otrack::SceneConfig scene = otrack::scene_preset("spheres");
+  scene.frame_count = 12;
+  std::vector<cv::Mat> frames;
+  otrack::SyntheticSource source(scene);
+  while (auto f = source.next()) frames.push_back(f->image.mat().clone());
+  auto p = otrack::sphere_tracker(otrack::MemorySource<otrack::Bgr8>(frames, scene.fps, 0), scene.rig[0], scene.tools[0]);
+  std::size_t tracked = 0;
+  p.run([&](const otrack::ToolPose& pose) { tracked += pose.tracked(); }, {.max_frames = 12});
+  const auto windowed_before = p.stage<otrack::WindowedBlobs>().window_frames();
+  const long before = g_allocations.load();
+  // The frames loop: windows while the motion goes on, the whole frame where it jumps back.
+  p.run([&](const otrack::ToolPose& pose) { tracked += pose.tracked(); }, {.max_frames = 48});
+  const long allocations = g_allocations.load() - before;
+  REQUIRE(tracked == 60);
+  REQUIRE(p.stage<otrack::WindowedBlobs>().window_frames() - windowed_before >= 40);
+  REQUIRE(allocations == 0);
+}
+
 // The planar method's feedback path is otrack's own and allocates nothing: the predictions
 // (Kalman's, the pose stage's TrackState) and the search window made from them. Its
 // detector and IPPE_SQUARE are OpenCV's (cv::aruco::detectMarkers, cv::solvePnPGeneric),

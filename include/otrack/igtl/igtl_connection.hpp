@@ -45,6 +45,14 @@ struct IgtlEndpoint {
 
 namespace detail {
 
+// Closes a socket that could not be set up, keeping the errno of the call that failed; -1.
+inline int fail_closing(int fd) {
+  const int saved = errno;
+  ::close(fd);
+  errno = saved;
+  return -1;
+}
+
 // libopenigtlink 1.11 ends a socket with shutdown() and never close(): every connection
 // leaks a descriptor, and a server's port stays bound after CloseSocket(), so that no one
 // can listen there again. otrack's sockets are these two subclasses, which close what they
@@ -70,10 +78,7 @@ class StreamSocket : public igtl::ClientSocket {
     tv.tv_sec = static_cast<decltype(tv.tv_sec)>(us / 1000000);
     tv.tv_usec = static_cast<decltype(tv.tv_usec)>(us % 1000000);
     if (::setsockopt(fd, SOL_SOCKET, SO_SNDTIMEO, &tv, sizeof tv) != 0 || Connect(fd, host, port) != 0) {
-      const int saved = errno;
-      ::close(fd);
-      errno = saved;
-      return -1;
+      return fail_closing(fd);
     }
     m_SocketDescriptor = fd;
     return 0;
@@ -151,10 +156,7 @@ class Listener : public igtl::ServerSocket {
     const int on = 1;
     if (::setsockopt(fd, SOL_SOCKET, SO_REUSEADDR, &on, sizeof on) != 0 || BindSocket(fd, port) != 0 ||
         Listen(fd) != 0) {
-      const int saved = errno;
-      ::close(fd);
-      errno = saved;
-      return -1;
+      return fail_closing(fd);
     }
     m_SocketDescriptor = fd;
     return 0;

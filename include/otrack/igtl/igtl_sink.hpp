@@ -6,9 +6,11 @@
 //   auto tracker = otrack::sphere_tracker(source, camera, tool)
 //                | otrack::IgtlSink(tool.name, {.endpoint = {.role = otrack::IgtlRole::server}});
 //
-// The frame loop only copies the pose into a bounded queue (no allocation, no system call
-// but a wake-up); a sender thread of its own packs and sends, so that a slow, absent or
-// vanishing receiver never stalls tracking. When the queue is full the oldest pose is
+// The frame loop only copies the pose into a bounded queue (no allocation, no system call:
+// the sender looks every millisecond rather than being woken, since a wake-up per frame cost
+// a few percent of a 0.4 ms frame on this project's VMs); a sender thread of its own packs
+// and sends, so that a slow, absent or vanishing receiver never stalls tracking. A pose
+// leaves at most about a millisecond after the frame. When the queue is full the oldest pose is
 // dropped and counted: a navigation display wants the newest pose, not a backlog. (The
 // thread is for blocking socket I/O, which must not hold one of oneTBB's workers.)
 // docs/igtl.md: names, protocol version, what receivers get when the tool is lost.
@@ -84,19 +86,14 @@ class IgtlSink {
       s.lost_not_sent.fetch_add(1, std::memory_order_relaxed);
       return;
     }
-    bool wake = false;
-    {
-      std::lock_guard lock(s.mutex);
-      if (s.count == s.queue.size()) {  // the receivers fell behind: the oldest pose goes
-        s.head = (s.head + 1) % s.queue.size();
-        --s.count;
-        s.dropped.fetch_add(1, std::memory_order_relaxed);
-      }
-      s.queue[(s.head + s.count) % s.queue.size()] = pose;
-      ++s.count;
-      wake = s.waiting;
+    std::lock_guard lock(s.mutex);
+    if (s.count == s.queue.size()) {  // the receivers fell behind: the oldest pose goes
+      s.head = (s.head + 1) % s.queue.size();
+      --s.count;
+      s.dropped.fetch_add(1, std::memory_order_relaxed);
     }
-    if (wake) s.ready.notify_one();
+    s.queue[(s.head + s.count) % s.queue.size()] = pose;
+    ++s.count;
   }
 
   // Sends what is queued to the receivers connected now (each send bounded by the
@@ -148,10 +145,8 @@ class IgtlSink {
         bool stop = false;
         {
           std::unique_lock lock(mutex);
-          waiting = true;
-          // Wakes for a pose, or every 20 ms to take in receivers and retry connections.
-          ready.wait_for(lock, std::chrono::milliseconds(20), [&] { return count > 0 || stopping; });
-          waiting = false;
+          // Looks every millisecond (consume() does not wake it); finalize() does wake it.
+          ready.wait_for(lock, std::chrono::milliseconds(1), [&] { return count > 0 || stopping; });
           stop = stopping;
           if (count > 0) {
             pose = queue[head];
@@ -183,7 +178,6 @@ class IgtlSink {
     std::vector<ToolPose> queue;  // a ring of max_queued poses: head, count
     std::size_t head = 0;
     std::size_t count = 0;
-    bool waiting = false;
     bool stopping = false;
     std::atomic<std::uint64_t> frames{0}, sent{0}, no_receiver{0}, dropped{0}, lost_not_sent{0};
     std::atomic<std::size_t> connections{0}, disconnects{0};
