@@ -71,12 +71,20 @@ TEST_CASE("no heap allocation per frame after warm-up: unfused, the mask is reus
   REQUIRE(allocations == 0);
 }
 
-TEST_CASE("no heap allocation per frame after warm-up: the whole sphere method") {
-  otrack::SceneConfig scene = otrack::scene_preset("spheres");
-  scene.frame_count = 12;
+namespace {
+// A scene's frames, rendered before anything is counted.
+std::vector<cv::Mat> sphere_frames(const otrack::SceneConfig& scene) {
   std::vector<cv::Mat> frames;
   otrack::SyntheticSource source(scene);
   while (auto f = source.next()) frames.push_back(f->image.mat().clone());
+  return frames;
+}
+}  // namespace
+
+TEST_CASE("no heap allocation per frame after warm-up: the whole sphere method") {
+  otrack::SceneConfig scene = otrack::scene_preset("spheres");
+  scene.frame_count = 12;
+  const std::vector<cv::Mat> frames = sphere_frames(scene);
   const auto& tool = scene.tools[0];
   const auto& cam = scene.rig[0];
   auto p = otrack::MemorySource<otrack::Bgr8>(frames, scene.fps, 0) | otrack::HsvThreshold{tool.spheres.color} |
@@ -94,9 +102,7 @@ TEST_CASE("no heap allocation per frame after warm-up: the whole sphere method")
 TEST_CASE("no heap allocation per frame after warm-up: sphere_tracker, with its search windows") {
   otrack::SceneConfig scene = otrack::scene_preset("spheres");
   scene.frame_count = 12;
-  std::vector<cv::Mat> frames;
-  otrack::SyntheticSource source(scene);
-  while (auto f = source.next()) frames.push_back(f->image.mat().clone());
+  const std::vector<cv::Mat> frames = sphere_frames(scene);
   auto p = otrack::sphere_tracker(otrack::MemorySource<otrack::Bgr8>(frames, scene.fps, 0), scene.rig[0], scene.tools[0]);
   std::size_t tracked = 0;
   p.run([&](const otrack::ToolPose& pose) { tracked += pose.tracked(); }, {.max_frames = 12});

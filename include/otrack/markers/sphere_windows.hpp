@@ -129,7 +129,7 @@ class WindowedBlobs {
 
   template <PixelFormat F, PixelClassifier<F> Threshold, Predictor P>
   BlobObservations process_fused(const Frame<F>& frame, const Threshold& threshold, const P& predictor) {
-    if (!frame.image.empty()) {
+    if (windows_.options().enabled && !frame.image.empty()) {  // off: not even a prediction
       const auto prediction = predictor.predict(frame.stamp.timestamp);
       if (prediction && windows_.predict(*prediction, frame.image.width(), frame.image.height())) {
         BlobObservations out = blobs_.process_fused_in(frame, threshold, windows_.windows());
