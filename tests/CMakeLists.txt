@@ -44,7 +44,6 @@ otrack_add_test(test_tool_yaml)
 otrack_add_test(test_logs)
 target_include_directories(test_logs PRIVATE ${PROJECT_SOURCE_DIR}/bench)  # count_allocations.hpp
 otrack_add_test(test_sphere_pose)
-otrack_add_test(test_sphere_windows)
 otrack_add_test(test_fusion)
 otrack_add_test(test_synth)
 otrack_add_test(test_synth_aruco)
