@@ -6,8 +6,9 @@
 //   auto tracker = otrack::sphere_tracker(source, camera, tool)
 //                | otrack::IgtlSink(tool.name, {.endpoint = {.role = otrack::IgtlRole::server}});
 //
-// The frame loop only copies the pose into a bounded queue (no allocation, no system call:
-// the sender looks every millisecond rather than being woken, since a wake-up per frame cost
+// The frame loop only copies the pose into a bounded queue under a mutex (no allocation,
+// and no system call unless the sender holds the mutex that instant: the sender looks every
+// millisecond rather than being woken, since a wake-up per frame cost
 // a few percent of a 0.4 ms frame on this project's VMs); a sender thread of its own packs
 // and sends, so that a slow, absent or vanishing receiver never stalls tracking. A pose
 // leaves at most about a millisecond after the frame. When the queue is full the oldest pose is

@@ -73,14 +73,7 @@ class Blobs {
     const auto& img = frame.image;
     BlobObservations out;
     out.stamp = frame.stamp;
-    auto classify = [&](int y, int x0, int x1, auto&& emit) {
-      // A region's rows are short and a frame's stride apart, too short for the hardware
-      // prefetcher to follow; asking for a row a few ahead hides the memory latency that
-      // otherwise dominates the region scan.
-      if (y + kPrefetchRows < img.height()) prefetch_row(img.row(y + kPrefetchRows), x0 * F::kChannels, x1 * F::kChannels);
-      const std::uint8_t* row = img.row(y);
-      find_runs(x0, x1, [row, &threshold](int x) { return threshold.classify(row + x * F::kChannels); }, emit);
-    };
+    const auto classify = classified_runs(img, threshold);
     const int k = limits_.decimation;
     if (k == 1) {
       scan(0, 0, img.width(), img.height(), classify);
@@ -113,16 +106,24 @@ class Blobs {
       for (const Region& w : windows_) find_regions_in(img, threshold, k, w);
     }
     sort_regions();
-    scan_regions(
-        [&](int y, int x0, int x1, auto&& emit) {
-          const std::uint8_t* row = img.row(y);
-          find_runs(x0, x1, [row, &threshold](int x) { return threshold.classify(row + x * F::kChannels); }, emit);
-        },
-        out);
+    scan_regions(classified_runs(img, threshold), out);
     return out;
   }
 
  private:
+  // The runs of row y in [x0, x1) as the thresholder classifies its pixels, for scan().
+  template <PixelFormat F, class Threshold>
+  static auto classified_runs(const ImageView<F>& img, const Threshold& threshold) {
+    return [&img, &threshold](int y, int x0, int x1, auto&& emit) {
+      // A region's rows are short and a frame's stride apart, too short for the hardware
+      // prefetcher to follow; asking for a row a few ahead hides the memory latency that
+      // otherwise dominates the region scan.
+      if (y + kPrefetchRows < img.height()) prefetch_row(img.row(y + kPrefetchRows), x0 * F::kChannels, x1 * F::kChannels);
+      const std::uint8_t* row = img.row(y);
+      find_runs(x0, x1, [row, &threshold](int x) { return threshold.classify(row + x * F::kChannels); }, emit);
+    };
+  }
+
   struct Run {
     int x0, x1, y;  // x1 inclusive
     int parent;

@@ -1,7 +1,8 @@
 #pragma once
 // Search windows for a tracked tool's spheres: the fused threshold + blob pass reads only
-// the image around where each sphere is expected, so that while the tool is tracked the
-// cost of a frame no longer depends on its size.
+// the image around where each sphere is expected, so that while the tool is tracked its
+// coarse pass no longer covers the whole frame (the spheres' own pixels are still all read,
+// for exact moments: docs/results.md, "Sphere search windows", for what that saves).
 //
 // From the prediction (feedback: core/prediction.hpp, the Kalman filter's), each sphere
 // centre is projected; its window is the sphere's predicted disc (1.5x its radius, for
@@ -26,6 +27,7 @@
 #include <otrack/core/concepts.hpp>
 #include <otrack/core/observations.hpp>
 #include <otrack/core/prediction.hpp>
+#include <otrack/core/se3.hpp>
 #include <otrack/core/tool.hpp>
 #include <otrack/markers/blobs.hpp>
 
@@ -65,12 +67,9 @@ class SphereWindows {
         // about the tool origin) moves it by -[R p]x dr.
         Eigen::Matrix<double, 2, 3> Jp;
         Jp << fx / X.z(), 0.0, -fx * X.x() / (X.z() * X.z()), 0.0, fy / X.z(), -fy * X.y() / (X.z() * X.z());
-        const Eigen::Vector3d Rp = R * point;
-        Eigen::Matrix3d skew;
-        skew << 0.0, -Rp.z(), Rp.y(), Rp.z(), 0.0, -Rp.x(), -Rp.y(), Rp.x(), 0.0;
         Eigen::Matrix<double, 2, 6> J;
         J.leftCols<3>() = Jp;
-        J.rightCols<3>() = -Jp * skew;
+        J.rightCols<3>() = -Jp * skew(R * point);
         const Eigen::Matrix2d S = J * p.covariance * J.transpose();
         sx = options_.sigmas * std::sqrt(std::max(0.0, S(0, 0)));
         sy = options_.sigmas * std::sqrt(std::max(0.0, S(1, 1)));
