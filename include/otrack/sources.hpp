@@ -2,4 +2,5 @@
 // Frame sources: memory, recordings.
 
 #include <otrack/sources/memory_source.hpp>
+#include <otrack/sources/rig_source.hpp>
 #include <otrack/sources/video_source.hpp>

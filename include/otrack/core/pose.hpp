@@ -5,6 +5,7 @@
 // p_camera = T_camera_tool * p_tool. Lengths in millimetres.
 
 #include <cstdint>
+#include <limits>
 #include <string_view>
 
 #include <Eigen/Core>
@@ -53,6 +54,12 @@ struct ToolPose {
   double rms_reprojection_px = 0.0;
   int markers_used = 0;
   LostReason lost_reason = LostReason::no_markers;
+  // A rig's pose (multiview/rig_spheres.hpp): the cameras that saw the markers used, the
+  // fiducial registration error, and the tip's expected error (Fitzpatrick's TRE). Zero
+  // cameras and NaN for a single camera's pose.
+  int cameras = 0;
+  double fre_mm = std::numeric_limits<double>::quiet_NaN();
+  double tip_error_expected_mm = std::numeric_limits<double>::quiet_NaN();
 
   [[nodiscard]] bool tracked() const { return lost_reason == LostReason::none; }
 

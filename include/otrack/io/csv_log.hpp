@@ -10,8 +10,16 @@
 // reprojection columns are empty (there is no pose to report), `markers` is the count the
 // pose carries, and latency_us is the time from the frame's arrival to this row (empty if the
 // frame carries no arrival time). Rows are flushed to the file at least once a second.
+//
+// A rig's log (CsvColumns::rig) has three more columns at the end,
+//
+//   ...,latency_us,cameras,fre_mm,tip_error_expected_mm
+//
+// the cameras that saw the markers used, the fiducial registration error and the tip's
+// expected error (multiview/rig_spheres.hpp); the last two are empty in a lost row.
 
 #include <chrono>
+#include <cstdint>
 #include <cstdio>
 #include <filesystem>
 #include <type_traits>
@@ -26,15 +34,20 @@
 
 namespace otrack {
 
+enum class CsvColumns : std::uint8_t { single_camera, rig };
+
 class CsvLog {
  public:
   static constexpr const char* kHeader =
       "frame,timestamp,status,tx,ty,tz,qx,qy,qz,qw,tip_x,tip_y,tip_z,markers,reprojection_px,latency_us";
+  static constexpr const char* kRigColumns = ",cameras,fre_mm,tip_error_expected_mm";
 
   // Opens (truncates) the file and writes the header; throws FileError if it cannot.
-  explicit CsvLog(const std::filesystem::path& path) : out_(path) {
+  explicit CsvLog(const std::filesystem::path& path, CsvColumns columns = CsvColumns::single_camera)
+      : out_(path), rig_(columns == CsvColumns::rig) {
     std::FILE* f = out_.get(kName);
     out_.check(std::fputs(kHeader, f));
+    if (rig_) out_.check(std::fputs(kRigColumns, f));
     out_.check(std::fputc('\n', f));
   }
 
@@ -58,12 +71,17 @@ class CsvLog {
     } else {
       out_.check(std::fprintf(f, ",,,,,,,,,,%d,,", pose.markers_used));
     }
-    if (pose.stamp.arrival == std::chrono::steady_clock::time_point{}) {
-      out_.check(std::fputc('\n', f));
-    } else {
+    if (pose.stamp.arrival != std::chrono::steady_clock::time_point{}) {
       const auto us = std::chrono::duration_cast<std::chrono::microseconds>(now - pose.stamp.arrival).count();
-      out_.check(std::fprintf(f, "%lld\n", static_cast<long long>(us)));
+      out_.check(std::fprintf(f, "%lld", static_cast<long long>(us)));
     }
+    if (rig_) {
+      if (tracked)
+        out_.check(std::fprintf(f, ",%d,%.5f,%.5f", pose.cameras, pose.fre_mm, pose.tip_error_expected_mm));
+      else
+        out_.check(std::fprintf(f, ",%d,,", pose.cameras));
+    }
+    out_.check(std::fputc('\n', f));
     out_.after_write(now);
   }
 
@@ -80,6 +98,7 @@ class CsvLog {
  private:
   static constexpr const char* kName = "otrack::CsvLog";
   detail::OutputFile out_;
+  bool rig_ = false;
 };
 static_assert(Sink<CsvLog, ToolPose>);
 static_assert(std::is_nothrow_move_constructible_v<CsvLog> && !std::is_copy_constructible_v<CsvLog>);

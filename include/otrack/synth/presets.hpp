@@ -105,10 +105,10 @@ inline SceneConfig spheres_scene() {
 }  // namespace detail
 
 inline std::vector<std::string_view> scene_preset_names() {
-  return {"spheres", "aruco", "occluded", "multi_camera"};
+  return {"spheres", "aruco", "occluded", "multi_camera", "jhu_rig"};
 }
 
-// A named scene: "spheres", "aruco", "occluded" or "multi_camera".
+// A named scene: "spheres", "aruco", "occluded", "multi_camera" or "jhu_rig".
 inline SceneConfig scene_preset(std::string_view name) {
   if (name == "spheres") return detail::spheres_scene();
   if (name == "aruco") {
@@ -145,6 +145,24 @@ inline SceneConfig scene_preset(std::string_view name) {
     // No camera sits at the rig origin: the motion stays in the middle of the common view.
     s.motion.view = {0.45, 0.28};
     s.motion.view_fill = 0.6;
+    return s;
+  }
+  if (name == "jhu_rig") {
+    // The JHU layout: four 720p cameras around a small working volume; hands come between
+    // the tool and one or two cameras at a time (each hides every marker from its camera).
+    SceneConfig s = scene_preset("multi_camera");
+    s.frame_count = 150;
+    auto hand = [](std::uint64_t begin, std::uint64_t end, int camera) {
+      Occluder o;
+      o.frames = {begin, end};
+      o.covers = 0b1111;
+      o.radius = 45.0;
+      o.standoff = 150.0;
+      o.camera = camera;
+      o.bgr = {95, 110, 150};  // skin-ish, outside the spheres' hue
+      return o;
+    };
+    s.occluders = {hand(20, 50, 0), hand(40, 70, 2), hand(85, 105, 1), hand(115, 140, 3), hand(125, 135, 0)};
     return s;
   }
   std::string names;

@@ -41,9 +41,9 @@ struct FrameRange {
 enum class OccluderShape : std::uint8_t { disc, bar };
 
 // A flat grey object held in front of some markers of one tool while `frames` last. It sits
-// on the lines from the rig origin to those markers and moves with the tool, so it keeps
-// hiding the same markers (from the reference camera; other cameras of a rig see past it
-// as the geometry says).
+// on the lines from the rig origin (or from camera `camera` of the rig: a hand in front of
+// that camera) to those markers and moves with the tool, so it keeps hiding the same
+// markers from there; other cameras of a rig see past it as the geometry says.
 struct Occluder {
   FrameRange frames;
   int tool = 0;
@@ -53,6 +53,7 @@ struct Occluder {
   double length = 0.0;     // bar: extra length beyond the covered markers, mm
   double standoff = 60.0;  // from the markers toward the rig origin, mm
   std::array<std::uint8_t, 3> bgr{120, 120, 120};
+  int camera = -1;         // the camera it hides the markers from; -1: the rig origin
 };
 
 struct MotionBlur {
@@ -247,13 +248,15 @@ inline SceneLayout scene_layout(const SceneConfig& cfg) {
 }
 
 // Places an occluder for this instant (rig frame) and appends it to g in camera frame.
+// `eye`: where (rig frame) it hides the markers from.
 inline void place_occluder(const Occluder& o, int index, const Tool& tool,
                            const Eigen::Isometry3d& T_rig_tool, const Eigen::Isometry3d& T_camera_rig,
-                           SceneGeometry& g) {
+                           const Eigen::Vector3d& eye, SceneGeometry& g) {
+  // Worked out with the eye at the origin, then moved back.
   StaticVector<Eigen::Vector3d, kMaxToolMarkers> covered;
   const std::size_t n = marker_count(tool);
   for (std::size_t i = 0; i < n && i < kMaxToolMarkers; ++i)
-    if ((o.covers >> i) & 1u) covered.push_back(T_rig_tool * marker_position(tool, i));
+    if ((o.covers >> i) & 1u) covered.push_back(T_rig_tool * marker_position(tool, i) - eye);
   if (covered.empty()) return;
   Eigen::Vector3d anchor = Eigen::Vector3d::Zero();
   for (const auto& m : covered) anchor += m;
@@ -282,7 +285,7 @@ inline void place_occluder(const Occluder& o, int index, const Tool& tool,
   p.kind = o.shape == OccluderShape::disc ? PlaneKind::disc : PlaneKind::bar;
   p.half_x = o.shape == OccluderShape::disc ? o.radius : 0.5 * span + o.radius + 0.5 * o.length;
   p.half_y = o.radius;
-  p.origin = T_camera_rig * centre;
+  p.origin = T_camera_rig * (centre + eye);
   p.ex = T_camera_rig.linear() * ex;
   p.normal = T_camera_rig.linear() * (-n_rig);
   p.ey = p.normal.cross(p.ex);
@@ -328,7 +331,12 @@ inline void scene_geometry(const SceneConfig& cfg, const SceneLayout& layout, in
     const Occluder& o = cfg.occluders[i];
     if (!o.frames.contains(frame)) continue;
     const auto k = static_cast<std::size_t>(o.tool);
-    place_occluder(o, static_cast<int>(i), cfg.tools[k], T_rig_tool[k], T_camera_rig, g);
+    const Eigen::Vector3d eye = o.camera < 0 ? Eigen::Vector3d::Zero()
+                                             : Eigen::Vector3d(cfg.rig[static_cast<std::size_t>(o.camera)]
+                                                                   .T_camera_rig()
+                                                                   .inverse()
+                                                                   .translation());
+    place_occluder(o, static_cast<int>(i), cfg.tools[k], T_rig_tool[k], T_camera_rig, eye, g);
   }
 }
 
@@ -508,6 +516,8 @@ inline void SceneConfig::validate() const {
   for (const Occluder& o : occluders)
     if (o.tool < 0 || static_cast<std::size_t>(o.tool) >= tools.size())
       fail("an occluder names a tool that is not there");
+  for (const Occluder& o : occluders)
+    if (o.camera < -1 || o.camera >= static_cast<int>(rig.size())) fail("an occluder names a camera that is not in the rig");
 }
 
 inline Trajectory SceneConfig::trajectory(std::size_t tool) const {
@@ -536,6 +546,34 @@ inline std::vector<FrameTruth> scene_truths(const SceneConfig& scene, int camera
   std::vector<FrameTruth> truths;
   truths.reserve(scene.frame_count);
   for (std::uint64_t f = 0; f < scene.frame_count; ++f) truths.push_back(scene.truth(f, camera));
+  return truths;
+}
+
+// The truth of a rig's poses (the reference camera 0's frame), where a marker counts as
+// seen when at least `min_cameras` cameras see it whole: a rig's "fully visible" frame is
+// one in which every marker can be triangulated. Partly seen: by any camera.
+inline std::vector<FrameTruth> rig_truths(const SceneConfig& scene, int min_cameras = 2) {
+  std::vector<FrameTruth> truths;
+  truths.reserve(scene.frame_count);
+  for (std::uint64_t f = 0; f < scene.frame_count; ++f) {
+    FrameTruth t = scene.truth(f, 0);
+    for (std::size_t k = 0; k < t.tools.size(); ++k) {
+      std::array<int, detail::kMaxToolMarkers> seen{};
+      std::uint32_t partly = 0;
+      for (std::size_t c = 0; c < scene.rig.size(); ++c) {
+        const ToolTruth tc = scene.truth(f, static_cast<int>(c)).tools[k];
+        partly |= tc.visible_mask | tc.partly_visible_mask;
+        for (int i = 0; i < tc.marker_count; ++i) seen[static_cast<std::size_t>(i)] += (tc.visible_mask >> i) & 1u;
+      }
+      ToolTruth& tt = t.tools[k];
+      tt.visible_mask = 0;
+      for (int i = 0; i < tt.marker_count; ++i)
+        if (seen[static_cast<std::size_t>(i)] >= min_cameras) tt.visible_mask |= 1u << i;
+      tt.partly_visible_mask = partly;
+      tt.fully_visible = tt.marker_count > 0 && tt.visible_mask == (1u << tt.marker_count) - 1u;
+    }
+    truths.push_back(t);
+  }
   return truths;
 }
 

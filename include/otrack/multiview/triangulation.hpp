@@ -1,0 +1,239 @@
+#pragma once
+// A sphere's centre from its silhouettes in two or more calibrated views.
+//
+//   SilhouetteTriangulation  the linear (DLT) solution from the undistorted blob centres,
+//                            then Levenberg-Marquardt on the reprojection error of all
+//                            views with the sphere silhouette model (pose/sphere_image.hpp:
+//                            a sphere's blob centroid is not the image of its centre);
+//                            views whose error stays out of bounds are dropped.
+//   PairwiseMidpoint         the JHU tracker's way, for comparison: for every pair of views,
+//                            the midpoint of the shortest segment between the two rays;
+//                            the centre is the mean of those midpoints.
+//
+// Both report the centre, its covariance per unit pixel noise ((J^T J)^-1 of the silhouette
+// model at the centre: times sigma_px^2 it is the centre's covariance in mm^2), and the
+// residual of every view they kept.
+
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <limits>
+
+#include <Eigen/Cholesky>
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include <otrack/core/static_vector.hpp>
+#include <otrack/multiview/rig_geometry.hpp>
+#include <otrack/pose/levenberg_marquardt.hpp>
+#include <otrack/pose/sphere_image.hpp>
+
+namespace otrack {
+
+// One camera's blob of one sphere.
+struct SphereView {
+  std::uint8_t camera = 0;
+  std::uint8_t blob = 0;                              // index in that camera's BlobObservations
+  Eigen::Vector2d centroid_px = Eigen::Vector2d::Zero();
+};
+using SphereViews = StaticVector<SphereView, kMaxRigCameras>;
+
+struct TriangulatedSphere {
+  Eigen::Vector3d centre = Eigen::Vector3d::Zero();  // rig frame, mm
+  // (J^T J)^-1 of the views' silhouette centroids: the centre's covariance per px^2 of noise.
+  Eigen::Matrix3d covariance_per_px2 = Eigen::Matrix3d::Identity();
+  SphereViews views;                                  // the views it kept
+  StaticVector<double, kMaxRigCameras> error_px;      // |model - measured| of each kept view
+  double squared_error_px2 = 0.0;                     // sum of error_px^2
+  int rejected = 0;                                   // views dropped as out of bounds
+};
+
+namespace detail {
+
+// Where camera c sees the silhouette centroid of a sphere at `centre` (rig frame).
+inline bool silhouette_centroid(const RigGeometry& rig, std::size_t c, const Eigen::Vector3d& centre, double radius,
+                                Eigen::Vector2d& px) {
+  const CameraModel& cam = rig.camera(c);
+  SphereImage s;
+  if (!sphere_image(cam, cam.T_camera_rig() * centre, radius, s)) return false;
+  px = distorted_centroid(cam, s);
+  return true;
+}
+
+// The linear least-squares point whose projections best fit the undistorted blob centres
+// (x P3 - P1, y P3 - P2 per view, P = [R | t] = T_camera_rig), in the normal equations.
+inline bool triangulate_linear(const RigGeometry& rig, const SphereViews& views, Eigen::Vector3d& X) {
+  if (views.size() < 2) return false;
+  Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d b = Eigen::Vector3d::Zero();
+  for (const SphereView& v : views) {
+    const CameraModel& cam = rig.camera(v.camera);
+    const Eigen::Vector2d n = cam.undistort(v.centroid_px);
+    const Eigen::Matrix3d& R = cam.T_camera_rig().linear();
+    const Eigen::Vector3d& t = cam.T_camera_rig().translation();
+    for (int k = 0; k < 2; ++k) {
+      const Eigen::Vector3d row = n[k] * R.row(2).transpose() - R.row(k).transpose();
+      const double rhs = t[k] - n[k] * t.z();
+      A += row * row.transpose();
+      b += row * rhs;
+    }
+  }
+  const Eigen::LDLT<Eigen::Matrix3d> ldlt(A);
+  if (ldlt.info() != Eigen::Success || ldlt.rcond() < 1e-12) return false;
+  X = ldlt.solve(b);
+  return X.allFinite();
+}
+
+// The views' silhouette centroids as a least-squares problem over the centre.
+class CentreLeastSquares {
+ public:
+  using Hessian = Eigen::Matrix3d;
+  using Gradient = Eigen::Vector3d;
+
+  CentreLeastSquares(const RigGeometry& rig, const SphereViews& views, double radius)
+      : rig_(rig), views_(views), radius_(radius) {}
+
+  bool residual(const Eigen::Vector3d& X, std::size_t v, Eigen::Vector2d& r) const {
+    Eigen::Vector2d px = Eigen::Vector2d::Zero();
+    if (!silhouette_centroid(rig_, views_[v].camera, X, radius_, px)) return false;
+    r = px - views_[v].centroid_px;
+    return true;
+  }
+  double cost(const Eigen::Vector3d& X) const {
+    double c = 0.0;
+    Eigen::Vector2d r = Eigen::Vector2d::Zero();
+    for (std::size_t v = 0; v < views_.size(); ++v) {
+      if (!residual(X, v, r)) return std::numeric_limits<double>::infinity();
+      c += r.squaredNorm();
+    }
+    return c;
+  }
+  bool linearize(const Eigen::Vector3d& X, Hessian& H, Gradient& g) const {
+    H.setZero();
+    g.setZero();
+    constexpr double h = 1e-4;  // mm
+    for (std::size_t v = 0; v < views_.size(); ++v) {
+      Eigen::Vector2d r = Eigen::Vector2d::Zero(), rp = r, rm = r;
+      if (!residual(X, v, r)) return false;
+      Eigen::Matrix<double, 2, 3> J;
+      for (int k = 0; k < 3; ++k) {
+        Eigen::Vector3d d = Eigen::Vector3d::Zero();
+        d[k] = h;
+        if (!residual(X + d, v, rp) || !residual(X - d, v, rm)) return false;
+        J.col(k) = (rp - rm) / (2.0 * h);
+      }
+      H += J.transpose() * J;
+      g += J.transpose() * r;
+    }
+    return true;
+  }
+  static Eigen::Vector3d moved(const Eigen::Vector3d& X, const Gradient& dx) { return X + dx; }
+
+ private:
+  const RigGeometry& rig_;
+  const SphereViews& views_;
+  double radius_;
+};
+
+// Fills the kept views' errors and the covariance at X; false where the model breaks.
+inline bool finish_sphere(const RigGeometry& rig, const SphereViews& views, double radius, const Eigen::Vector3d& X,
+                          TriangulatedSphere& out) {
+  const CentreLeastSquares problem(rig, views, radius);
+  Eigen::Matrix3d H;
+  Eigen::Vector3d g;
+  if (!problem.linearize(X, H, g)) return false;
+  out.centre = X;
+  out.views = views;
+  out.error_px.clear();
+  out.squared_error_px2 = 0.0;
+  for (std::size_t v = 0; v < views.size(); ++v) {
+    Eigen::Vector2d r = Eigen::Vector2d::Zero();
+    if (!problem.residual(X, v, r)) return false;
+    out.error_px.push_back(r.norm());
+    out.squared_error_px2 += r.squaredNorm();
+  }
+  out.covariance_per_px2 = (H + 1e-12 * Eigen::Matrix3d::Identity()).ldlt().solve(Eigen::Matrix3d::Identity());
+  return true;
+}
+
+}  // namespace detail
+
+struct SilhouetteTriangulation {
+  double max_view_error_px = 2.0;  // a view further than this from the refined centre is dropped
+  LevenbergMarquardtOptions solver{.max_iterations = 10};
+
+  bool operator()(const RigGeometry& rig, SphereViews views, double radius, TriangulatedSphere& out) const {
+    int rejected = 0;
+    Eigen::Vector3d X;
+    if (!detail::triangulate_linear(rig, views, X)) return false;
+    for (;;) {
+      detail::CentreLeastSquares problem(rig, views, radius);
+      Eigen::Matrix3d H;
+      if (!std::isfinite(levenberg_marquardt(X, problem, H, solver).cost)) return false;
+      if (!detail::finish_sphere(rig, views, radius, X, out)) return false;
+      // The worst view, if out of bounds, goes; with two views left, neither can be told
+      // from the other, so the sphere goes.
+      std::size_t worst = 0;
+      for (std::size_t v = 1; v < views.size(); ++v)
+        if (out.error_px[v] > out.error_px[worst]) worst = v;
+      if (out.error_px[worst] <= max_view_error_px) break;
+      if (views.size() <= 2) return false;
+      for (std::size_t v = worst; v + 1 < views.size(); ++v) views[v] = views[v + 1];
+      views.pop_back();
+      ++rejected;
+    }
+    out.rejected = rejected;
+    return true;
+  }
+};
+
+struct PairwiseMidpoint {
+  double max_view_error_px = 2.0;
+
+  bool operator()(const RigGeometry& rig, SphereViews views, double radius, TriangulatedSphere& out) const {
+    int rejected = 0;
+    for (;;) {
+      if (views.size() < 2) return false;
+      Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+      int pairs = 0;
+      for (std::size_t i = 0; i < views.size(); ++i)
+        for (std::size_t j = i + 1; j < views.size(); ++j) {
+          Eigen::Vector3d m;
+          if (!midpoint(rig, views[i], views[j], m)) continue;
+          sum += m;
+          ++pairs;
+        }
+      if (pairs == 0) return false;
+      const Eigen::Vector3d X = sum / pairs;
+      if (!detail::finish_sphere(rig, views, radius, X, out)) return false;
+      std::size_t worst = 0;
+      for (std::size_t v = 1; v < views.size(); ++v)
+        if (out.error_px[v] > out.error_px[worst]) worst = v;
+      if (out.error_px[worst] <= max_view_error_px) break;
+      if (views.size() <= 2) return false;
+      for (std::size_t v = worst; v + 1 < views.size(); ++v) views[v] = views[v + 1];
+      views.pop_back();
+      ++rejected;
+    }
+    out.rejected = rejected;
+    return true;
+  }
+
+ private:
+  // The midpoint of the closest points of the rays through two blob centres.
+  static bool midpoint(const RigGeometry& rig, const SphereView& a, const SphereView& b, Eigen::Vector3d& m) {
+    const Eigen::Vector3d oa = rig.centre(a.camera), ob = rig.centre(b.camera);
+    const Eigen::Vector3d da = rig.camera(a.camera).T_camera_rig().linear().transpose() * rig.camera(a.camera).ray(a.centroid_px);
+    const Eigen::Vector3d db = rig.camera(b.camera).T_camera_rig().linear().transpose() * rig.camera(b.camera).ray(b.centroid_px);
+    const Eigen::Vector3d w = oa - ob;
+    const double B = da.dot(db), D = da.dot(w), E = db.dot(w);
+    const double den = 1.0 - B * B;  // unit directions
+    if (den < 1e-9) return false;    // parallel rays
+    const double s = (B * E - D) / den, t = (E - B * D) / den;
+    if (s <= 0.0 || t <= 0.0) return false;  // behind a camera
+    m = 0.5 * ((oa + s * da) + (ob + t * db));
+    return true;
+  }
+};
+
+}  // namespace otrack
