@@ -4,22 +4,36 @@
 //                --tum out.tum --csv out.csv [--range 200 500]
 //                [--igtl-server 18944 | --igtl slicer-host:18944] [--igtl-name Stylus]
 //
+// A rig: one --camera / --input pair per camera, in order (2 to 4 cameras; the first is the
+// reference, the poses are in its frame, the others' files carry rotation / translation):
+//
+//   otrack-track --camera cam0.yaml --input cam0/frame_%05d.png
+//                --camera cam1.yaml --input cam1/frame_%05d.png ... --tool tool.yaml
+//                --tum out.tum --csv out.csv [--threads N]
+//
 // The method follows from the tool file's marker kind: otrack::sphere_tracker, or for
 // planar markers otrack::aruco_tracker (OpenCV's ArUco detector) or otrack::apriltag_tracker
 // (libapriltag: --detector apriltag, and the default where otrack::planar_detector_for says
 // so, for tools whose markers are all AprilTag families, which OpenCV 4.6 decodes poorly).
 #include <algorithm>
+#include <array>
 #include <cstdio>
 #include <cstdlib>
 #include <optional>
 #include <exception>
+#include <stdexcept>
+#include <utility>
 #include <string>
 #include <vector>
 
+// GCC 12 sees a null dereference in std::vector<std::string>'s reallocation inside CLI11's
+// Option::results (a known false positive of its -Wnull-dereference at -O2 and above).
+#pragma GCC diagnostic ignored "-Wnull-dereference"
 #include <CLI/CLI.hpp>
 #include <opencv2/core/utils/logger.hpp>
 
 #include <otrack/aruco.hpp>
+#include <otrack/multiview.hpp>
 #include <otrack/otrack.hpp>
 #ifdef OTRACK_HAS_APRILTAG
 #include <otrack/apriltag.hpp>
@@ -38,6 +52,27 @@ struct Range {
   double min_mm = 0.0, max_mm = 0.0;
   [[nodiscard]] bool set() const { return max_mm > 0.0; }
 };
+
+// What a source said about its input, after the run.
+void report_source(const otrack::VideoSource& source) {
+  if (source.ended_early()) std::printf("warning  %s\n", source.last_problem().c_str());
+}
+template <std::size_t N>
+void report_source(const otrack::RigSource<otrack::VideoSource, N>& rig) {
+  for (std::size_t c = 0; c < N; ++c) {
+    const otrack::RigCameraStats& st = rig.stats(c);
+    std::printf("camera %zu %llu frames", c, static_cast<unsigned long long>(st.frames));
+    if (st.missed > 0) std::printf(", missed %llu instants", static_cast<unsigned long long>(st.missed));
+    if (st.ended && st.ended_at < rig.bundles())
+      std::printf(", its input ended at bundle %llu (the others went on)", static_cast<unsigned long long>(st.ended_at));
+    if (!st.error.empty()) std::printf(", failed: %s", st.error.c_str());
+    if (rig.camera(c).bad_frames() > 0)
+      std::printf(", %llu bad frames", static_cast<unsigned long long>(rig.camera(c).bad_frames()));
+    std::printf("\n");
+    report_source(rig.camera(c));
+  }
+  std::printf("skew     at most %.3f ms between the frames of one bundle\n", 1e3 * rig.max_skew_s());
+}
 
 // Any tracker (a method from otrack/methods/, then the sinks): runs it and prints its summary.
 // Exit status: 0 the input was tracked to its end (bad frames are counted, not fatal); 1 the
@@ -63,8 +98,7 @@ int run(Tracker& tracker, const otrack::Tool& tool, const char* method, std::uin
     std::printf("otrack-track: %s, %s: %llu frames in %.2f s (%s)\n", tool.name.c_str(), method,
                 static_cast<unsigned long long>(report.frames), report.seconds, otrack::to_string(report.reason));
   summary.print();
-  const otrack::VideoSource& source = std::get<0>(tracker.stages());  // what it said about the input
-  if (source.ended_early()) std::printf("warning  %s\n", source.last_problem().c_str());
+  report_source(std::get<0>(tracker.stages()));
   if (summary.frames() > 0 && summary.lost(otrack::LostReason::bad_frame) == summary.frames()) {
     std::printf("error    no frame could be read (is the camera file's image size the recording's?)\n");
     return 1;
@@ -76,6 +110,7 @@ int run(Tracker& tracker, const otrack::Tool& tool, const char* method, std::uin
 // What the command line asked to be written or streamed.
 struct Outputs {
   std::string tum, csv;
+  bool rig = false;  // the CSV's rig columns
 #ifdef OTRACK_HAS_IGTL
   std::optional<otrack::IgtlOptions> igtl;
 #endif
@@ -88,7 +123,8 @@ int track(Method method, const otrack::Tool& tool, const char* name, const Outpu
   MaybeSink<otrack::TumWriter> tum_sink;
   MaybeSink<otrack::CsvLog> csv_sink;
   if (!outputs.tum.empty()) tum_sink.sink.emplace(outputs.tum);
-  if (!outputs.csv.empty()) csv_sink.sink.emplace(outputs.csv);
+  if (!outputs.csv.empty())
+    csv_sink.sink.emplace(outputs.csv, outputs.rig ? otrack::CsvColumns::rig : otrack::CsvColumns::single_camera);
 #ifdef OTRACK_HAS_IGTL
   MaybeSink<otrack::IgtlSink> igtl_sink;
   if (outputs.igtl) igtl_sink.sink.emplace(tool.name, *outputs.igtl);
@@ -108,6 +144,60 @@ int track(Method method, const otrack::Tool& tool, const char* name, const Outpu
   auto tracker = std::move(method) | std::move(csv_sink) | std::move(tum_sink) | otrack_examples::RunSummary{};
   return run(tracker, tool, name, max_frames);
 #endif
+}
+
+// The rig method over N recordings (one per camera, in the order of the cameras).
+template <std::size_t N>
+int track_rig(const std::vector<otrack::CameraModel>& cameras, const std::vector<std::string>& inputs, double fps,
+              const otrack::Tool& tool, const otrack::RigSphereMethodOptions& options, Outputs outputs,
+              std::uint64_t max_frames) {
+  auto open = [&](std::size_t c) {
+    otrack::VideoSource s(inputs[c], fps, static_cast<int>(c));
+    s.expect_size(cameras[c].width(), cameras[c].height());
+    return s;
+  };
+  auto sources = [&]<std::size_t... K>(std::index_sequence<K...>) {
+    return std::array<otrack::VideoSource, N>{open(K)...};
+  }(std::make_index_sequence<N>{});
+  // Frames of one instant lie within half a frame interval of each other.
+  const otrack::RigSyncOptions sync{.tolerance_s = 0.5 / sources[0].fps()};
+  outputs.rig = true;
+  const std::string name = "spheres, " + std::to_string(N) + " cameras";
+  return track(otrack::rig_sphere_tracker(otrack::RigSource{std::move(sources), sync}, cameras, tool, options), tool,
+               name.c_str(), outputs, max_frames);
+}
+
+// Loads a rig's camera files and checks what the rig method needs of them: the others'
+// poses in the rig, and views that overlap. Throws what is wrong, naming the file.
+std::vector<otrack::CameraModel> load_rig(const std::vector<std::string>& paths, const otrack::WorkingRange& range) {
+  std::vector<otrack::CameraModel> cameras;
+  for (std::size_t c = 0; c < paths.size(); ++c) {
+    cameras.push_back(otrack::load_camera(paths[c]));
+    if (c > 0 && cameras.back().T_camera_rig().isApprox(Eigen::Isometry3d::Identity(), 1e-12))
+      throw std::runtime_error(paths[c] + ": no rotation / translation: every camera of a rig but the first needs "
+                               "its pose relative to the first (T_camera_reference; otrack-calibrate --rig writes it)");
+  }
+  if (!cameras[0].T_camera_rig().isApprox(Eigen::Isometry3d::Identity(), 1e-12))
+    std::printf("note     %s has a rotation / translation: poses are given in that camera's frame all the same\n",
+                paths[0].c_str());
+  const otrack::RigGeometry rig(cameras);  // refuses two cameras at one place
+  std::vector<int> partners(cameras.size(), 0);
+  for (std::size_t a = 0; a < cameras.size(); ++a)
+    for (std::size_t b = a + 1; b < cameras.size(); ++b)
+      if (rig.share_view(a, b, range.min_mm, range.max_mm)) {
+        ++partners[a];
+        ++partners[b];
+      }
+  if (std::all_of(partners.begin(), partners.end(), [](int p) { return p == 0; }))
+    throw std::runtime_error("no two cameras share a view between " + std::to_string(static_cast<int>(range.min_mm)) +
+                             " and " + std::to_string(static_cast<int>(range.max_mm)) +
+                             " mm of the first: nothing can be triangulated (check each file's rotation / translation, "
+                             "or --range)");
+  for (std::size_t c = 0; c < cameras.size(); ++c)
+    if (partners[c] == 0)
+      std::printf("warning  %s shares no view with any other camera within the range: it cannot contribute\n",
+                  paths[c].c_str());
+  return cameras;
 }
 
 #ifdef OTRACK_HAS_IGTL
@@ -134,12 +224,22 @@ std::optional<otrack::IgtlEndpoint> igtl_endpoint(const std::string& text, otrac
 
 int main(int argc, char** argv) {
   CLI::App app{"otrack-track: the pose of a tool in every frame of a recording"};
-  std::string camera_path, tool_path, input, tum, csv;
+  std::vector<std::string> camera_paths, inputs;
+  std::string tool_path, tum, csv;
   double fps = 0.0;
   std::uint64_t max_frames = 0;
-  app.add_option("--camera", camera_path, "camera file (OpenCV YAML)")->required()->check(CLI::ExistingFile);
+  int threads = 0;
+  app.add_option("--camera", camera_paths,
+                 "camera file (OpenCV YAML); a rig: one per camera, the first the reference, the others with "
+                 "rotation / translation")
+      ->required()
+      ->check(CLI::ExistingFile);
   app.add_option("--tool", tool_path, "tool file (YAML)")->required()->check(CLI::ExistingFile);
-  app.add_option("--input", input, "video file, image pattern (frames/frame_%05d.png) or folder")->required();
+  app.add_option("--input", inputs,
+                 "video file, image pattern (frames/frame_%05d.png) or folder; a rig: one per --camera, in order")
+      ->required();
+  app.add_option("--threads", threads, "a rig: threads for the per-camera work (0: one per core, 1: none in parallel)")
+      ->check(CLI::Range(0, 64));
   app.add_option("--fps", fps, "frame rate of an image sequence (default: the video's, or 30)");
   app.add_option("--tum", tum, "write the trajectory (TUM: timestamp tx ty tz qx qy qz qw)");
   app.add_option("--csv", csv, "write the per-frame log (CSV)");
@@ -205,10 +305,38 @@ int main(int argc, char** argv) {
   // says once, naming the file.
   cv::utils::logging::setLogLevel(cv::utils::logging::LOG_LEVEL_ERROR);
 
+  if (camera_paths.size() != inputs.size()) {
+    std::fprintf(stderr, "otrack-track: %zu --camera and %zu --input: give one --input per --camera, in the same order\n",
+                 camera_paths.size(), inputs.size());
+    return 2;
+  }
+  if (camera_paths.size() > 4) {
+    std::fprintf(stderr, "otrack-track: %zu cameras: this program tracks rigs of 2 to 4 (otrack::rig_sphere_tracker "
+                 "takes up to 8 in your own program)\n", camera_paths.size());
+    return 2;
+  }
+
   try {
-    const auto camera = otrack::load_camera(camera_path);
     const auto tool = otrack::load_tool(tool_path);
-    otrack::VideoSource source(input, fps);
+    if (camera_paths.size() > 1) {
+      if (tool.kind != otrack::MarkerKind::spheres) {
+        std::fprintf(stderr, "otrack-track: %s: a rig tracks sphere tools; this tool carries planar markers\n",
+                     tool_path.c_str());
+        return 2;
+      }
+      otrack::RigSphereMethodOptions options;
+      if (range.set()) options.range = {range.min_mm, range.max_mm};
+      options.threads.threads = threads;
+      const auto cameras = load_rig(camera_paths, options.range);
+      otrack_examples::install_stop_on_signal();
+      switch (cameras.size()) {
+        case 2: return track_rig<2>(cameras, inputs, fps, tool, options, outputs, max_frames);
+        case 3: return track_rig<3>(cameras, inputs, fps, tool, options, outputs, max_frames);
+        default: return track_rig<4>(cameras, inputs, fps, tool, options, outputs, max_frames);
+      }
+    }
+    const auto camera = otrack::load_camera(camera_paths[0]);
+    otrack::VideoSource source(inputs[0], fps);
     source.expect_size(camera.width(), camera.height());  // a frame of another size would be tracked with the wrong K
     otrack_examples::install_stop_on_signal();
     switch (tool.kind) {

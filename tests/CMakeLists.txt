@@ -113,6 +113,11 @@ if(TARGET otrack-track AND TARGET otrack-make-scene)
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/track_faults.sh $<TARGET_FILE:otrack-make-scene>
                    $<TARGET_FILE:otrack-track> ${CMAKE_CURRENT_BINARY_DIR}/track_faults)
 endif()
+if(TARGET otrack-track AND TARGET otrack-make-scene AND TARGET otrack-evaluate)
+  add_test(NAME "otrack-track: a four-camera rig, scored, and a rig's bad inputs"
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/track_rig.sh $<TARGET_FILE:otrack-make-scene>
+                   $<TARGET_FILE:otrack-track> $<TARGET_FILE:otrack-evaluate> ${CMAKE_CURRENT_BINARY_DIR}/track_rig)
+endif()
 # otrack-calibrate / otrack-pivot as a user runs them.
 if(TARGET otrack-pivot)
   set(calib_data ${CMAKE_CURRENT_SOURCE_DIR}/data/calib)

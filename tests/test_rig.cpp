@@ -241,49 +241,13 @@ const RigRun& jhu_run() {
   return run;
 }
 
-// The first frames of jhu_run(), as a run of their own.
-RigRun jhu_run_prefix(std::size_t frames) {
-  RigRun run = jhu_run();
-  run.poses.resize(frames);
-  run.bundles.resize(frames);
-  return run;
-}
 
 }  // namespace
 
-TEST_CASE("rig method: the JHU scene, four cameras with hands in the way, tip within 0.05 mm, no false pose") {
-  const otrack::SceneConfig& scene = jhu_scene();
-  const RigRun& run = jhu_run();
-  REQUIRE(run.poses.size() == scene.frame_count);
-  otrack_test::SceneScore score{otrack::rig_truths(scene)};
-  for (const otrack::ToolPose& p : run.poses) score.consume(p);
-  const otrack::AccuracySummary a = otrack_test::print_score(score, "rig spheres", "jhu_rig, true cameras");
-  // Scored where every marker is seen whole by two cameras or more.
-  CHECK(a.visible_frames > scene.frame_count * 8 / 10);
-  CHECK(static_cast<double>(a.detected) >= 0.99 * static_cast<double>(a.visible_frames));
-  CHECK(a.false_poses == 0);
-  CHECK(a.tip_mm.median <= 0.05);
-  CHECK(a.tip_mm.p95 <= 0.15);
+namespace {
 
-  // Hands hid every marker from one or two cameras at a time: the tool stayed tracked
-  // with the others, and the frames say how many cameras contributed.
-  int with_three = 0, with_two = 0;
-  for (std::size_t f = 0; f < run.poses.size(); ++f) {
-    const otrack::ToolPose& p = run.poses[f];
-    if (!p.tracked()) continue;
-    CHECK(p.cameras >= 2);
-    with_three += p.cameras == 3;
-    with_two += p.cameras == 2;
-    CHECK(p.fre_mm < 0.2);
-    CHECK(p.tip_error_expected_mm > 0.0);
-    CHECK(p.rms_reprojection_px < 1.0);
-  }
-  CHECK(with_three > 20);  // frames 20-50, 85-105, ...
-  CHECK(with_two > 3);     // frames 40-50 and 125-135: two cameras hidden
-  std::printf("[rig spheres] %d bundles with three cameras, %d with two\n", with_three, with_two);
-}
-
-TEST_CASE("rig method: the expected tip error is honest (actual RMS within 30 % of the expected RMS)") {
+// The expected tip error is honest: the actual RMS within 30 % of the expected RMS.
+void check_expected_error_is_honest() {
   const otrack::SceneConfig& scene = jhu_scene();
   const RigRun& run = jhu_run();
   const auto truths = otrack::rig_truths(scene);
@@ -318,6 +282,84 @@ TEST_CASE("rig method: the expected tip error is honest (actual RMS within 30 % 
   CHECK(ratio < 1.3);
 }
 
+// The blob noise it estimates from its residuals is the blobs' true centroid noise.
+void check_noise_estimate() {
+  // The true noise: each whole sphere's blob centroid against the silhouette model at the
+  // true centre, over every camera.
+  const otrack::SceneConfig& s = jhu_scene();
+  const otrack::RigGeometry rig(s.rig);
+  const otrack::Tool& tool = s.tools[0];
+  const auto traj = s.trajectory(0);
+  double sum = 0.0;
+  int n = 0, missing = 0;
+  for (int c = 0; c < 4; ++c) {
+    otrack::SyntheticSource src(s, c);
+    otrack::RigCameraBranch branch{otrack::HsvThreshold{tool.spheres.color},
+                                   otrack::Blobs{otrack::sphere_blob_limits(tool, s.rig[static_cast<std::size_t>(c)])}};
+    for (std::uint64_t f = 0; f < s.frame_count; f += 5) {
+      const auto obs = branch.process(src.render(f));
+      const otrack::ToolTruth& truth = src.truth().tools[0];
+      const Eigen::Isometry3d T_rig_tool = traj.T_ref_tool(s.timestamp(f));
+      for (std::size_t i = 0; i < 4; ++i) {
+        if (!((truth.visible_mask >> i) & 1u)) continue;
+        const auto px = model_centroid(rig, s, static_cast<std::size_t>(c), T_rig_tool * tool.spheres.points[i]);
+        REQUIRE(px);
+        double best = 3.0;
+        for (const otrack::Blob& b : obs.blobs) best = std::min(best, (b.centroid - *px).norm());
+        if (best >= 3.0) {  // merged with a neighbour in this view, or cut by the image border
+          ++missing;
+          continue;
+        }
+        sum += best * best;
+        ++n;
+      }
+    }
+  }
+  CHECK(missing * 20 < n);
+  const double truth_sigma = std::sqrt(sum / (2.0 * n));  // per axis
+  const double estimated = jhu_run().bundles.back().sigma_px;
+  std::printf("[rig spheres] blob centroid noise: %.4f px per axis over %d blobs; estimated from residuals %.4f px\n",
+              truth_sigma, n, estimated);
+  CHECK(estimated == Approx(truth_sigma).epsilon(0.25));
+}
+
+}  // namespace
+
+TEST_CASE("rig method: the JHU scene, hands in the way: tip within 0.05 mm, no false pose, an honest expected error") {
+  const otrack::SceneConfig& scene = jhu_scene();
+  const RigRun& run = jhu_run();
+  REQUIRE(run.poses.size() == scene.frame_count);
+  otrack_test::SceneScore score{otrack::rig_truths(scene)};
+  for (const otrack::ToolPose& p : run.poses) score.consume(p);
+  const otrack::AccuracySummary a = otrack_test::print_score(score, "rig spheres", "jhu_rig, true cameras");
+  // Scored where every marker is seen whole by two cameras or more.
+  CHECK(a.visible_frames > scene.frame_count * 8 / 10);
+  CHECK(static_cast<double>(a.detected) >= 0.99 * static_cast<double>(a.visible_frames));
+  CHECK(a.false_poses == 0);
+  CHECK(a.tip_mm.median <= 0.05);
+  CHECK(a.tip_mm.p95 <= 0.15);
+
+  // Hands hid every marker from one or two cameras at a time: the tool stayed tracked
+  // with the others, and the frames say how many cameras contributed.
+  int with_three = 0, with_two = 0;
+  for (std::size_t f = 0; f < run.poses.size(); ++f) {
+    const otrack::ToolPose& p = run.poses[f];
+    if (!p.tracked()) continue;
+    CHECK(p.cameras >= 2);
+    with_three += p.cameras == 3;
+    with_two += p.cameras == 2;
+    CHECK(p.fre_mm < 0.2);
+    CHECK(p.tip_error_expected_mm > 0.0);
+    CHECK(p.rms_reprojection_px < 1.0);
+  }
+  CHECK(with_three > 20);  // frames 20-50, 85-105, ...
+  CHECK(with_two > 3);     // frames 40-50 and 125-135: two cameras hidden
+  std::printf("[rig spheres] %d bundles with three cameras, %d with two\n", with_three, with_two);
+  check_expected_error_is_honest();
+  check_noise_estimate();
+}
+
+
 TEST_CASE("rig method: one thread or two, the same poses") {
   otrack::SceneConfig scene = jhu_scene();
   scene.frame_count = 12;
@@ -340,7 +382,7 @@ TEST_CASE("rig method: against the JHU pairwise midpoints, the silhouette model 
   };
   const auto midpoint = score(track(scene, scene.rig, 2, otrack::PairwiseMidpoint{}, false), "JHU pairwise midpoints");
   const auto silhouette = score(track(scene, scene.rig, 2, otrack::SilhouetteTriangulation{}, false), "silhouette DLT + LM");
-  const auto refined = score(jhu_run_prefix(60), "silhouette + pose refinement");
+  const auto refined = score(track(scene, scene.rig, 2), "silhouette + pose refinement");
   for (const auto* a : {&midpoint, &silhouette, &refined}) {
     CHECK(a->false_poses == 0);
     CHECK(a->detected == a->visible_frames);
@@ -382,42 +424,3 @@ TEST_CASE("rig method: a marker seen by one camera is dropped; too few markers l
   CHECK(lost > 0);
 }
 
-TEST_CASE("rig method: the blob noise it estimates from its residuals is the blobs' true centroid noise") {
-  // The true noise: each whole sphere's blob centroid against the silhouette model at the
-  // true centre, over every camera.
-  const otrack::SceneConfig& s = jhu_scene();
-  const otrack::RigGeometry rig(s.rig);
-  const otrack::Tool& tool = s.tools[0];
-  const auto traj = s.trajectory(0);
-  double sum = 0.0;
-  int n = 0, missing = 0;
-  for (int c = 0; c < 4; ++c) {
-    otrack::SyntheticSource src(s, c);
-    otrack::RigCameraBranch branch{otrack::HsvThreshold{tool.spheres.color},
-                                   otrack::Blobs{otrack::sphere_blob_limits(tool, s.rig[static_cast<std::size_t>(c)])}};
-    for (std::uint64_t f = 0; f < s.frame_count; f += 5) {
-      const auto obs = branch.process(src.render(f));
-      const otrack::ToolTruth& truth = src.truth().tools[0];
-      const Eigen::Isometry3d T_rig_tool = traj.T_ref_tool(s.timestamp(f));
-      for (std::size_t i = 0; i < 4; ++i) {
-        if (!((truth.visible_mask >> i) & 1u)) continue;
-        const auto px = model_centroid(rig, s, static_cast<std::size_t>(c), T_rig_tool * tool.spheres.points[i]);
-        REQUIRE(px);
-        double best = 3.0;
-        for (const otrack::Blob& b : obs.blobs) best = std::min(best, (b.centroid - *px).norm());
-        if (best >= 3.0) {  // merged with a neighbour in this view, or cut by the image border
-          ++missing;
-          continue;
-        }
-        sum += best * best;
-        ++n;
-      }
-    }
-  }
-  CHECK(missing * 20 < n);
-  const double truth_sigma = std::sqrt(sum / (2.0 * n));  // per axis
-  const double estimated = jhu_run().bundles.back().sigma_px;
-  std::printf("[rig spheres] blob centroid noise: %.4f px per axis over %d blobs; estimated from residuals %.4f px\n",
-              truth_sigma, n, estimated);
-  CHECK(estimated == Approx(truth_sigma).epsilon(0.25));
-}

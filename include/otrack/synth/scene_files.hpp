@@ -2,7 +2,8 @@
 // A synthetic scene on disk, in the formats of formats.md, so that any program (otrack's
 // own sources and tools, evo, your own) can read it back:
 //
-//   camera.yaml            the (first) camera; camera_<c>.yaml for every camera of a rig
+//   camera.yaml            the (first) camera; camera_<c>.yaml for every camera of a rig,
+//                          camera 0 the reference (formats.md)
 //   tool.yaml              the (first) tool;   tool_<k>.yaml for every tool
 //   frames/frame_%05d.png  camera 0 (frames_<c>/ for camera c), or frames.avi with `video`
 //   groundtruth.tum        T_camera_tool of tool 0 in camera 0, every frame
@@ -45,8 +46,17 @@ inline void write_scene(const SceneConfig& scene, const std::filesystem::path& d
   namespace fs = std::filesystem;
   fs::create_directories(dir);
   const std::uint64_t frames = options.max_frames ? std::min(options.max_frames, scene.frame_count) : scene.frame_count;
-  for (std::size_t c = 0; c < scene.rig.size(); ++c) save_camera(dir / detail::numbered("camera", c, ".yaml"), scene.rig[c]);
-  save_camera(dir / "camera.yaml", scene.rig.at(0));
+  // A rig's files as formats.md has them: camera 0 the reference, the others' rotation /
+  // translation T_camera_reference (the scene's own rig frame is its centre).
+  const Eigen::Isometry3d T_rig_reference = scene.rig.at(0).T_camera_rig().inverse();
+  for (std::size_t c = 0; c < scene.rig.size(); ++c) {
+    CameraModel camera = scene.rig[c];
+    camera.set_T_camera_rig(c == 0 ? Eigen::Isometry3d::Identity() : Eigen::Isometry3d(camera.T_camera_rig() * T_rig_reference));
+    save_camera(dir / detail::numbered("camera", c, ".yaml"), camera);
+  }
+  CameraModel reference = scene.rig.at(0);
+  reference.set_T_camera_rig(Eigen::Isometry3d::Identity());
+  save_camera(dir / "camera.yaml", reference);
   for (std::size_t k = 0; k < scene.tools.size(); ++k) save_tool(dir / detail::numbered("tool", k, ".yaml"), scene.tools[k]);
   save_tool(dir / "tool.yaml", scene.tools.at(0));
 
