@@ -29,3 +29,7 @@ if(TARGET otrack::igtl)
   add_executable(bench_igtl bench_igtl.cpp)
   target_link_libraries(bench_igtl PRIVATE otrack::compiled otrack::igtl otrack_warnings benchmark::benchmark)
 endif()
+
+# A four-camera rig: one thread against two, and per camera against the mono method.
+add_executable(bench_rig bench_rig.cpp)
+target_link_libraries(bench_rig PRIVATE otrack::compiled otrack_warnings benchmark::benchmark)

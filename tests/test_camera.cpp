@@ -46,6 +46,27 @@ TEST_CASE("project agrees with cv::projectPoints for every distortion model") {
   }
 }
 
+TEST_CASE("distort's Jacobian is its derivative, for every distortion model") {
+  for (std::size_t n : {0u, 4u, 5u, 8u, 12u, 14u}) {
+    CAPTURE(n);
+    const auto cam = make_camera(n);
+    for (double x = -0.6; x <= 0.6; x += 0.2)
+      for (double y = -0.4; y <= 0.4; y += 0.2) {
+        Eigen::Matrix2d J;
+        const Eigen::Vector2d xy(x, y);
+        const Eigen::Vector2d d = cam.distort(xy, J);
+        CHECK((d - cam.distort(xy)).norm() < 1e-15);
+        constexpr double h = 1e-6;
+        for (int k = 0; k < 2; ++k) {
+          const Eigen::Vector2d e = Eigen::Vector2d::Unit(k) * h;
+          const Eigen::Vector2d numeric = (cam.distort(xy + e) - cam.distort(xy - e)) / (2.0 * h);
+          CAPTURE(x, y, k);
+          CHECK((J.col(k) - numeric).norm() < 1e-7);
+        }
+      }
+  }
+}
+
 TEST_CASE("undistort agrees with cv::undistortPoints and inverts project") {
   for (std::size_t n : {5u, 8u, 12u, 14u}) {
     CAPTURE(n);

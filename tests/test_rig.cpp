@@ -125,7 +125,7 @@ TEST_CASE("triangulation: the silhouette model gives the centre back exactly; a 
   for (std::size_t c = 0; c < 4; ++c) {
     const auto px = model_centroid(rig, s, c, centre);
     REQUIRE(px);
-    views.push_back({static_cast<std::uint8_t>(c), 0, *px});
+    views.push_back({static_cast<std::uint8_t>(c), 0, *px, rig.camera(c).undistort(*px)});
   }
   otrack::TriangulatedSphere t;
   REQUIRE(otrack::SilhouetteTriangulation{}(rig, views, r, t));
@@ -150,6 +150,7 @@ TEST_CASE("triangulation: the silhouette model gives the centre back exactly; a 
   // One view 6 px off is dropped, and the rest give the centre back.
   otrack::SphereViews bad = views;
   bad[2].centroid_px += Eigen::Vector2d(6.0, 0.0);
+  bad[2].normalised = rig.camera(bad[2].camera).undistort(bad[2].centroid_px);
   REQUIRE(otrack::SilhouetteTriangulation{}(rig, bad, r, t));
   CHECK(t.views.size() == 3);
   CHECK(t.rejected == 1);

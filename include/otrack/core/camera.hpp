@@ -71,6 +71,36 @@ class CameraModel {
     return {xd, yd};
   }
 
+  // The same, with J = d(distorted) / d(undistorted) (analytic: the pose and triangulation
+  // solvers and the sphere silhouette model call this in their inner loops).
+  [[nodiscard]] Eigen::Vector2d distort(const Eigen::Vector2d& xy, Eigen::Matrix2d& J) const {
+    const double x = xy.x(), y = xy.y();
+    const double r2 = x * x + y * y, r4 = r2 * r2, r6 = r4 * r2;
+    const double num = 1.0 + d_[0] * r2 + d_[1] * r4 + d_[4] * r6;
+    const double den = 1.0 + d_[5] * r2 + d_[6] * r4 + d_[7] * r6;
+    const double radial = num / den;
+    const double dnum = d_[0] + 2.0 * d_[1] * r2 + 3.0 * d_[4] * r4;
+    const double dden = d_[5] + 2.0 * d_[6] * r2 + 3.0 * d_[7] * r4;
+    const double drad = (dnum * den - num * dden) / (den * den);  // d radial / d r2
+    const double p1 = d_[2], p2 = d_[3];
+    double xd = x * radial + 2.0 * p1 * x * y + p2 * (r2 + 2.0 * x * x) + d_[8] * r2 + d_[9] * r4;
+    double yd = y * radial + p1 * (r2 + 2.0 * y * y) + 2.0 * p2 * x * y + d_[10] * r2 + d_[11] * r4;
+    J(0, 0) = radial + 2.0 * x * x * drad + 2.0 * p1 * y + 6.0 * p2 * x + 2.0 * x * (d_[8] + 2.0 * d_[9] * r2);
+    J(0, 1) = 2.0 * x * y * drad + 2.0 * p1 * x + 2.0 * p2 * y + 2.0 * y * (d_[8] + 2.0 * d_[9] * r2);
+    J(1, 0) = 2.0 * x * y * drad + 2.0 * p1 * x + 2.0 * p2 * y + 2.0 * x * (d_[10] + 2.0 * d_[11] * r2);
+    J(1, 1) = radial + 2.0 * y * y * drad + 6.0 * p1 * y + 2.0 * p2 * x + 2.0 * y * (d_[10] + 2.0 * d_[11] * r2);
+    if (has_tilt_) {
+      const Eigen::Vector3d v = tilt_ * Eigen::Vector3d(xd, yd, 1.0);
+      xd = v.x() / v.z();
+      yd = v.y() / v.z();
+      Eigen::Matrix2d T;
+      T.row(0) = (tilt_.block<1, 2>(0, 0) - xd * tilt_.block<1, 2>(2, 0)) / v.z();
+      T.row(1) = (tilt_.block<1, 2>(1, 0) - yd * tilt_.block<1, 2>(2, 0)) / v.z();
+      J = T * J;
+    }
+    return {xd, yd};
+  }
+
   // Normalised distorted coordinates -> pixels.
   [[nodiscard]] Eigen::Vector2d to_pixel(const Eigen::Vector2d& xd) const {
     return {K_(0, 0) * xd.x() + K_(0, 1) * xd.y() + K_(0, 2), K_(1, 1) * xd.y() + K_(1, 2)};
@@ -92,12 +122,9 @@ class CameraModel {
     if (!has_distortion()) return target;
     Eigen::Vector2d x = target;
     for (int it = 0; it < 20; ++it) {
-      const Eigen::Vector2d f = distort(x) - target;
-      if (f.squaredNorm() < 1e-24) break;
-      constexpr double h = 1e-7;
       Eigen::Matrix2d J;
-      J.col(0) = (distort(x + Eigen::Vector2d(h, 0.0)) - distort(x - Eigen::Vector2d(h, 0.0))) / (2 * h);
-      J.col(1) = (distort(x + Eigen::Vector2d(0.0, h)) - distort(x - Eigen::Vector2d(0.0, h))) / (2 * h);
+      const Eigen::Vector2d f = distort(x, J) - target;
+      if (f.squaredNorm() < 1e-24) break;
       const double det = J(0, 0) * J(1, 1) - J(0, 1) * J(1, 0);  // 2x2: solved in closed form
       if (std::abs(det) < 1e-12) break;
       x -= Eigen::Vector2d(J(1, 1) * f.x() - J(0, 1) * f.y(), J(0, 0) * f.y() - J(1, 0) * f.x()) / det;

@@ -54,6 +54,8 @@ class SphereCorrespondence {
   }
 
   [[nodiscard]] const CorrespondenceOptions& options() const { return options_; }
+  // Blob i of camera c undistorted (x/z, y/z, 1), as of the last call.
+  [[nodiscard]] const Eigen::Vector3d& normalised(std::size_t c, std::size_t i) const { return normalised_[c][i]; }
   // Hypotheses that did not fit (more than kMaxRigHypotheses in one bundle).
   [[nodiscard]] std::size_t dropped() const { return dropped_; }
 
@@ -109,14 +111,17 @@ class SphereCorrespondence {
   void grow(const RigGeometry& rig, std::span<const BlobObservations> obs, std::size_t a, std::size_t i, std::size_t b,
             std::size_t j) {
     SphereHypothesis h;
-    h.views.push_back({static_cast<std::uint8_t>(a), static_cast<std::uint8_t>(i), obs[a].blobs[i].centroid});
-    h.views.push_back({static_cast<std::uint8_t>(b), static_cast<std::uint8_t>(j), obs[b].blobs[j].centroid});
+    h.views.push_back(view(obs, a, i));
+    h.views.push_back(view(obs, b, j));
     Eigen::Vector3d X;
     if (!detail::triangulate_linear(rig, h.views, X) || !in_front(rig, X, h.views)) return;
     for (std::size_t c = 0; c < obs.size() && c < rig.size(); ++c) {
       if (c == a || c == b || obs[c].blobs.empty()) continue;
-      Eigen::Vector2d px = Eigen::Vector2d::Zero();
-      if (!detail::silhouette_centroid(rig, c, X, radius_, px)) continue;
+      // The projected centre: within a few tenths of a pixel of the silhouette's centroid,
+      // well inside view_match_px, at a fraction of the model's cost.
+      const Eigen::Vector3d p = rig.camera(c).T_camera_rig() * X;
+      if (p.z() < options_.min_depth_mm) continue;
+      const Eigen::Vector2d px = rig.camera(c).project(p);
       std::size_t nearest = 0;
       double best = options_.view_match_px;
       bool found = false;
@@ -124,15 +129,17 @@ class SphereCorrespondence {
         const double d = (obs[c].blobs[k].centroid - px).norm();
         if (d <= best) { best = d; nearest = k; found = true; }
       }
-      if (found) h.views.push_back({static_cast<std::uint8_t>(c), static_cast<std::uint8_t>(nearest), obs[c].blobs[nearest].centroid});
+      if (found) h.views.push_back(view(obs, c, nearest));
     }
     if (h.views.size() > 2 && !detail::triangulate_linear(rig, h.views, X)) return;
-    for (const SphereView& v : h.views) {
-      Eigen::Vector2d px = Eigen::Vector2d::Zero();
-      if (!detail::silhouette_centroid(rig, v.camera, X, radius_, px)) return;
-      h.squared_error_px2 += (px - v.centroid_px).squaredNorm();
-    }
+    if (!in_front(rig, X, h.views)) return;
+    for (const SphereView& v : h.views)
+      h.squared_error_px2 += (rig.camera(v.camera).project(rig.camera(v.camera).T_camera_rig() * X) - v.centroid_px).squaredNorm();
     if (!hypotheses_.push_back(h)) ++dropped_;
+  }
+
+  [[nodiscard]] SphereView view(std::span<const BlobObservations> obs, std::size_t c, std::size_t i) const {
+    return {static_cast<std::uint8_t>(c), static_cast<std::uint8_t>(i), obs[c].blobs[i].centroid, normalised_[c][i].head<2>()};
   }
 
   [[nodiscard]] bool in_front(const RigGeometry& rig, const Eigen::Vector3d& X, const SphereViews& views) const {

@@ -136,13 +136,14 @@ class RigSpheres {
 
     // 1-2: spheres from the blobs.
     correspondence_(rig_, obs, views_);
+    // The linear solution is enough to tell which point is which marker (the registration's
+    // tolerance is millimetres); each marker is solved in full once, below.
     points_.clear();
-    spheres_.clear();
-    for (const SphereViews& v : views_) {
-      TriangulatedSphere t;
-      if (!triangulate_(rig_, v, radius_, t)) continue;
-      points_.push_back(t.centre);
-      spheres_.push_back(t);
+    for (std::size_t k = 0; k < views_.size(); ++k) {
+      Eigen::Vector3d X;
+      if (!detail::triangulate_linear(rig_, views_[k], X)) continue;
+      point_views_[points_.size()] = k;
+      points_.push_back(X);
     }
     report_.spheres = static_cast<int>(points_.size());
     if (static_cast<int>(points_.size()) < options_.registration.min_markers)
@@ -152,9 +153,8 @@ class RigSpheres {
     Registration reg = registration_(points_);
     if (!reg.found) return ToolPose::lost(*stamp, LostReason::no_consistent_match, static_cast<int>(points_.size()));
     std::array<TriangulatedSphere, kMaxRigMarkers> marker_sphere;
-    for (std::size_t i = 0; i < registration_.marker_count(); ++i)
-      if (reg.point[i] >= 0) marker_sphere[i] = spheres_[static_cast<std::size_t>(reg.point[i])];
-    reproject_markers(obs, reg, marker_sphere);
+    if (!reproject_markers(obs, reg, marker_sphere) && !solve_matched(reg, marker_sphere))
+      return ToolPose::lost(*stamp, LostReason::no_consistent_match, static_cast<int>(points_.size()));
 
     // 4: the pose, its covariance and the tip's expected error.
     const double var = sigma_px_ * sigma_px_;
@@ -212,8 +212,8 @@ class RigSpheres {
  private:
   // The fitted tool projected into every camera: each marker from the blobs where its
   // silhouette should be (each blob given to one marker only, the nearest), triangulated
-  // and fitted again. Kept only if the fit stays within bounds.
-  void reproject_markers(std::span<const BlobObservations> obs, Registration& reg,
+  // and fitted again. False (reg untouched) if that fit has fewer markers or is out of bounds.
+  bool reproject_markers(std::span<const BlobObservations> obs, Registration& reg,
                          std::array<TriangulatedSphere, kMaxRigMarkers>& marker_sphere) {
     const std::size_t M = registration_.marker_count();
     std::array<SphereViews, kMaxRigMarkers> views{};
@@ -239,7 +239,8 @@ class RigSpheres {
           if ((v.back().centroid_px - predicted[best]).norm() <= best_d) continue;
           v.pop_back();
         }
-        v.push_back({static_cast<std::uint8_t>(c), static_cast<std::uint8_t>(k), obs[c].blobs[k].centroid});
+        v.push_back({static_cast<std::uint8_t>(c), static_cast<std::uint8_t>(k), obs[c].blobs[k].centroid,
+                     correspondence_.normalised(c, k).head<2>()});
       }
     }
     StaticVector<Eigen::Vector3d, kMaxRigPoints> points;
@@ -252,40 +253,112 @@ class RigSpheres {
       points.push_back(spheres[i].centre);
     }
     const Registration again = registration_.fit(points, point);
-    if (!again.found || again.markers < reg.markers || again.fre_mm > options_.registration.max_fre_mm) return;
+    if (!again.found || again.markers < reg.markers || again.fre_mm > options_.registration.max_fre_mm) return false;
     reg = again;
     for (std::size_t i = 0; i < M; ++i)
       if (point[i] >= 0) marker_sphere[i] = spheres[i];
+    return true;
   }
+
+  // The registration's own matches, each solved in full from the views correspondence gave.
+  bool solve_matched(Registration& reg, std::array<TriangulatedSphere, kMaxRigMarkers>& marker_sphere) {
+    StaticVector<Eigen::Vector3d, kMaxRigPoints> points;
+    std::array<int, kMaxRigMarkers> point{};
+    point.fill(-1);
+    for (std::size_t i = 0; i < registration_.marker_count(); ++i) {
+      if (reg.point[i] < 0) continue;
+      const SphereViews& v = views_[point_views_[static_cast<std::size_t>(reg.point[i])]];
+      if (!triangulate_(rig_, v, radius_, marker_sphere[i])) continue;
+      point[i] = static_cast<int>(points.size());
+      points.push_back(marker_sphere[i].centre);
+    }
+    const Registration again = registration_.fit(points, point);
+    if (!again.found || again.markers < options_.registration.min_markers ||
+        again.fre_mm > options_.registration.max_fre_mm)
+      return false;
+    reg = again;
+    return true;
+  }
+
+  // The pose against every view of the used markers, as a least-squares problem: exact
+  // silhouette residuals, the Jacobian through each centre's projection (triangulation.hpp).
+  class PoseProblem {
+   public:
+    using Hessian = Eigen::Matrix<double, 6, 6>;
+    using Gradient = PoseIncrement;
+    PoseProblem(const RigSpheres& s, const Registration& reg, const std::array<TriangulatedSphere, kMaxRigMarkers>& spheres)
+        : s_(s), reg_(reg), spheres_(spheres) {}
+
+    // The silhouette offsets at T (triangulation.hpp: worked out where the solver starts and ends).
+    bool set_offsets(const Eigen::Isometry3d& T) {
+      std::size_t k = 0;
+      for (std::size_t i = 0; i < s_.registration_.marker_count(); ++i) {
+        if (reg_.point[i] < 0) continue;
+        const Eigen::Vector3d X = T * s_.registration_.marker(i);
+        for (const SphereView& v : spheres_[i].views)
+          if (!detail::silhouette_offset(s_.rig_, v.camera, X, s_.radius_, offset_[k++])) return false;
+      }
+      return true;
+    }
+    double cost(const Eigen::Isometry3d& T) const {
+      double c = 0.0;
+      return each(T, [&](const Eigen::Vector2d& r, const CameraModel&, const Eigen::Vector3d&, const Eigen::Vector3d&) {
+        c += r.squaredNorm();
+      }) ? c : std::numeric_limits<double>::infinity();
+    }
+    bool linearize(const Eigen::Isometry3d& T, Hessian& H, Gradient& g) const {
+      H.setZero();
+      g.setZero();
+      return each(T, [&](const Eigen::Vector2d& r, const CameraModel& cam, const Eigen::Vector3d& p, const Eigen::Vector3d& q) {
+        // dX / d(t, r) = [I, -[q]x] (core/se3.hpp's increment), into the camera, projected.
+        Eigen::Matrix<double, 3, 6> dX;
+        dX.leftCols<3>().setIdentity();
+        dX.rightCols<3>() << 0.0, q.z(), -q.y(), -q.z(), 0.0, q.x(), q.y(), -q.x(), 0.0;
+        const Eigen::Matrix<double, 2, 6> J = detail::projection_jacobian(cam, p) * cam.T_camera_rig().linear() * dX;
+        H += J.transpose() * J;
+        g += J.transpose() * r;
+      });
+    }
+    static Eigen::Isometry3d moved(const Eigen::Isometry3d& T, const Gradient& d) { return apply_increment(d, T); }
+
+   private:
+    // f(residual, camera, the sphere in that camera, R m) for every view of every used marker.
+    template <class F>
+    bool each(const Eigen::Isometry3d& T, F&& f) const {
+      std::size_t k = 0;
+      for (std::size_t i = 0; i < s_.registration_.marker_count(); ++i) {
+        if (reg_.point[i] < 0) continue;
+        const Eigen::Vector3d q = T.linear() * s_.registration_.marker(i);
+        const Eigen::Vector3d X = q + T.translation();
+        for (const SphereView& v : spheres_[i].views) {
+          const CameraModel& cam = s_.rig_.camera(v.camera);
+          const Eigen::Vector3d p = cam.T_camera_rig() * X;
+          if (p.z() <= 1e-6) return false;
+          f(Eigen::Vector2d(cam.project(p) + offset_[k++] - v.centroid_px), cam, p, q);
+        }
+      }
+      return true;
+    }
+    const RigSpheres& s_;
+    const Registration& reg_;
+    const std::array<TriangulatedSphere, kMaxRigMarkers>& spheres_;
+    std::array<Eigen::Vector2d, kMaxRigMarkers * kMaxRigCameras> offset_{};
+  };
 
   // Levenberg-Marquardt on the pose over every view of the used markers; keeps the
   // registration if the model breaks down (a sphere behind a camera).
   void refine(Registration& reg, const std::array<TriangulatedSphere, kMaxRigMarkers>& marker_sphere, double var,
               PoseCovariance& covariance, double& squared_px) const {
     const std::size_t M = registration_.marker_count();
-    auto residuals = [&](const Eigen::Isometry3d& T, auto& r) {
-      std::size_t rows = 0;
-      for (std::size_t i = 0; i < M; ++i)
-        if (reg.point[i] >= 0) rows += 2 * marker_sphere[i].views.size();
-      r.resize(static_cast<Eigen::Index>(rows));
-      Eigen::Index k = 0;
-      for (std::size_t i = 0; i < M; ++i) {
-        if (reg.point[i] < 0) continue;
-        const Eigen::Vector3d X = T * registration_.marker(i);
-        for (const SphereView& v : marker_sphere[i].views) {
-          Eigen::Vector2d px = Eigen::Vector2d::Zero();
-          if (!detail::silhouette_centroid(rig_, v.camera, X, radius_, px)) return false;
-          r.template segment<2>(k) = px - v.centroid_px;
-          k += 2;
-        }
-      }
-      return true;
-    };
+    PoseProblem problem(*this, reg, marker_sphere);
     Eigen::Isometry3d T = reg.T_rig_tool;
     Eigen::Matrix<double, 6, 6> JtJ;
-    const LevenbergMarquardtResult lm = refine_pose<static_cast<int>(2 * kMaxRigMarkers * kMaxRigCameras)>(
-        T, residuals, JtJ, {.max_iterations = 10, .hessian_at_solution = true});
-    if (!std::isfinite(lm.cost)) return;
+    LevenbergMarquardtResult lm;
+    for (int pass = 0; pass < 2; ++pass) {  // the silhouette offsets at the start, then at the end
+      if (!problem.set_offsets(T)) return;
+      lm = levenberg_marquardt(T, problem, JtJ, {.max_iterations = 10, .relative_tolerance = 1e-8, .hessian_at_solution = true});
+      if (!std::isfinite(lm.cost)) return;
+    }
     reg.T_rig_tool = T;
     covariance = var * (JtJ + 1e-12 * Eigen::Matrix<double, 6, 6>::Identity()).ldlt().solve(Eigen::Matrix<double, 6, 6>::Identity());
     squared_px = lm.cost;
@@ -325,7 +398,7 @@ class RigSpheres {
   PointRegistration registration_;
   StaticVector<SphereViews, kMaxRigPoints> views_;
   StaticVector<Eigen::Vector3d, kMaxRigPoints> points_;
-  StaticVector<TriangulatedSphere, kMaxRigPoints> spheres_;
+  std::array<std::size_t, kMaxRigPoints> point_views_{};  // points_[k] is of views_[point_views_[k]]
   RigBundleReport report_;
   double sigma_px_ = 0.1;
   double max_view_error_px_ = 2.0;

@@ -14,6 +14,7 @@
 // model at the centre: times sigma_px^2 it is the centre's covariance in mm^2), and the
 // residual of every view they kept.
 
+#include <array>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -35,6 +36,7 @@ struct SphereView {
   std::uint8_t camera = 0;
   std::uint8_t blob = 0;                              // index in that camera's BlobObservations
   Eigen::Vector2d centroid_px = Eigen::Vector2d::Zero();
+  Eigen::Vector2d normalised = Eigen::Vector2d::Zero();  // the centroid undistorted (x/z, y/z)
 };
 using SphereViews = StaticVector<SphereView, kMaxRigCameras>;
 
@@ -60,6 +62,23 @@ inline bool silhouette_centroid(const RigGeometry& rig, std::size_t c, const Eig
   return true;
 }
 
+// d(pixel)/d(point) of a camera-frame point's projection: the pinhole's, through the lens
+// (its 2x2 derivative) and K. The Jacobian the solvers step with:
+// the silhouette centroid moves with the sphere's centre as its projection does, to within
+// the silhouette's offset's own change (a fraction of a percent), while the residuals they
+// minimise are the silhouette model's own.
+inline Eigen::Matrix<double, 2, 3> projection_jacobian(const CameraModel& cam, const Eigen::Vector3d& p) {
+  const double iz = 1.0 / p.z();
+  const Eigen::Vector2d xy(p.x() * iz, p.y() * iz);
+  Eigen::Matrix<double, 2, 3> J_xy;
+  J_xy << iz, 0.0, -xy.x() * iz, 0.0, iz, -xy.y() * iz;
+  Eigen::Matrix2d D;
+  (void)cam.distort(xy, D);
+  Eigen::Matrix2d K;
+  K << cam.K()(0, 0), cam.K()(0, 1), 0.0, cam.K()(1, 1);
+  return K * D * J_xy;
+}
+
 // The linear least-squares point whose projections best fit the undistorted blob centres
 // (x P3 - P1, y P3 - P2 per view, P = [R | t] = T_camera_rig), in the normal equations.
 inline bool triangulate_linear(const RigGeometry& rig, const SphereViews& views, Eigen::Vector3d& X) {
@@ -68,7 +87,7 @@ inline bool triangulate_linear(const RigGeometry& rig, const SphereViews& views,
   Eigen::Vector3d b = Eigen::Vector3d::Zero();
   for (const SphereView& v : views) {
     const CameraModel& cam = rig.camera(v.camera);
-    const Eigen::Vector2d n = cam.undistort(v.centroid_px);
+    const Eigen::Vector2d& n = v.normalised;
     const Eigen::Matrix3d& R = cam.T_camera_rig().linear();
     const Eigen::Vector3d& t = cam.T_camera_rig().translation();
     for (int k = 0; k < 2; ++k) {
@@ -84,7 +103,19 @@ inline bool triangulate_linear(const RigGeometry& rig, const SphereViews& views,
   return X.allFinite();
 }
 
-// The views' silhouette centroids as a least-squares problem over the centre.
+// The offset of a sphere's silhouette centroid from its centre's projection, in camera c.
+// It changes by ~1e-4 px over the last 0.1 mm a solver moves a sphere, so the solvers work
+// it out where they start and again where they end, and step with the projection between.
+inline bool silhouette_offset(const RigGeometry& rig, std::size_t c, const Eigen::Vector3d& centre, double radius,
+                              Eigen::Vector2d& offset) {
+  Eigen::Vector2d px = Eigen::Vector2d::Zero();
+  if (!silhouette_centroid(rig, c, centre, radius, px)) return false;
+  offset = px - rig.camera(c).project(rig.camera(c).T_camera_rig() * centre);
+  return true;
+}
+
+// The views' silhouette centroids as a least-squares problem over the centre: the centre's
+// projection plus each view's silhouette offset, as of set_offsets().
 class CentreLeastSquares {
  public:
   using Hessian = Eigen::Matrix3d;
@@ -93,10 +124,18 @@ class CentreLeastSquares {
   CentreLeastSquares(const RigGeometry& rig, const SphereViews& views, double radius)
       : rig_(rig), views_(views), radius_(radius) {}
 
+  // The silhouette offsets at X; after this the residuals at X are the model's own.
+  bool set_offsets(const Eigen::Vector3d& X) {
+    for (std::size_t v = 0; v < views_.size(); ++v)
+      if (!silhouette_offset(rig_, views_[v].camera, X, radius_, offset_[v])) return false;
+    return true;
+  }
+
   bool residual(const Eigen::Vector3d& X, std::size_t v, Eigen::Vector2d& r) const {
-    Eigen::Vector2d px = Eigen::Vector2d::Zero();
-    if (!silhouette_centroid(rig_, views_[v].camera, X, radius_, px)) return false;
-    r = px - views_[v].centroid_px;
+    const CameraModel& cam = rig_.camera(views_[v].camera);
+    const Eigen::Vector3d p = cam.T_camera_rig() * X;
+    if (p.z() <= 1e-6) return false;
+    r = cam.project(p) + offset_[v] - views_[v].centroid_px;
     return true;
   }
   double cost(const Eigen::Vector3d& X) const {
@@ -111,17 +150,12 @@ class CentreLeastSquares {
   bool linearize(const Eigen::Vector3d& X, Hessian& H, Gradient& g) const {
     H.setZero();
     g.setZero();
-    constexpr double h = 1e-4;  // mm
     for (std::size_t v = 0; v < views_.size(); ++v) {
-      Eigen::Vector2d r = Eigen::Vector2d::Zero(), rp = r, rm = r;
+      Eigen::Vector2d r = Eigen::Vector2d::Zero();
       if (!residual(X, v, r)) return false;
-      Eigen::Matrix<double, 2, 3> J;
-      for (int k = 0; k < 3; ++k) {
-        Eigen::Vector3d d = Eigen::Vector3d::Zero();
-        d[k] = h;
-        if (!residual(X + d, v, rp) || !residual(X - d, v, rm)) return false;
-        J.col(k) = (rp - rm) / (2.0 * h);
-      }
+      const CameraModel& cam = rig_.camera(views_[v].camera);
+      const Eigen::Matrix<double, 2, 3> J =
+          projection_jacobian(cam, cam.T_camera_rig() * X) * cam.T_camera_rig().linear();
       H += J.transpose() * J;
       g += J.transpose() * r;
     }
@@ -133,15 +167,19 @@ class CentreLeastSquares {
   const RigGeometry& rig_;
   const SphereViews& views_;
   double radius_;
+  std::array<Eigen::Vector2d, kMaxRigCameras> offset_{};
 };
 
-// Fills the kept views' errors and the covariance at X; false where the model breaks.
+// Fills the kept views' errors and the covariance at X (from H, J^T J at X, if the solver
+// has it); false where the model breaks.
 inline bool finish_sphere(const RigGeometry& rig, const SphereViews& views, double radius, const Eigen::Vector3d& X,
-                          TriangulatedSphere& out) {
-  const CentreLeastSquares problem(rig, views, radius);
+                          TriangulatedSphere& out, const Eigen::Matrix3d* H_at_X = nullptr) {
+  CentreLeastSquares problem(rig, views, radius);
+  if (!problem.set_offsets(X)) return false;
   Eigen::Matrix3d H;
   Eigen::Vector3d g;
-  if (!problem.linearize(X, H, g)) return false;
+  if (H_at_X != nullptr) H = *H_at_X;
+  else if (!problem.linearize(X, H, g)) return false;
   out.centre = X;
   out.views = views;
   out.error_px.clear();
@@ -160,7 +198,7 @@ inline bool finish_sphere(const RigGeometry& rig, const SphereViews& views, doub
 
 struct SilhouetteTriangulation {
   double max_view_error_px = 2.0;  // a view further than this from the refined centre is dropped
-  LevenbergMarquardtOptions solver{.max_iterations = 10};
+  LevenbergMarquardtOptions solver{.max_iterations = 10, .relative_tolerance = 1e-8, .hessian_at_solution = true};
 
   bool operator()(const RigGeometry& rig, SphereViews views, double radius, TriangulatedSphere& out) const {
     int rejected = 0;
@@ -169,8 +207,11 @@ struct SilhouetteTriangulation {
     for (;;) {
       detail::CentreLeastSquares problem(rig, views, radius);
       Eigen::Matrix3d H;
-      if (!std::isfinite(levenberg_marquardt(X, problem, H, solver).cost)) return false;
-      if (!detail::finish_sphere(rig, views, radius, X, out)) return false;
+      for (int pass = 0; pass < 2; ++pass) {  // the silhouette offsets at the start, then at the end
+        if (!problem.set_offsets(X)) return false;
+        if (!std::isfinite(levenberg_marquardt(X, problem, H, solver).cost)) return false;
+      }
+      if (!detail::finish_sphere(rig, views, radius, X, out, solver.hessian_at_solution ? &H : nullptr)) return false;
       // The worst view, if out of bounds, goes; with two views left, neither can be told
       // from the other, so the sphere goes.
       std::size_t worst = 0;
@@ -223,8 +264,10 @@ struct PairwiseMidpoint {
   // The midpoint of the closest points of the rays through two blob centres.
   static bool midpoint(const RigGeometry& rig, const SphereView& a, const SphereView& b, Eigen::Vector3d& m) {
     const Eigen::Vector3d oa = rig.centre(a.camera), ob = rig.centre(b.camera);
-    const Eigen::Vector3d da = rig.camera(a.camera).T_camera_rig().linear().transpose() * rig.camera(a.camera).ray(a.centroid_px);
-    const Eigen::Vector3d db = rig.camera(b.camera).T_camera_rig().linear().transpose() * rig.camera(b.camera).ray(b.centroid_px);
+    const Eigen::Vector3d da =
+        rig.camera(a.camera).T_camera_rig().linear().transpose() * Eigen::Vector3d(a.normalised.x(), a.normalised.y(), 1.0).normalized();
+    const Eigen::Vector3d db =
+        rig.camera(b.camera).T_camera_rig().linear().transpose() * Eigen::Vector3d(b.normalised.x(), b.normalised.y(), 1.0).normalized();
     const Eigen::Vector3d w = oa - ob;
     const double B = da.dot(db), D = da.dot(w), E = db.dot(w);
     const double den = 1.0 - B * B;  // unit directions

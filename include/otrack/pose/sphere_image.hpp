@@ -9,6 +9,7 @@
 #include <cmath>
 
 #include <Eigen/Core>
+#include <Eigen/LU>
 
 #include <otrack/core/camera.hpp>
 
@@ -37,12 +38,10 @@ inline bool sphere_image(const CameraModel& cam, const Eigen::Vector3d& c, doubl
   // Silhouette centre on the radial line: (tan(t+a) + tan(t-a)) / 2 = tan(t) cos^2(t) / q.
   const Eigen::Vector2d proj(c.x() / c.z(), c.y() / c.z());
   const Eigen::Vector2d centre = proj * (cos_t * cos_t / q);
-  const Eigen::Vector2d xd = cam.distort(centre);
   // Local area scale of the distortion, so the size check holds near the border too.
-  constexpr double h = 1e-6;
-  const Eigen::Vector2d dx = (cam.distort(centre + Eigen::Vector2d(h, 0)) - xd) / h;
-  const Eigen::Vector2d dy = (cam.distort(centre + Eigen::Vector2d(0, h)) - xd) / h;
-  const double det = std::abs(dx.x() * dy.y() - dx.y() * dy.x());
+  Eigen::Matrix2d J;
+  const Eigen::Vector2d xd = cam.distort(centre, J);
+  const double det = std::abs(J.determinant());
   out.centre_px = cam.to_pixel(xd);
   out.radius_px = std::sqrt(a * b * det * cam.fx() * cam.fy());
   const double rho = proj.norm();
@@ -60,16 +59,16 @@ inline bool sphere_image(const CameraModel& cam, const Eigen::Vector3d& c, doubl
 inline Eigen::Vector2d distorted_centroid(const CameraModel& cam, const SphereImage& s) {
   if (!cam.has_distortion()) return s.centre_px;
   const Eigen::Vector2d perp(-s.axis.y(), s.axis.x());
-  constexpr double h = 1e-6;
   Eigen::Vector2d sum = Eigen::Vector2d::Zero();
   double weight = 0.0;
-  for (int k = 0; k < 8; ++k) {
-    const double ang = k * (3.14159265358979323846 / 4.0);
-    const Eigen::Vector2d x = s.centre_n + std::sqrt(0.5) * (s.a * std::cos(ang) * s.axis + s.b * std::sin(ang) * perp);
-    const Eigen::Vector2d xd = cam.distort(x);
-    const Eigen::Vector2d dx = (cam.distort(x + Eigen::Vector2d(h, 0)) - xd) / h;
-    const Eigen::Vector2d dy = (cam.distort(x + Eigen::Vector2d(0, h)) - xd) / h;
-    const double w = std::abs(dx.x() * dy.y() - dx.y() * dy.x());
+  // sqrt(1/2) (cos, sin) of k * 45 deg.
+  constexpr double h = 0.70710678118654752440, q = 0.5;
+  constexpr double ring[8][2] = {{h, 0.0}, {q, q}, {0.0, h}, {-q, q}, {-h, 0.0}, {-q, -q}, {0.0, -h}, {q, -q}};
+  for (const auto& c : ring) {
+    const Eigen::Vector2d x = s.centre_n + (s.a * c[0]) * s.axis + (s.b * c[1]) * perp;
+    Eigen::Matrix2d J;
+    const Eigen::Vector2d xd = cam.distort(x, J);
+    const double w = std::abs(J.determinant());
     sum += w * xd;
     weight += w;
   }
