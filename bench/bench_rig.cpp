@@ -15,8 +15,9 @@
 #include <opencv2/core.hpp>
 
 #include <otrack/multiview.hpp>
-#include <otrack/otrack.hpp>
-#include <otrack/synth.hpp>
+#include <otrack/synth/presets.hpp>
+#include <otrack/synth/scene.hpp>
+#include <otrack/synth/synthetic_source.hpp>
 
 #include "row_times.hpp"
 
