@@ -39,6 +39,8 @@ add_test(NAME "consumer: find_package(otrack) from an install"
                  -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer_work
                  "-DCXX_FLAGS=${CMAKE_CXX_FLAGS}" "-DLINKER_FLAGS=${CMAKE_EXE_LINKER_FLAGS}"
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.cmake)
+# The longest test (it builds a project): started first, so that it does not run alone at the end.
+set_tests_properties("consumer: find_package(otrack) from an install" PROPERTIES COST 1000)
 otrack_add_test(test_camera_yaml)
 otrack_add_test(test_tool_yaml)
 otrack_add_test(test_logs)
@@ -117,6 +119,7 @@ if(TARGET otrack-track AND TARGET otrack-make-scene AND TARGET otrack-evaluate)
   add_test(NAME "otrack-track: a four-camera rig, scored, and a rig's bad inputs"
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/track_rig.sh $<TARGET_FILE:otrack-make-scene>
                    $<TARGET_FILE:otrack-track> $<TARGET_FILE:otrack-evaluate> ${CMAKE_CURRENT_BINARY_DIR}/track_rig)
+  set_tests_properties("otrack-track: a four-camera rig, scored, and a rig's bad inputs" PROPERTIES COST 500)
 endif()
 # otrack-calibrate / otrack-pivot as a user runs them.
 if(TARGET otrack-pivot)

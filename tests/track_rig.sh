@@ -10,7 +10,7 @@ make_scene=$1 track=$2 evaluate=$3 work=$4
 fail() { echo "FAILED: $*"; exit 1; }
 rm -rf "$work" && mkdir -p "$work"
 s=$work/scene
-"$make_scene" --preset jhu_rig --frames 40 --out "$s" >/dev/null || fail "otrack-make-scene"
+"$make_scene" --preset jhu_rig --frames 30 --out "$s" >/dev/null || fail "otrack-make-scene"
 rig=()
 for c in 0 1 2 3; do
   d=frames; [ $c -gt 0 ] && d=frames_$c
@@ -21,14 +21,14 @@ out=$("$track" "${rig[@]}" --tool "$s/tool.yaml" --range 200 600 --threads 2 --t
 rc=$?
 echo "$out"
 [ $rc -eq 0 ] || fail "the rig run: exit $rc"
-grep -q 'spheres, 4 cameras: 40 frames' <<<"$out" || fail "the rig method is not named"
+grep -q 'spheres, 4 cameras: 30 frames' <<<"$out" || fail "the rig method is not named"
 head -1 "$work/est.csv" | grep -q ',latency_us,cameras,fre_mm,tip_error_expected_mm$' || fail "the CSV lacks the rig columns"
-[ "$(grep -c ',tracked,' "$work/est.csv")" -eq 40 ] || fail "expected all 40 bundles tracked"
-# Frames 20-39 have a hand in front of camera 0 (from 20) and camera 2 (from 40): 3 cameras.
+[ "$(grep -c ',tracked,' "$work/est.csv")" -eq 30 ] || fail "expected all 30 bundles tracked"
+# Frames 20-29 have a hand in front of camera 0: 3 cameras.
 awk -F, 'NR > 1 && $3 == "tracked" && ($17 < 2 || $18 == "" || $19 <= 0) { bad = 1 } END { exit bad }' "$work/est.csv" ||
   fail "a tracked row without two cameras, an FRE and an expected error"
-awk -F, 'NR > 21 && $17 != 3 { bad = 1 } END { exit bad }' "$work/est.csv" || fail "frames 20-39 should use 3 cameras"
-"$evaluate" --estimate "$work/est.tum" --truth "$s/groundtruth.tum" --tip "0 -120 0" --min-matched 40 \
+awk -F, 'NR > 21 && $17 != 3 { bad = 1 } END { exit bad }' "$work/est.csv" || fail "frames 20-29 should use 3 cameras"
+"$evaluate" --estimate "$work/est.tum" --truth "$s/groundtruth.tum" --tip "0 -120 0" --min-matched 30 \
   --max-tip-median 0.05 --max-tip-p95 0.15 || fail "the rig's accuracy against the truth"
 
 # Bad input, each named.
@@ -51,15 +51,15 @@ grep -q '1280x720 pixels, expected 1300x760' <<<"$out" || fail "the size mismatc
 grep -q 'camera 1 20 frames.*20 bad frames' <<<"$out" || fail "camera 1's bad frames are not counted"
 [ "$(grep -c ',tracked,' "$work/small.csv")" -eq 20 ] || fail "the other cameras should keep tracking"
 
-# Camera 3 has 25 frames only: it ends, the others go on.
+# Camera 3 has 25 frames only: it ends, the others go on (bundles 25-29 with cameras 1 and 2).
 mkdir -p "$work/short" && cp "$s"/frames_3/frame_000{0,1}*.png "$work/short/" && cp "$s"/frames_3/frame_0002[0-4].png "$work/short/"
 bad=("${rig[@]}"); bad[15]=$work/short/frame_%05d.png
 out=$("$track" "${bad[@]}" --tool "$s/tool.yaml" --range 200 600 --csv "$work/short.csv" 2>&1); rc=$?
 echo "$out" | tail -6
 [ $rc -eq 0 ] || fail "a shorter sequence fails the run: exit $rc"
 grep -q 'camera 3 25 frames, its input ended at bundle 25 (the others went on)' <<<"$out" || fail "the short camera is not reported"
-[ "$(wc -l < "$work/short.csv")" -eq 41 ] || fail "expected a row for each of the 40 bundles"
-[ "$(grep -c ',tracked,' "$work/short.csv")" -ge 30 ] || fail "the others should keep tracking"
+[ "$(wc -l < "$work/short.csv")" -eq 31 ] || fail "expected a row for each of the 30 bundles"
+[ "$(grep -c ',tracked,' "$work/short.csv")" -ge 25 ] || fail "the others should keep tracking"
 
 # Camera 1 turned to face away from the others (a wrong rotation): with camera 0 only...
 python3 - "$s/camera_1.yaml" "$work/away.yaml" <<'EOF' || fail "test setup: away.yaml"
