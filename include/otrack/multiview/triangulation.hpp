@@ -194,6 +194,21 @@ inline bool finish_sphere(const RigGeometry& rig, const SphereViews& views, doub
   return true;
 }
 
+enum class ViewCheck : std::uint8_t { kept, dropped, undecidable };
+
+// The worst view of a solved sphere, if out of bounds, goes (kept: every view within
+// bounds). With two views left neither can be told from the other: undecidable.
+inline ViewCheck drop_worst_view(SphereViews& views, const TriangulatedSphere& solved, double max_error_px) {
+  std::size_t worst = 0;
+  for (std::size_t v = 1; v < views.size(); ++v)
+    if (solved.error_px[v] > solved.error_px[worst]) worst = v;
+  if (solved.error_px[worst] <= max_error_px) return ViewCheck::kept;
+  if (views.size() <= 2) return ViewCheck::undecidable;
+  for (std::size_t v = worst; v + 1 < views.size(); ++v) views[v] = views[v + 1];
+  views.pop_back();
+  return ViewCheck::dropped;
+}
+
 }  // namespace detail
 
 struct SilhouetteTriangulation {
@@ -212,15 +227,9 @@ struct SilhouetteTriangulation {
         if (!std::isfinite(levenberg_marquardt(X, problem, H, solver).cost)) return false;
       }
       if (!detail::finish_sphere(rig, views, radius, X, out, solver.hessian_at_solution ? &H : nullptr)) return false;
-      // The worst view, if out of bounds, goes; with two views left, neither can be told
-      // from the other, so the sphere goes.
-      std::size_t worst = 0;
-      for (std::size_t v = 1; v < views.size(); ++v)
-        if (out.error_px[v] > out.error_px[worst]) worst = v;
-      if (out.error_px[worst] <= max_view_error_px) break;
-      if (views.size() <= 2) return false;
-      for (std::size_t v = worst; v + 1 < views.size(); ++v) views[v] = views[v + 1];
-      views.pop_back();
+      const detail::ViewCheck check = detail::drop_worst_view(views, out, max_view_error_px);
+      if (check == detail::ViewCheck::kept) break;
+      if (check == detail::ViewCheck::undecidable) return false;
       ++rejected;
     }
     out.rejected = rejected;
@@ -247,13 +256,9 @@ struct PairwiseMidpoint {
       if (pairs == 0) return false;
       const Eigen::Vector3d X = sum / pairs;
       if (!detail::finish_sphere(rig, views, radius, X, out)) return false;
-      std::size_t worst = 0;
-      for (std::size_t v = 1; v < views.size(); ++v)
-        if (out.error_px[v] > out.error_px[worst]) worst = v;
-      if (out.error_px[worst] <= max_view_error_px) break;
-      if (views.size() <= 2) return false;
-      for (std::size_t v = worst; v + 1 < views.size(); ++v) views[v] = views[v + 1];
-      views.pop_back();
+      const detail::ViewCheck check = detail::drop_worst_view(views, out, max_view_error_px);
+      if (check == detail::ViewCheck::kept) break;
+      if (check == detail::ViewCheck::undecidable) return false;
       ++rejected;
     }
     out.rejected = rejected;
