@@ -194,19 +194,24 @@ inline bool finish_sphere(const RigGeometry& rig, const SphereViews& views, doub
   return true;
 }
 
-enum class ViewCheck : std::uint8_t { kept, dropped, undecidable };
-
-// The worst view of a solved sphere, if out of bounds, goes (kept: every view within
-// bounds). With two views left neither can be told from the other: undecidable.
-inline ViewCheck drop_worst_view(SphereViews& views, const TriangulatedSphere& solved, double max_error_px) {
-  std::size_t worst = 0;
-  for (std::size_t v = 1; v < views.size(); ++v)
-    if (solved.error_px[v] > solved.error_px[worst]) worst = v;
-  if (solved.error_px[worst] <= max_error_px) return ViewCheck::kept;
-  if (views.size() <= 2) return ViewCheck::undecidable;
-  for (std::size_t v = worst; v + 1 < views.size(); ++v) views[v] = views[v + 1];
-  views.pop_back();
-  return ViewCheck::dropped;
+// Solves a sphere from its views (solve(views, out): false where it cannot), then drops the
+// worst view while it is out of bounds and solves again; with two views left neither can be
+// told from the other, so the sphere goes.
+template <class Solve>
+bool solve_dropping_worst(SphereViews views, double max_error_px, TriangulatedSphere& out, Solve&& solve) {
+  for (int rejected = 0;; ++rejected) {
+    if (!solve(views, out)) return false;
+    std::size_t worst = 0;
+    for (std::size_t v = 1; v < views.size(); ++v)
+      if (out.error_px[v] > out.error_px[worst]) worst = v;
+    if (out.error_px[worst] <= max_error_px) {
+      out.rejected = rejected;
+      return true;
+    }
+    if (views.size() <= 2) return false;
+    for (std::size_t v = worst; v + 1 < views.size(); ++v) views[v] = views[v + 1];
+    views.pop_back();
+  }
 }
 
 }  // namespace detail
@@ -215,54 +220,37 @@ struct SilhouetteTriangulation {
   double max_view_error_px = 2.0;  // a view further than this from the refined centre is dropped
   LevenbergMarquardtOptions solver{.max_iterations = 10, .relative_tolerance = 1e-8, .hessian_at_solution = true};
 
-  bool operator()(const RigGeometry& rig, SphereViews views, double radius, TriangulatedSphere& out) const {
-    int rejected = 0;
-    Eigen::Vector3d X;
+  bool operator()(const RigGeometry& rig, const SphereViews& views, double radius, TriangulatedSphere& out) const {
+    Eigen::Vector3d X;  // each solve starts where the last one ended
     if (!detail::triangulate_linear(rig, views, X)) return false;
-    for (;;) {
-      detail::CentreLeastSquares problem(rig, views, radius);
+    return detail::solve_dropping_worst(views, max_view_error_px, out, [&](const SphereViews& kept, TriangulatedSphere& o) {
+      detail::CentreLeastSquares problem(rig, kept, radius);
       Eigen::Matrix3d H;
       for (int pass = 0; pass < 2; ++pass) {  // the silhouette offsets at the start, then at the end
         if (!problem.set_offsets(X)) return false;
         if (!std::isfinite(levenberg_marquardt(X, problem, H, solver).cost)) return false;
       }
-      if (!detail::finish_sphere(rig, views, radius, X, out, solver.hessian_at_solution ? &H : nullptr)) return false;
-      const detail::ViewCheck check = detail::drop_worst_view(views, out, max_view_error_px);
-      if (check == detail::ViewCheck::kept) break;
-      if (check == detail::ViewCheck::undecidable) return false;
-      ++rejected;
-    }
-    out.rejected = rejected;
-    return true;
+      return detail::finish_sphere(rig, kept, radius, X, o, solver.hessian_at_solution ? &H : nullptr);
+    });
   }
 };
 
 struct PairwiseMidpoint {
   double max_view_error_px = 2.0;
 
-  bool operator()(const RigGeometry& rig, SphereViews views, double radius, TriangulatedSphere& out) const {
-    int rejected = 0;
-    for (;;) {
-      if (views.size() < 2) return false;
+  bool operator()(const RigGeometry& rig, const SphereViews& views, double radius, TriangulatedSphere& out) const {
+    return detail::solve_dropping_worst(views, max_view_error_px, out, [&](const SphereViews& kept, TriangulatedSphere& o) {
       Eigen::Vector3d sum = Eigen::Vector3d::Zero();
       int pairs = 0;
-      for (std::size_t i = 0; i < views.size(); ++i)
-        for (std::size_t j = i + 1; j < views.size(); ++j) {
+      for (std::size_t i = 0; i < kept.size(); ++i)
+        for (std::size_t j = i + 1; j < kept.size(); ++j) {
           Eigen::Vector3d m;
-          if (!midpoint(rig, views[i], views[j], m)) continue;
+          if (!midpoint(rig, kept[i], kept[j], m)) continue;
           sum += m;
           ++pairs;
         }
-      if (pairs == 0) return false;
-      const Eigen::Vector3d X = sum / pairs;
-      if (!detail::finish_sphere(rig, views, radius, X, out)) return false;
-      const detail::ViewCheck check = detail::drop_worst_view(views, out, max_view_error_px);
-      if (check == detail::ViewCheck::kept) break;
-      if (check == detail::ViewCheck::undecidable) return false;
-      ++rejected;
-    }
-    out.rejected = rejected;
-    return true;
+      return pairs > 0 && detail::finish_sphere(rig, kept, radius, sum / pairs, o);
+    });
   }
 
  private:
