@@ -5,8 +5,11 @@
 //   otrack-track --camera scene/camera.yaml --tool scene/tool.yaml
 //                --input scene/frames/frame_%05d.png --tum scene/estimate.tum
 //   otrack-make-scene --preset aruco --dictionary DICT_APRILTAG_36h11 --marker-id 3 --out tag/
+//   otrack-make-scene --preset jhu_rig --calibration-views 24 --out rig/
+//     (also writes rig/calibration/camera_<c>/board_<NNN>.png: ChArUco views for otrack-calibrate)
 #include <cstdio>
 #include <exception>
+#include <filesystem>
 #include <stdexcept>
 #include <string>
 
@@ -14,6 +17,7 @@
 
 #include <otrack/io/aruco_dictionary.hpp>
 #include <otrack/synth.hpp>
+#include <otrack/synth/board_views.hpp>
 #include <otrack/synth/scene_files.hpp>
 
 int main(int argc, char** argv) {
@@ -30,6 +34,10 @@ int main(int argc, char** argv) {
   int marker_id = -1;
   app.add_option("--dictionary", dictionary, "planar scenes: the marker's dictionary (e.g. DICT_APRILTAG_36h11)");
   app.add_option("--marker-id", marker_id, "planar scenes: the marker's id");
+  otrack::BoardViewsOptions board_views;
+  board_views.shots = 0;
+  app.add_option("--calibration-views", board_views.shots,
+                 "also write this many ChArUco board views per camera under calibration/ (for otrack-calibrate)");
   CLI11_PARSE(app, argc, argv);
   try {
     auto scene = otrack::scene_preset(preset);
@@ -51,6 +59,17 @@ int main(int argc, char** argv) {
                 preset.c_str(), out.c_str(), scene.rig.size(), scene.tools.size(),
                 static_cast<unsigned long long>(options.max_frames ? std::min(options.max_frames, scene.frame_count) : scene.frame_count),
                 scene.fps);
+    if (board_views.shots > 0) {
+      const std::filesystem::path dir = std::filesystem::path(out) / "calibration";
+      otrack::write_board_views(scene, dir, board_views);
+      const otrack::CharucoBoard& b = board_views.board;
+      std::printf("calibration views: %zu per camera under %s; calibrate with\n  otrack-calibrate%s --charuco %d %d %g %g %s",
+                  board_views.shots, dir.c_str(), scene.rig.size() > 1 ? " --rig" : "", b.squares_x, b.squares_y,
+                  b.square_mm, b.marker_mm, b.dictionary.c_str());
+      for (std::size_t c = 0; c < scene.rig.size(); ++c)
+        std::printf(" --images %s -o camera_%zu.yaml", (dir / ("camera_" + std::to_string(c))).c_str(), c);
+      std::printf("\n");
+    }
   } catch (const std::exception& e) {
     std::fprintf(stderr, "otrack-make-scene: %s\n", e.what());
     return 2;

@@ -120,6 +120,14 @@ if(TARGET otrack-track AND TARGET otrack-make-scene AND TARGET otrack-evaluate)
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/track_rig.sh $<TARGET_FILE:otrack-make-scene>
                    $<TARGET_FILE:otrack-track> $<TARGET_FILE:otrack-evaluate> ${CMAKE_CURRENT_BINARY_DIR}/track_rig)
   set_tests_properties("otrack-track: a four-camera rig, scored, and a rig's bad inputs" PROPERTIES COST 500)
+  if(TARGET otrack-calibrate)
+  add_test(NAME "otrack-calibrate --rig on rendered ChArUco views, then tracking with the calibrated cameras"
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/calibrate_rig.sh $<TARGET_FILE:otrack-make-scene>
+                   $<TARGET_FILE:otrack-calibrate> $<TARGET_FILE:otrack-track> $<TARGET_FILE:otrack-evaluate>
+                   ${CMAKE_CURRENT_BINARY_DIR}/calibrate_rig)
+  set_tests_properties("otrack-calibrate --rig on rendered ChArUco views, then tracking with the calibrated cameras"
+                       PROPERTIES COST 600)
+  endif()
 endif()
 # otrack-calibrate / otrack-pivot as a user runs them.
 if(TARGET otrack-pivot)

@@ -13,6 +13,8 @@
 #include <opencv2/imgproc.hpp>
 
 #include <otrack/calib.hpp>
+#include <otrack/synth/board_views.hpp>
+#include <otrack/synth/presets.hpp>
 
 namespace {
 
@@ -302,6 +304,42 @@ TEST_CASE("ChArUco intrinsics from rendered images of OpenCV's board drawing") {
   CHECK(std::abs(r.camera.cx() - 405.0) < 2.0);
   CHECK(std::abs(r.camera.cy() - 296.0) < 2.0);
   CHECK(r.rms_px < 0.3);
+}
+
+TEST_CASE("ChArUco corners of rendered rig views lie where the lens model projects them") {
+  // The corners are where calibration takes them to be: no half-pixel shift (OpenCV 4.6's
+  // interpolateCornersCharuco alone is +0.5 px off in x and y), and within a tenth of a
+  // pixel through a distorted lens, with noise, at the tilts a rig's calibration shows.
+  const otrack::SceneConfig scene = otrack::scene_preset("jhu_rig");
+  otrack::BoardViewsOptions options;
+  options.shots = 6;
+  const std::vector<Eigen::Isometry3d> shots = otrack::board_shots(scene, options);
+  const otrack::BoardDetector detector(options.board);
+  double sum_x = 0.0, sum_y = 0.0, sum_sq = 0.0;
+  std::size_t n = 0, views = 0;
+  for (std::size_t c = 0; c < 2; ++c) {
+    otrack::BoardRenderer renderer(scene.rig[c], options.board, 3 + c);
+    for (std::size_t s = 0; s < shots.size(); ++s) {
+      const Eigen::Isometry3d T = scene.rig[c].T_camera_rig() * shots[s];
+      const otrack::BoardView v = detector.detect(renderer.render(T, scene.noise_sigma, 100 + s));
+      if (!v.found) continue;
+      ++views;
+      for (std::size_t k = 0; k < v.size(); ++k) {
+        const cv::Point3f& p = v.object_points[k];
+        const Eigen::Vector2d truth = scene.rig[c].project(T * Eigen::Vector3d(p.x, p.y, p.z));
+        const double dx = v.image_points[k].x - truth.x(), dy = v.image_points[k].y - truth.y();
+        sum_x += dx, sum_y += dy, sum_sq += dx * dx + dy * dy, ++n;
+      }
+    }
+  }
+  REQUIRE(views >= 10);
+  const auto count = static_cast<double>(n);
+  const double mean_x = sum_x / count, mean_y = sum_y / count, rms = std::sqrt(sum_sq / count);
+  WARN("rendered ChArUco corners: " << n << " in " << views << " views, mean offset (" << mean_x << ", " << mean_y
+                                    << ") px, RMS " << rms << " px");
+  CHECK(std::abs(mean_x) < 0.03);
+  CHECK(std::abs(mean_y) < 0.03);
+  CHECK(rms < 0.1);
 }
 
 TEST_CASE("chessboard corners are numbered from the same physical corner however the board turns") {

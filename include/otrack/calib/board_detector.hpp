@@ -126,12 +126,37 @@ class BoardDetector {
     std::vector<int> ids;
     cv::aruco::interpolateCornersCharuco(marker_corners, marker_ids, gray, charuco_, corners, ids);
     if (static_cast<int>(ids.size()) < std::max(4, options_.min_charuco_corners)) return;
+    refine_saddles(gray, marker_corners, corners);
     // Corners on one line give no homography: such a view only misleads calibrateCamera.
     if (cv::aruco::testCharucoCornersCollinear(charuco_, ids)) return;
     view.found = true;
     view.ids = std::move(ids);
     view.image_points = std::move(corners);
     for (int id : view.ids) view.object_points.push_back(charuco_->chessboardCorners[static_cast<std::size_t>(id)]);
+  }
+
+  // The ChArUco corners refined again, in the image's own coordinates (pixel centres at
+  // integers, as cornerSubPix, projectPoints and calibrateCamera have them). OpenCV 4.5.4 to
+  // 4.12 return them shifted by +0.5 px in x and y (opencv_contrib#3024, opencv#25539), which
+  // a calibration turns into a principal point half a pixel off, and a rig's poses into a
+  // ~1 mrad tilt. cornerSubPix converges to the saddle from either start, so this is
+  // right with and without the shift. The window stays clear of the markers, as OpenCV's
+  // own: up to 2 px short of the nearest marker corner, and inside half the corner spacing.
+  static void refine_saddles(const cv::Mat& gray, const std::vector<std::vector<cv::Point2f>>& markers,
+                             std::vector<cv::Point2f>& corners) {
+    const auto dist = [](cv::Point2f a, cv::Point2f b) { return std::hypot(a.x - b.x, a.y - b.y); };
+    for (std::size_t i = 0; i < corners.size(); ++i) {
+      float nearest = 1e9f;
+      for (const auto& m : markers)
+        for (const cv::Point2f& p : m) nearest = std::min(nearest, dist(p, corners[i]) * 0.7071f - 1.0f);
+      for (std::size_t j = 0; j < corners.size(); ++j)
+        if (j != i) nearest = std::min(nearest, 0.5f * dist(corners[j], corners[i]));
+      const int half = std::clamp(static_cast<int>(nearest), 1, 10);
+      std::vector<cv::Point2f> one{corners[i]};
+      cv::cornerSubPix(gray, one, cv::Size(half, half), cv::Size(-1, -1),
+                       cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 30, 1e-3));
+      corners[i] = one[0];
+    }
   }
 
   CalibrationBoard board_;
