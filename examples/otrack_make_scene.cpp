@@ -38,6 +38,7 @@ int main(int argc, char** argv) {
   board_views.shots = 0;
   app.add_option("--calibration-views", board_views.shots,
                  "also write this many ChArUco board views per camera under calibration/ (for otrack-calibrate)");
+  app.add_option("--calibration-seed", board_views.seed, "where the board is held for those views")->capture_default_str();
   CLI11_PARSE(app, argc, argv);
   try {
     auto scene = otrack::scene_preset(preset);
