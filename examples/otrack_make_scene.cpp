@@ -65,7 +65,7 @@ int main(int argc, char** argv) {
       otrack::write_board_views(scene, dir, board_views);
       const otrack::CharucoBoard& b = board_views.board;
       std::printf("calibration views: %zu per camera under %s; calibrate with\n  otrack-calibrate%s --charuco %d %d %g %g %s",
-                  board_views.shots, dir.c_str(), scene.rig.size() > 1 ? " --rig" : "", b.squares_x, b.squares_y,
+                  board_views.shots, dir.c_str(), scene.rig.size() > 1 ? " --rig --refine-intrinsics" : "", b.squares_x, b.squares_y,
                   b.square_mm, b.marker_mm, b.dictionary.c_str());
       for (std::size_t c = 0; c < scene.rig.size(); ++c)
         std::printf(" --images %s -o camera_%zu.yaml", (dir / ("camera_" + std::to_string(c))).c_str(), c);
