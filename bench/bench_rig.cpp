@@ -1,7 +1,9 @@
 // The four-camera rig method against itself on one thread and two, and against the mono
 // sphere method per camera, in one run (these machines are noisy: only ratios of rows of the
-// same run are compared). Frames: the jhu_rig scene's first 24 instants, 4 x 1280x720,
-// rendered once; one bundle per iteration, wall time (the branches run on oneTBB).
+// same run are compared). Frames: the jhu_rig scene's first 20 instants, 4 x 1280x720,
+// rendered once; one bundle per iteration, wall time (the branches run on oneTBB). The
+// recording rows read the same frames from PNG files, as otrack-track does: one iteration
+// is the whole 20-bundle recording, read, decoded and tracked.
 //
 //   build/bench/bench_rig
 #include <benchmark/benchmark.h>
@@ -10,13 +12,17 @@
 #include <array>
 #include <cstdint>
 #include <cstdio>
+#include <filesystem>
+#include <string>
 #include <vector>
 
 #include <opencv2/core.hpp>
 
 #include <otrack/multiview.hpp>
 #include <otrack/synth/presets.hpp>
+#include <otrack/sources/video_source.hpp>
 #include <otrack/synth/scene.hpp>
+#include <otrack/synth/scene_files.hpp>
 #include <otrack/synth/synthetic_source.hpp>
 
 #include "row_times.hpp"
@@ -28,7 +34,7 @@ constexpr std::size_t kCameras = 4;
 const otrack::SceneConfig& scene() {
   static const otrack::SceneConfig s = [] {
     otrack::SceneConfig c = otrack::scene_preset("jhu_rig");
-    c.frame_count = 24;  // before the hands come: every camera sees the tool
+    c.frame_count = 20;  // before the first hand (frame 20, camera 0): every camera sees the tool
     return c;
   }();
   return s;
@@ -130,6 +136,39 @@ void BM_RigSpheresOnly(benchmark::State& state) {
   state.counters["tracked_%"] = 100.0 * static_cast<double>(tracked) / static_cast<double>(std::max<std::uint64_t>(i, 1));
 }
 
+// The scene written once, as otrack-make-scene writes it (camera c's frames in frames or frames_c).
+const std::filesystem::path& recording() {
+  static const std::filesystem::path dir = [] {
+    const auto d = std::filesystem::temp_directory_path() / "otrack_bench_rig";
+    std::filesystem::remove_all(d);
+    otrack::write_scene(scene(), d);
+    return d;
+  }();
+  return dir;
+}
+
+// The whole recording per iteration: RigSource reading the cameras' PNG files (at once
+// with Threads 2), the branches, the 3D stages.
+template <int Threads>
+void BM_RigRecording(benchmark::State& state) {
+  (void)recording();
+  std::uint64_t bundles = 0, tracked = 0;
+  for (auto _ : state) {
+    auto input = [](std::size_t c) {
+      const std::string sub = c == 0 ? "frames" : "frames_" + std::to_string(c);
+      return otrack::VideoSource(recording() / sub / "frame_%05d.png", scene().fps, static_cast<int>(c));
+    };
+    otrack::RigSource rig{std::array{input(0), input(1), input(2), input(3)},
+                          {.tolerance_s = 0.5 / scene().fps, .threads = Threads}};
+    auto tracker = otrack::rig_sphere_tracker(std::move(rig), scene().rig, scene().tools[0], options(Threads));
+    tracker.run([&](const otrack::ToolPose& p) {
+      tracked += p.tracked();
+      ++bundles;
+    });
+  }
+  state.counters["tracked_%"] = 100.0 * static_cast<double>(tracked) / static_cast<double>(std::max<std::uint64_t>(bundles, 1));
+}
+
 // The mono sphere method on camera 0's frames (its search windows on or off), per frame.
 template <bool Windows>
 void BM_MonoFrame(benchmark::State& state) {
@@ -150,6 +189,8 @@ BENCHMARK_TEMPLATE(BM_RigBundle, 2)->Unit(benchmark::kMillisecond)->UseRealTime(
 BENCHMARK_TEMPLATE(BM_RigBlobs, 1)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK_TEMPLATE(BM_RigBlobs, 2)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_RigSpheresOnly)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK_TEMPLATE(BM_RigRecording, 1)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK_TEMPLATE(BM_RigRecording, 2)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK_TEMPLATE(BM_MonoFrame, false)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK_TEMPLATE(BM_MonoFrame, true)->Unit(benchmark::kMillisecond)->UseRealTime();
 
@@ -164,6 +205,12 @@ int main(int argc, char** argv) {
   const double spheres = rows.real("BM_RigSpheresOnly");
   const double blobs1 = rows.real("BM_RigBlobs<1>"), blobs2 = rows.real("BM_RigBlobs<2>");
   const double mono = rows.real("BM_MonoFrame<false>"), mono_windows = rows.real("BM_MonoFrame<true>");
+  const double rec1 = rows.real("BM_RigRecording<1>"), rec2 = rows.real("BM_RigRecording<2>");
+  if (rec1 > 0 && rec2 > 0) {
+    const double n = static_cast<double>(scene().frame_count);
+    std::printf("\nfrom PNG files, as otrack-track: per bundle 1 thread %.3f ms, 2 threads %.3f ms: %.2fx "
+                "(reading and decoding the cameras at once too)\n", rec1 / n, rec2 / n, rec1 / rec2);
+  }
   if (one > 0 && two > 0 && mono > 0 && mono_windows > 0) {
     std::printf("\nfour cameras at 1280x720, wall time per bundle: 1 thread %.3f ms, 2 threads %.3f ms: %.2fx "
                 "(the issue asks >= 1.7 on 2 cores)\n", one, two, one / two);

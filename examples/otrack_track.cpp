@@ -159,8 +159,9 @@ int track_rig(const std::vector<otrack::CameraModel>& cameras, const std::vector
   auto sources = [&]<std::size_t... K>(std::index_sequence<K...>) {
     return std::array<otrack::VideoSource, N>{open(K)...};
   }(std::make_index_sequence<N>{});
-  // Frames of one instant lie within half a frame interval of each other.
-  const otrack::RigSyncOptions sync{.tolerance_s = 0.5 / sources[0].fps()};
+  // Frames of one instant lie within half a frame interval of each other; --threads reads
+  // and decodes the cameras' frames at once as well (most of the time on recordings).
+  const otrack::RigSyncOptions sync{.tolerance_s = 0.5 / sources[0].fps(), .threads = options.threads.threads};
   outputs.rig = true;
   const std::string name = "spheres, " + std::to_string(N) + " cameras";
   return track(otrack::rig_sphere_tracker(otrack::RigSource{std::move(sources), sync}, cameras, tool, options), tool,

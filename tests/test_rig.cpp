@@ -52,8 +52,10 @@ std::array<bool, N> present(const std::array<otrack::BgrFrame, N>& b) {
 
 TEST_CASE("rig source: frames of one instant are bundled, a camera that misses one is reported and the rest go on") {
   // Camera 1 drops the frame of t = 0.1 and runs 1 ms late; camera 2 ends after two frames.
+  // The same whether the cameras are read one after another or at once.
+  const int threads = GENERATE(1, 3);
   otrack::RigSource<Clock, 3> rig{{Clock{{0.0, 0.1, 0.2, 0.3}}, Clock{{0.001, 0.201, 0.301}}, Clock{{0.0, 0.1}}},
-                                  {.tolerance_s = 0.004}};
+                                  {.tolerance_s = 0.004, .threads = threads}};
   auto b0 = rig.next();
   REQUIRE(b0);
   CHECK(present(*b0) == std::array{true, true, true});
@@ -83,7 +85,8 @@ TEST_CASE("rig source: frames of one instant are bundled, a camera that misses o
 }
 
 TEST_CASE("rig source: a camera beyond the tolerance waits for its own instant; one that fails leaves the others") {
-  otrack::RigSource<Clock, 2> rig{{Clock{{0.0, 0.1}}, Clock{{0.05, 0.1}, true}}, {.tolerance_s = 0.004}};
+  const int threads = GENERATE(1, 2);
+  otrack::RigSource<Clock, 2> rig{{Clock{{0.0, 0.1}}, Clock{{0.05, 0.1}, true}}, {.tolerance_s = 0.004, .threads = threads}};
   auto b = rig.next();
   REQUIRE(b);
   CHECK(present(*b) == std::array{true, false});  // 0.05 is its own instant
@@ -98,6 +101,7 @@ TEST_CASE("rig source: a camera beyond the tolerance waits for its own instant; 
   CHECK(rig.stats(1).ended);
   CHECK(rig.stats(1).error == "camera unplugged");
   CHECK_THROWS_AS((otrack::RigSource<Clock, 2>{{Clock{}, Clock{}}, {.tolerance_s = -1.0}}), std::invalid_argument);
+  CHECK_THROWS_AS((otrack::RigSource<Clock, 2>{{Clock{}, Clock{}}, {.threads = -1}}), std::invalid_argument);
 }
 
 namespace {
@@ -228,8 +232,8 @@ RigRun track(const otrack::SceneConfig& scene, std::vector<otrack::CameraModel> 
   options.range = {200, 600};
   options.threads.threads = threads;
   options.spheres.refine_pose = refine_pose;
-  auto tracker = otrack::rig_sphere_tracker(otrack::RigSource{std::move(sources)}, cameras, scene.tools[0], options,
-                                            triangulate);
+  auto tracker = otrack::rig_sphere_tracker(otrack::RigSource{std::move(sources), {.threads = threads}}, cameras,
+                                            scene.tools[0], options, triangulate);
   RigRun run;
   tracker.run([&](const otrack::ToolPose& p) {
     run.poses.push_back(p);
@@ -362,7 +366,7 @@ TEST_CASE("rig method: the JHU scene, hands in the way: tip within 0.05 mm, no f
 }
 
 
-TEST_CASE("rig method: one thread or two, the same poses") {
+TEST_CASE("rig method: one thread or two (cameras read and processed at once), the same poses") {
   otrack::SceneConfig scene = jhu_scene();
   scene.frame_count = 12;
   const RigRun one = track(scene, scene.rig, 1);

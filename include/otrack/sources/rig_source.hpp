@@ -16,6 +16,9 @@
 //
 // What happened is counted per camera (stats()): frames delivered, instants missed, why it
 // ended; and the skew of each bundle (latest minus earliest timestamp of its frames).
+//
+// With RigSyncOptions::threads other than 1 the cameras' next frames are read at once, on
+// oneTBB: on recordings, reading and decoding the frames is most of a rig's time per bundle.
 
 #include <algorithm>
 #include <array>
@@ -27,6 +30,7 @@
 #include <string>
 #include <utility>
 
+#include <otrack/core/branches.hpp>
 #include <otrack/core/concepts.hpp>
 #include <otrack/core/frame.hpp>
 
@@ -36,6 +40,9 @@ struct RigSyncOptions {
   // How far apart (s) the frames of one instant may be: below a frame interval, above the
   // cameras' trigger jitter. 0: timestamps must be equal (recordings numbered alike).
   double tolerance_s = 0.004;
+  // Cameras read at once: 0 one per core, 1 one after another (the default, for sources
+  // that share a device or a decoder between them; otrack's own sources share nothing).
+  int threads = 1;
 };
 
 struct RigCameraStats {
@@ -55,13 +62,15 @@ class RigSource {
   using bundle_type = std::array<frame_type, N>;
 
   explicit RigSource(std::array<S, N> sources, RigSyncOptions options = {})
-      : sources_(std::move(sources)), options_(options) {
+      : sources_(std::move(sources)), options_(options), reader_(BranchOptions{options.threads}) {
     if (!(options_.tolerance_s >= 0.0))
       throw std::invalid_argument("otrack::RigSource: tolerance_s must be >= 0");
+    if (options_.threads < 0) throw std::invalid_argument("otrack::RigSource: threads must be >= 0");
   }
 
   std::optional<bundle_type> next() {
-    for (std::size_t c = 0; c < N; ++c) fill(c);
+    // Each camera touches only its own source, waiting frame and stats; fill never throws.
+    reader_.run<N>([this](auto c) { fill(c); });
     // The instant: the earliest waiting frame.
     double t0 = 0.0;
     bool any = false;
@@ -125,6 +134,7 @@ class RigSource {
 
   std::array<S, N> sources_;
   RigSyncOptions options_;
+  detail::BranchRunner reader_;
   std::array<std::optional<frame_type>, N> waiting_{};
   std::array<RigCameraStats, N> stats_{};
   std::uint64_t bundles_ = 0;
