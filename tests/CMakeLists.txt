@@ -14,13 +14,21 @@ if(CMAKE_BUILD_TYPE STREQUAL "Release")
   target_compile_options(otrack_test_settings INTERFACE -O1)
 endif()
 
-# No precompiled header: one of otrack.hpp + synth.hpp was tried, and GCC re-instantiates
-# every template its inline functions need in every file that loads it (~50 s each, even
-# for a file that needs only the camera model); each test includes what it tests instead.
-# One executable per test file keeps rebuilds small on a 2-core machine.
+# One precompiled header for every test, of the system headers they all parse (Catch2,
+# Eigen, OpenCV's core and imgproc, the standard library): ~2 s of each file's compile.
+# Not otrack's own headers: a PCH of otrack.hpp + synth.hpp was tried, and GCC
+# re-instantiates every template its inline functions need in every file that loads it
+# (~50 s each, even for a file that needs only the camera model); each test includes what
+# it tests instead. One executable per test file keeps rebuilds small on a 2-core machine.
+add_library(otrack_test_pch OBJECT test_pch.cpp)
+target_link_libraries(otrack_test_pch PRIVATE otrack_test_settings)
+target_precompile_headers(otrack_test_pch PRIVATE
+  <algorithm> <array> <cmath> <cstdint> <optional> <string> <vector>
+  <catch2/catch.hpp> <Eigen/Core> <Eigen/Geometry> <opencv2/core.hpp> <opencv2/imgproc.hpp>)
 function(otrack_add_test name)
   add_executable(${name} ${name}.cpp)
   target_link_libraries(${name} PRIVATE otrack_test_settings otrack_catch_main ${ARGN})
+  target_precompile_headers(${name} REUSE_FROM otrack_test_pch)
   catch_discover_tests(${name} TEST_PREFIX "${name}: ")
 endfunction()
 
