@@ -26,10 +26,16 @@ target_precompile_headers(otrack_test_pch PRIVATE
   <algorithm> <array> <cmath> <cstdint> <optional> <string> <vector>
   <catch2/catch.hpp> <Eigen/Core> <Eigen/Geometry> <opencv2/core.hpp> <opencv2/imgproc.hpp>)
 function(otrack_add_test name)
+  # catch_discover_tests splits a test name at ';' (a CMake list), and each half then runs no
+  # test and passes: refuse such names here.
+  file(STRINGS ${name}.cpp split_names REGEX "TEST_CASE\\(\"[^\"]*;")
+  if(split_names)
+    message(FATAL_ERROR "${name}.cpp: a TEST_CASE name with ';' (ctest would run nothing for it): ${split_names}")
+  endif()
   add_executable(${name} ${name}.cpp)
   target_link_libraries(${name} PRIVATE otrack_test_settings otrack_catch_main ${ARGN})
   target_precompile_headers(${name} REUSE_FROM otrack_test_pch)
-  catch_discover_tests(${name} TEST_PREFIX "${name}: ")
+  catch_discover_tests(${name} TEST_PREFIX "${name}: " EXTRA_ARGS --warn NoTests)  # a spec that matches nothing fails
 endfunction()
 
 otrack_add_test(test_image)

@@ -170,7 +170,7 @@ TEST_CASE("apriltag: a tool without AprilTag markers is refused, naming the mark
   CHECK_THROWS_WITH(otrack::AprilTagExtract(spheres, scene.rig[0]), Catch::Contains("carries no planar marker"));
 }
 
-TEST_CASE("apriltag: a bad frame mid-track is lost as bad_frame; random and odd-sized images find no pose") {
+TEST_CASE("apriltag: a bad frame mid-track is lost as bad_frame, random and odd-sized images find no pose") {
   otrack::SceneConfig scene = tag_scene();
   const auto& tool = scene.tools[0];
   const auto& cam = scene.rig[0];

@@ -81,7 +81,7 @@ TEST_CASE("branches over a bundle: each camera's part through its own chain, joi
   }
 }
 
-TEST_CASE("branches of different types join as a tuple; with two threads they run on two threads") {
+TEST_CASE("branches of different types join as a tuple, with two threads they run on two threads") {
   TwoCameras cams;
   const auto bundle = *cams.next();
   const std::tuple<otrack::GrayFrame, otrack::GrayFrame> parts{bundle[0], bundle[1]};

@@ -513,7 +513,7 @@ TEST_CASE("input OpenCV's parser would crash or hang on is refused before it see
   }
 }
 
-TEST_CASE("unknown keys in a camera file are warned about, naming file, line and key; calibration programs' keys are not") {
+TEST_CASE("unknown keys in a camera file are warned about, naming file, line and key, calibration programs' keys are not") {
   TempDir tmp;
   const fs::path p = tmp.write("extra.yml", camera_file(kSize + kK + kD + "rotaton: [ 0.1, 0.2, 0.3 ]\nmy_note: hello\n"));
   std::vector<std::string> warnings;

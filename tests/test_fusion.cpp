@@ -35,7 +35,7 @@ TEST_CASE("PoTE eq. 4: a box is a Gaussian at its centre with diag(w, h) / 6") {
   CHECK(g.covariance(1, 1) == Approx(25.0));
 }
 
-TEST_CASE("experts that abstain drop out of the product; none present gives nothing") {
+TEST_CASE("experts that abstain drop out of the product, none present gives nothing") {
   otrack::Gaussian2 a;
   a.mean = {10, 20};
   a.covariance = Eigen::Matrix2d::Identity() * 4.0;

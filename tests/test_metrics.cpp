@@ -571,7 +571,7 @@ struct Sleep2ms {
 };
 }  // namespace
 
-TEST_CASE("Timed<> reports the durations of a stage; the performance sink its latency") {
+TEST_CASE("Timed<> reports the durations of a stage, the performance sink its latency") {
   std::vector<cv::Mat> images(5, cv::Mat(8, 8, CV_8UC1, cv::Scalar(0)));
   auto tracker = otrack::make_pipeline(otrack::timed("source", otrack::MemorySource<otrack::Gray8>(images)),
                                        otrack::timed("sleep", Sleep2ms{}), otrack::PerformanceMetrics{});

@@ -201,7 +201,7 @@ TEST_CASE("blob moments: sub-pixel centroid, area and shape of a known disc") {
   }
 }
 
-TEST_CASE("blob kurtosis: 4/3 for ellipses, 1.4 for squares however turned; squares rejected on the grid and at full resolution alike") {
+TEST_CASE("blob kurtosis: 4/3 for ellipses, 1.4 for squares however turned, squares rejected on the grid and at full resolution alike") {
   cv::Mat bgr(720, 1280, CV_8UC3, cv::Scalar(40, 40, 40));
   const cv::Scalar yellow(0, 200, 230);
   cv::ellipse(bgr, {200, 200}, {70, 50}, 30.0, 0, 360, yellow, cv::FILLED, cv::LINE_AA);  // a sphere seen off-axis

@@ -76,7 +76,7 @@ struct UnpluggedAfter {
 
 }  // namespace
 
-TEST_CASE("bad files in a numbered image sequence are bad frames in their place; every frame gets a row") {
+TEST_CASE("bad files in a numbered image sequence are bad frames in their place, every frame gets a row") {
   TempDir tmp;
   const auto scene = short_scene("spheres", 10);
   otrack::write_scene(scene, tmp.dir);
@@ -225,7 +225,7 @@ TEST_CASE("no method crashes or finds a pose on random or odd-sized images") {
   }
 }
 
-TEST_CASE("a source that fails mid-run ends the run with its message; what was tracked is on disk") {
+TEST_CASE("a source that fails mid-run ends the run with its message, what was tracked is on disk") {
   TempDir tmp;
   const auto scene = short_scene("spheres", 20);
   auto tracker = otrack::sphere_tracker(UnpluggedAfter{otrack::SyntheticSource{scene}, 6}, scene.rig[0], scene.tools[0]) |
@@ -239,7 +239,7 @@ TEST_CASE("a source that fails mid-run ends the run with its message; what was t
   CHECK(field(rows[6], 2) == "tracked");
 }
 
-TEST_CASE("an output whose reader went away fails with a clear error; the other outputs are finalized") {
+TEST_CASE("an output whose reader went away fails with a clear error, the other outputs are finalized") {
   TempDir tmp;
   std::signal(SIGPIPE, SIG_IGN);  // as otrack-track does: a closed pipe is a failed write, not death
   int fds[2];

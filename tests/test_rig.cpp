@@ -84,7 +84,7 @@ TEST_CASE("rig source: frames of one instant are bundled, a camera that misses o
   CHECK(rig.bundles() == 4);
 }
 
-TEST_CASE("rig source: a camera beyond the tolerance waits for its own instant; one that fails leaves the others") {
+TEST_CASE("rig source: a camera beyond the tolerance waits for its own instant, one that fails leaves the others") {
   const int threads = GENERATE(1, 2);
   otrack::RigSource<Clock, 2> rig{{Clock{{0.0, 0.1}}, Clock{{0.05, 0.1}, true}}, {.tolerance_s = 0.004, .threads = threads}};
   auto b = rig.next();
@@ -121,7 +121,7 @@ std::optional<Eigen::Vector2d> model_centroid(const otrack::RigGeometry& rig, co
 
 }  // namespace
 
-TEST_CASE("triangulation: the silhouette model gives the centre back exactly; a wrong view is dropped") {
+TEST_CASE("triangulation: the silhouette model gives the centre back exactly, a wrong view is dropped") {
   const otrack::SceneConfig& s = jhu_scene();
   const otrack::RigGeometry rig(s.rig);
   const double r = s.tools[0].spheres.radius;
@@ -397,7 +397,7 @@ TEST_CASE("rig method: against the JHU pairwise midpoints, the silhouette model 
   CHECK(refined.tip_mm.median < silhouette.tip_mm.median);
 }
 
-TEST_CASE("rig method: a marker seen by one camera is dropped; too few markers left is lost, never guessed") {
+TEST_CASE("rig method: a marker seen by one camera is dropped, too few markers left is lost, never guessed") {
   otrack::SceneConfig scene = jhu_scene();
   scene.frame_count = 30;
   // Cameras 1, 2 and 3 cannot see spheres 0 and 1 from frame 10 on: one camera sees them.

@@ -122,7 +122,7 @@ TEST_CASE("a sphere tool file loads with every field") {
   CHECK(t.aruco.empty());
 }
 
-TEST_CASE("an ArUco tool file loads; the marker frame is the tool frame") {
+TEST_CASE("an ArUco tool file loads, the marker frame is the tool frame") {
   const otrack::Tool t = otrack::parse_tool(kAruco, "aruco.yaml");
   CHECK(t.name == "aruco_pointer");
   CHECK(t.kind == otrack::MarkerKind::aruco);
@@ -134,7 +134,7 @@ TEST_CASE("an ArUco tool file loads; the marker frame is the tool frame") {
   CHECK(t.tip == Eigen::Vector3d(0.0, -100.0, 0.0));
 }
 
-TEST_CASE("a list of ArUco markers loads with each marker's place; quaternions are normalised") {
+TEST_CASE("a list of ArUco markers loads with each marker's place, quaternions are normalised") {
   const otrack::Tool t = otrack::parse_tool(kList, "cube.yaml");
   CHECK(t.kind == otrack::MarkerKind::aruco);
   REQUIRE(t.aruco.size() == 2);
