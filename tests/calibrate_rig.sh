@@ -23,6 +23,25 @@ grep -v '^\[' <<<"$out"
 rms=$(sed -n 's/^rig: RMS \([0-9.]*\) px.*/\1/p' <<<"$out")
 awk -v r="$rms" 'BEGIN { exit !(r > 0 && r < 0.15) }' || fail "rig RMS $rms px (expected below 0.15 px)"
 grep -q '^rotation' "$work/calibrated_2.yaml" || fail "a non-reference camera file without its pose in the rig"
+# Each camera's pose in the rig against the scene's truth: within 0.5 mm and 0.05 degrees.
+python3 - "$s" "$work" <<'PY' || fail "the calibrated poses in the rig are off"
+import math, re, sys
+scene, work = sys.argv[1], sys.argv[2]
+def matrix(path, key):
+    text = open(path).read()
+    m = re.search(key + r': !!opencv-matrix[^\]]*data: \[([^\]]*)\]', text, re.S)
+    return [float(v) for v in m.group(1).replace('\n', ' ').split(',')]
+for c in (1, 2, 3):
+    t_true, t_cal = (matrix(f, 'translation') for f in (f"{scene}/camera_{c}.yaml", f"{work}/calibrated_{c}.yaml"))
+    R_true, R_cal = (matrix(f, 'rotation') for f in (f"{scene}/camera_{c}.yaml", f"{work}/calibrated_{c}.yaml"))
+    dt = math.dist(t_true, t_cal)
+    # angle of R_cal^T R_true: trace = sum of elementwise products of the two matrices
+    trace = sum(a * b for a, b in zip(R_true, R_cal))
+    deg = math.degrees(math.acos(max(-1.0, min(1.0, (trace - 1.0) / 2.0))))
+    print(f"camera {c}: calibrated pose {dt:.3f} mm and {deg:.4f} deg from the truth")
+    if dt > 0.5 or deg > 0.05:
+        sys.exit(1)
+PY
 
 rig=()
 for c in 0 1 2 3; do
