@@ -140,8 +140,10 @@ class BoardDetector {
   // 4.12 return them shifted by +0.5 px in x and y (opencv_contrib#3024, opencv#25539), which
   // a calibration turns into a principal point half a pixel off, and a rig's poses into a
   // ~1 mrad tilt. cornerSubPix converges to the saddle from either start, so this is
-  // right with and without the shift. The window stays clear of the markers, as OpenCV's
-  // own: up to 2 px short of the nearest marker corner, and inside half the corner spacing.
+  // right with and without the shift. The window stays clear of the markers: its half-size
+  // is 0.7 x the distance to the nearest marker corner less 1 px (so the marker's edges stay
+  // outside it; OpenCV's own window, nearer, leaves ~0.1 px of error next to the markers
+  // where this leaves ~0.06), at most half the corner spacing, 1 to 10 px.
   static void refine_saddles(const cv::Mat& gray, const std::vector<std::vector<cv::Point2f>>& markers,
                              std::vector<cv::Point2f>& corners) {
     const auto dist = [](cv::Point2f a, cv::Point2f b) { return std::hypot(a.x - b.x, a.y - b.y); };

@@ -69,7 +69,8 @@ class RigSource {
   }
 
   std::optional<bundle_type> next() {
-    // Each camera touches only its own source, waiting frame and stats; fill never throws.
+    // Each camera touches only its own source, waiting frame and stats; what a source throws
+    // ends that camera alone (fill catches it).
     reader_.run<N>([this](auto c) { fill(c); });
     // The instant: the earliest waiting frame.
     double t0 = 0.0;

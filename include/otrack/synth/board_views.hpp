@@ -9,7 +9,6 @@
 // corners are where the lens model puts them, to far below a tenth of a pixel.
 
 #include <algorithm>
-#include <cmath>
 #include <cstdint>
 #include <cstdio>
 #include <filesystem>
