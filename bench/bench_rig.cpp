@@ -104,7 +104,7 @@ void BM_RigBlobs(benchmark::State& state) {
   (void)frames();
   const auto& tool = scene().tools[0];
   otrack::BranchArray<otrack::RigCameraBranch, kCameras> branches(
-      otrack::RigCameraBranch{otrack::HsvThreshold{tool.spheres.color}, otrack::Blobs{limits(0)}}, {Threads});
+      otrack::RigCameraBranch{tool.spheres, limits(0)}, {Threads});
   std::uint64_t i = 0;
   for (auto _ : state) {
     const std::array<otrack::BgrFrame, kCameras> bundle{frame_of(0, i), frame_of(1, i), frame_of(2, i), frame_of(3, i)};
@@ -121,7 +121,7 @@ void BM_RigSpheresOnly(benchmark::State& state) {
   for (std::uint64_t f = 0; f < frames()[0].size(); ++f) {
     std::array<otrack::BlobObservations, kCameras> b;
     for (std::size_t c = 0; c < kCameras; ++c) {
-      otrack::RigCameraBranch branch{otrack::HsvThreshold{tool.spheres.color}, otrack::Blobs{limits(c)}};
+      otrack::RigCameraBranch branch{tool.spheres, limits(c)};
       b[c] = branch.process(frame_of(c, f));
     }
     blobs.push_back(b);

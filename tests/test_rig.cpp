@@ -300,8 +300,7 @@ void check_noise_estimate() {
   int n = 0, missing = 0;
   for (int c = 0; c < 4; ++c) {
     otrack::SyntheticSource src(s, c);
-    otrack::RigCameraBranch branch{otrack::HsvThreshold{tool.spheres.color},
-                                   otrack::Blobs{otrack::sphere_blob_limits(tool, s.rig[static_cast<std::size_t>(c)])}};
+    otrack::RigCameraBranch branch{tool.spheres, otrack::sphere_blob_limits(tool, s.rig[static_cast<std::size_t>(c)])};
     for (std::uint64_t f = 0; f < s.frame_count; f += 5) {
       const auto obs = branch.process(src.render(f));
       const otrack::ToolTruth& truth = src.truth().tools[0];
@@ -395,6 +394,36 @@ TEST_CASE("rig method: against the JHU pairwise midpoints, the silhouette model 
   }
   CHECK(silhouette.tip_mm.median < midpoint.tip_mm.median);
   CHECK(refined.tip_mm.median < silhouette.tip_mm.median);
+}
+
+TEST_CASE("rig method: four colours on a square (the JHU markers) are told apart by colour, where the geometry cannot") {
+  otrack::SceneConfig scene = otrack::scene_preset("jhu_colors");
+  scene.frame_count = 80;  // two hands, one of them with another
+  const auto score = [&](const RigRun& run, const char* what) {
+    otrack_test::SceneScore s{otrack::rig_truths(scene)};
+    for (const otrack::ToolPose& p : run.poses) s.consume(p);
+    return otrack_test::print_score(s, "rig colours", what);
+  };
+  const RigRun run = track(scene, scene.rig, 2);
+  const otrack::AccuracySummary colored = score(run, "jhu_colors, true cameras");
+  CHECK(colored.visible_frames > scene.frame_count * 8 / 10);
+  CHECK(static_cast<double>(colored.detected) >= 0.99 * static_cast<double>(colored.visible_frames));
+  CHECK(colored.false_poses == 0);
+  CHECK(colored.tip_mm.median <= 0.05);
+  CHECK(colored.tip_mm.p95 <= 0.15);
+  for (const otrack::ToolPose& p : run.poses)
+    if (p.tracked()) CHECK(p.cameras >= 2);
+
+  // The same square in one colour: its four turns fit the points alike, and the tracker,
+  // with nothing else to go by, reports wrong ones. The colours are what tells them apart.
+  otrack::SceneConfig alike = scene;
+  alike.tools[0].spheres.colors.clear();
+  const otrack::AccuracySummary geometry = score(track(alike, alike.rig, 2), "the square in one colour");
+  CHECK(geometry.false_poses > geometry.visible_frames / 4);
+
+  // The one-camera method cannot tell colours apart yet, and says so.
+  CHECK_THROWS_WITH(otrack::SpherePose(scene.tools[0], scene.rig[0]),
+                    Catch::Matchers::Contains("by colour") && Catch::Matchers::Contains("rig_sphere_tracker"));
 }
 
 TEST_CASE("rig method: a marker seen by one camera is dropped, too few markers left is lost, never guessed") {

@@ -234,6 +234,55 @@ TEST_CASE("every kind of broken tool file is a FileError naming the file, the li
   }
 }
 
+// Spheres told apart by colour: one HSV range per sphere, in the order of the points.
+const std::string kColored = R"(name: color_square
+markers:
+  kind: spheres
+  radius: 10.0
+  colors:
+    - {hsv_low: [20, 100, 100], hsv_high: [35, 255, 255]}
+    - {hsv_low: [50, 100, 100], hsv_high: [75, 255, 255]}
+    - {hsv_low: [100, 100, 100], hsv_high: [125, 255, 255]}
+    - {hsv_low: [20, 100, 100], hsv_high: [35, 255, 255]}
+  points:
+    - [0.0, 0.0, 0.0]
+    - [70.0, 0.0, 0.0]
+    - [70.0, 70.0, 0.0]
+    - [0.0, 70.0, 0.0]
+tip: [35.0, -120.0, 0.0]
+)";
+
+TEST_CASE("a sphere tool may give each sphere its own colour; the colours it comes in are each listed once") {
+  const otrack::Tool t = otrack::parse_tool(kColored, "square.yaml");
+  REQUIRE(t.spheres.colors.size() == 4);
+  CHECK(t.spheres.colors[2].low == std::array<int, 3>{100, 100, 100});
+  const otrack::SphereColors c = otrack::sphere_colors(t.spheres);
+  REQUIRE(c.colors.size() == 3);  // yellow twice
+  CHECK(c.sphere == std::vector<int>{0, 1, 2, 0});
+  CHECK(c.colors[1].high == std::array<int, 3>{75, 255, 255});
+  // One colour for all: a single class, the spheres unlabelled.
+  const otrack::SphereColors alike = otrack::sphere_colors(otrack::parse_tool(kSpheres, "pointer.yaml").spheres);
+  CHECK(alike.colors.size() == 1);
+  CHECK(alike.sphere == std::vector<int>{-1, -1, -1, -1});
+  // Written and read back.
+  const otrack::Tool back = otrack::parse_tool(otrack::format_tool(t), "back.yaml");
+  CHECK(back.spheres.colors == t.spheres.colors);
+  CHECK(back.spheres.points == t.spheres.points);
+
+  const auto refused = [](const std::string& text, std::vector<std::string> expected) {
+    INFO(text);
+    const std::string m = parse_error(text, "bad.yaml");
+    for (const std::string& e : expected) CHECK_THAT(m, Contains(e));
+  };
+  refused(edit(kColored, "    - {hsv_low: [20, 100, 100], hsv_high: [35, 255, 255]}\n  points:", "  points:"),
+          {"bad.yaml:6:", "'markers.colors'", "one colour per sphere (4)", "a list of 3"});
+  refused(edit(kColored, "  colors:\n", "  color: {hsv_low: [20, 100, 100], hsv_high: [35, 255, 255]}\n  colors:\n"),
+          {"'markers.color'", "not both"});
+  refused(edit(kColored, "[125, 255, 255]", "[125, 255, 300]"), {"bad.yaml:8:", "'markers.colors[2].hsv_high[2]'", "0..255"});
+  refused(edit(kColored, "{hsv_low: [50, 100, 100], hsv_high: [75, 255, 255]}", "green"),
+          {"'markers.colors[1]'", "map"});
+}
+
 TEST_CASE("load_tool's errors name the file it was given") {
   TempDir tmp;
   const fs::path p = tmp.write("my_pointer.yaml", edit(kAruco, "size: 50.0", "size: -5"));

@@ -2,4 +2,5 @@
 // Marker extraction stages.
 
 #include <otrack/markers/blobs.hpp>
+#include <otrack/markers/color_blobs.hpp>
 #include <otrack/markers/sphere_windows.hpp>

@@ -23,6 +23,7 @@ struct Blob {
   // square patch, however turned), higher for a disc cut by an edge.
   double kurtosis = 0.0;
   int x_min = 0, y_min = 0, x_max = 0, y_max = 0;  // bounding box, inclusive
+  int color = -1;  // which of the tool's colours it was found in (SphereColors), -1: they look alike
 };
 
 inline constexpr std::size_t kMaxBlobs = 64;

@@ -2,6 +2,7 @@
 // A rigid tool: markers at known places in its own frame, and a tip (formats.md).
 
 #include <array>
+#include <cstddef>
 #include <string>
 #include <vector>
 
@@ -15,15 +16,43 @@ namespace otrack {
 struct HsvRange {
   std::array<int, 3> low{0, 0, 0};
   std::array<int, 3> high{179, 255, 255};
+  friend bool operator==(const HsvRange&, const HsvRange&) = default;
 };
 
 enum class MarkerKind { spheres, aruco };
 
 struct SphereMarkers {
   double radius = 0.0;                // mm
-  HsvRange color;
+  HsvRange color;                     // every sphere's, when `colors` is empty
+  // Spheres told apart by colour (the JHU tracker's markers): one range per sphere, in the
+  // order of `points`. Empty: every sphere has `color`, and they look alike.
+  std::vector<HsvRange> colors;
   std::vector<Eigen::Vector3d> points;  // sphere centres, tool frame, mm
 };
+
+// The colours a tool's spheres come in, each once (in order of first use), and which of
+// them each sphere has: sphere[i] indexes `colors`, or is -1 for spheres that look alike
+// (then `colors` holds the one common colour).
+struct SphereColors {
+  std::vector<HsvRange> colors;
+  std::vector<int> sphere;
+};
+
+inline SphereColors sphere_colors(const SphereMarkers& s) {
+  SphereColors out;
+  if (s.colors.empty()) {
+    out.colors = {s.color};
+    out.sphere.assign(s.points.size(), -1);
+    return out;
+  }
+  for (const HsvRange& c : s.colors) {
+    std::size_t k = 0;
+    while (k < out.colors.size() && !(out.colors[k] == c)) ++k;
+    if (k == out.colors.size()) out.colors.push_back(c);
+    out.sphere.push_back(static_cast<int>(k));
+  }
+  return out;
+}
 
 struct ArucoMarker {
   std::string dictionary;  // cv::aruco predefined dictionary name, e.g. DICT_4X4_50

@@ -9,12 +9,12 @@
 //
 // which is the pipeline
 //
-//   rig_source | otrack::BranchArray<otrack::Chain<otrack::HsvThreshold, otrack::Blobs>, N>
-//              | otrack::RigSpheres<>{rig, tool}
+//   rig_source | otrack::BranchArray<otrack::ColorBlobs, N> | otrack::RigSpheres<>{rig, tool}
 //
 // with each camera's blob bounds worked out from its own lens and the working range: per
-// camera, thresholding and blob extraction fused in one pass, the cameras in parallel on
-// oneTBB; the 3D stages once per bundle (multiview/rig_spheres.hpp). Poses are in the
+// camera, thresholding and blob extraction fused in one pass (one per colour for spheres
+// told apart by colour: markers/color_blobs.hpp), the cameras in parallel on oneTBB; the
+// 3D stages once per bundle (multiview/rig_spheres.hpp). Poses are in the
 // reference camera's frame; the CSV's rig columns give the cameras used, the FRE and the
 // tip's expected error.
 
@@ -29,12 +29,11 @@
 #include <otrack/core/camera.hpp>
 #include <otrack/core/pipeline.hpp>
 #include <otrack/core/tool.hpp>
-#include <otrack/markers/blobs.hpp>
+#include <otrack/markers/color_blobs.hpp>
 #include <otrack/methods/sphere_method.hpp>
 #include <otrack/methods/working_range.hpp>
 #include <otrack/multiview/rig_spheres.hpp>
 #include <otrack/sources/rig_source.hpp>
-#include <otrack/threshold/hsv_threshold.hpp>
 
 namespace otrack {
 
@@ -45,8 +44,8 @@ struct RigSphereMethodOptions {
   SpherePoseOptions blobs{};   // the blob shape bounds (min_roundness, min_fill, max_kurtosis)
 };
 
-// One camera's branch: its thresholder fused with its blob extractor.
-using RigCameraBranch = Chain<HsvThreshold, Blobs>;
+// One camera's branch: its thresholds fused with its blob extractor.
+using RigCameraBranch = ColorBlobs;
 
 template <class Triangulate = SilhouetteTriangulation, Source S, std::size_t N>
 auto rig_sphere_tracker(RigSource<S, N> source, const std::vector<CameraModel>& cameras, const Tool& tool,
@@ -60,10 +59,9 @@ auto rig_sphere_tracker(RigSource<S, N> source, const std::vector<CameraModel>& 
   SpherePoseOptions limits = options.blobs;
   limits.min_depth_mm = options.range.min_mm;
   limits.max_depth_mm = options.range.max_mm;
-  BranchArray<RigCameraBranch, N> branches(
-      RigCameraBranch{HsvThreshold{tool.spheres.color}, Blobs{sphere_blob_limits(tool, cameras[0], limits)}},
-      options.threads);
-  for (std::size_t c = 1; c < N; ++c) branches.branch(c).template stage<1>().limits() = sphere_blob_limits(tool, cameras[c], limits);
+  BranchArray<RigCameraBranch, N> branches(RigCameraBranch{tool.spheres, sphere_blob_limits(tool, cameras[0], limits)},
+                                           options.threads);
+  for (std::size_t c = 1; c < N; ++c) branches.branch(c).limits() = sphere_blob_limits(tool, cameras[c], limits);
   return std::move(source) | std::move(branches) |
          RigSpheres<Triangulate>{RigGeometry{cameras}, tool, options.spheres, triangulate};
 }

@@ -10,8 +10,9 @@
 // registration's second pass, which projects the fitted tool into every camera, takes
 // back (multiview/rig_spheres.hpp).
 //
-// Spheres of distinct colours (the JHU tracker's) need none of this: each colour is its own
-// tool, thresholded in its own branch.
+// Spheres of distinct colours (the JHU tracker's; Blob::color, markers/color_blobs.hpp) are
+// matched within their colour only: a blob pairs with, and is looked for among, blobs of
+// its own colour, so that two spheres crossing each other's epipolar line stay apart.
 
 #include <algorithm>
 #include <cmath>
@@ -79,7 +80,8 @@ class SphereCorrespondence {
       for (std::size_t b = a + 1; b < C; ++b)
         for (std::size_t i = 0; i < normalised_[a].size(); ++i)
           for (std::size_t j = 0; j < normalised_[b].size(); ++j)
-            if (epipolar_px(a, i, b, j) <= options_.epipolar_px) grow(rig, obs, a, i, b, j);
+            if (obs[a].blobs[i].color == obs[b].blobs[j].color && epipolar_px(a, i, b, j) <= options_.epipolar_px)
+              grow(rig, obs, a, i, b, j);
     // The most views first, then the least error.
     std::sort(hypotheses_.begin(), hypotheses_.end(), [](const SphereHypothesis& x, const SphereHypothesis& y) {
       if (x.views.size() != y.views.size()) return x.views.size() > y.views.size();
@@ -122,10 +124,12 @@ class SphereCorrespondence {
       const Eigen::Vector3d p = rig.camera(c).T_camera_rig() * X;
       if (p.z() < options_.min_depth_mm) continue;
       const Eigen::Vector2d px = rig.camera(c).project(p);
+      const int color = obs[a].blobs[i].color;
       std::size_t nearest = 0;
       double best = options_.view_match_px;
       bool found = false;
       for (std::size_t k = 0; k < obs[c].blobs.size(); ++k) {
+        if (obs[c].blobs[k].color != color) continue;
         const double d = (obs[c].blobs[k].centroid - px).norm();
         if (d <= best) { best = d; nearest = k; found = true; }
       }

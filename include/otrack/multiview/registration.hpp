@@ -13,12 +13,14 @@
 // the tool's within a tolerance (the deterministic form of RANSAC over the points: every
 // hypothesis is tried, not a random sample of them; with a handful of markers that is
 // cheaper than sampling): the most markers, then the least FRE. Mirror images have the same
-// distances; the FRE tells them apart.
+// distances; the FRE tells them apart. Markers of distinct colours take points of their own
+// colour only: that tells apart what the geometry cannot (a symmetric tool's turns).
 
 #include <array>
 #include <cmath>
 #include <cstddef>
 #include <limits>
+#include <vector>
 
 #include <Eigen/Core>
 #include <Eigen/Eigenvalues>
@@ -49,20 +51,29 @@ class PointRegistration {
  public:
   PointRegistration() = default;
   // `markers`: the tool's marker positions (tool frame, mm), at most kMaxRigMarkers.
+  // `colors[i]`: marker i's colour (SphereColors::sphere; -1, or none given: any point).
   template <class Points>
-  explicit PointRegistration(const Points& markers, RegistrationOptions options = {}) : options_(options) {
+  explicit PointRegistration(const Points& markers, RegistrationOptions options = {},
+                             const std::vector<int>& colors = {})
+      : options_(options) {
     for (const Eigen::Vector3d& m : markers) markers_.push_back(m);
     for (std::size_t i = 0; i < markers_.size(); ++i)
       for (std::size_t j = 0; j < markers_.size(); ++j) dist_[i][j] = (markers_[i] - markers_[j]).norm();
+    color_.fill(-1);
+    for (std::size_t i = 0; i < colors.size() && i < markers_.size(); ++i) color_[i] = colors[i];
   }
 
   [[nodiscard]] std::size_t marker_count() const { return markers_.size(); }
   [[nodiscard]] const Eigen::Vector3d& marker(std::size_t i) const { return markers_[i]; }
+  [[nodiscard]] int marker_color(std::size_t i) const { return color_[i]; }
   [[nodiscard]] const RegistrationOptions& options() const { return options_; }
 
-  // The best assignment of `points` (rig frame) to the markers, and its fit.
-  Registration operator()(const StaticVector<Eigen::Vector3d, kMaxRigPoints>& points) {
+  // The best assignment of `points` (rig frame) to the markers, and its fit; point_colors[p]
+  // is point p's colour (Blob::color; -1: it may be any marker).
+  Registration operator()(const StaticVector<Eigen::Vector3d, kMaxRigPoints>& points,
+                          const std::array<int, kMaxRigPoints>* point_colors = nullptr) {
     points_ = &points;
+    point_colors_ = point_colors;
     best_ = Registration{};
     std::array<int, kMaxRigMarkers> assign{};
     assign.fill(-1);
@@ -108,6 +119,7 @@ class PointRegistration {
     }
     for (std::size_t p = 0; p < pts.size(); ++p) {
       if (used[p]) continue;
+      if (color_[i] >= 0 && point_colors_ != nullptr && (*point_colors_)[p] != color_[i]) continue;
       bool consistent = true;
       for (std::size_t j = 0; j < i && consistent; ++j)
         if (assign[j] >= 0)
@@ -125,8 +137,10 @@ class PointRegistration {
 
   StaticVector<Eigen::Vector3d, kMaxRigMarkers> markers_;
   std::array<std::array<double, kMaxRigMarkers>, kMaxRigMarkers> dist_{};
+  std::array<int, kMaxRigMarkers> color_{};
   RegistrationOptions options_;
   const StaticVector<Eigen::Vector3d, kMaxRigPoints>* points_ = nullptr;
+  const std::array<int, kMaxRigPoints>* point_colors_ = nullptr;
   Registration best_;
 };
 

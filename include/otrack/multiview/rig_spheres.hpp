@@ -18,7 +18,8 @@
 //      errors it is Fitzpatrick's formula (registration.hpp; the report keeps that figure).
 //
 // A marker seen by fewer than two cameras gives no point; a tool with fewer than
-// min_markers points is lost (too_few_markers), never guessed.
+// min_markers points is lost (too_few_markers), never guessed. Spheres of distinct colours
+// (Tool: spheres.colors) are matched, registered and reprojected within their colour.
 
 #include <algorithm>
 #include <array>
@@ -96,7 +97,7 @@ class RigSpheres {
                                   std::to_string(kMaxRigMarkers) + " are supported");
     if (!(radius_ > 0.0)) throw std::invalid_argument("otrack::RigSpheres: sphere radius must be positive");
     correspondence_ = SphereCorrespondence(rig_, radius_, options_.correspondence);
-    registration_ = PointRegistration(tool.spheres.points, options_.registration);
+    registration_ = PointRegistration(tool.spheres.points, options_.registration, sphere_colors(tool.spheres).sphere);
     if (options_.sigma_window < 16 || options_.sigma_window > kMaxSigmaWindow)
       throw std::invalid_argument("otrack::RigSpheres: sigma_window must be 16 to " + std::to_string(kMaxSigmaWindow));
     sigma_px_ = options_.centroid_sigma_px > 0.0 ? options_.centroid_sigma_px : options_.prior_sigma_px;
@@ -143,6 +144,8 @@ class RigSpheres {
       Eigen::Vector3d X;
       if (!detail::triangulate_linear(rig_, views_[k], X)) continue;
       point_views_[points_.size()] = k;
+      const SphereView& v = views_[k][0];  // every view of a sphere has its colour
+      point_colors_[points_.size()] = obs[v.camera].blobs[v.blob].color;
       points_.push_back(X);
     }
     report_.spheres = static_cast<int>(points_.size());
@@ -150,7 +153,7 @@ class RigSpheres {
       return ToolPose::lost(*stamp, LostReason::too_few_markers, static_cast<int>(points_.size()));
 
     // 3: which point is which marker, then every marker again from every view.
-    Registration reg = registration_(points_);
+    Registration reg = registration_(points_, &point_colors_);
     if (!reg.found) return ToolPose::lost(*stamp, LostReason::no_consistent_match, static_cast<int>(points_.size()));
     std::array<TriangulatedSphere, kMaxRigMarkers> marker_sphere;
     if (!reproject_markers(obs, reg, marker_sphere) && !solve_matched(reg, marker_sphere))
@@ -224,11 +227,12 @@ class RigSpheres {
       for (std::size_t i = 0; i < M; ++i)
         seen[i] = detail::silhouette_centroid(rig_, c, reg.T_rig_tool * registration_.marker(i), radius_, predicted[i]);
       for (std::size_t k = 0; k < obs[c].blobs.size(); ++k) {
-        // The marker this blob is nearest to, if near enough.
+        // The marker (of the blob's colour) this blob is nearest to, if near enough.
         std::size_t best = M;
         double best_d = options_.correspondence.view_match_px;
         for (std::size_t i = 0; i < M; ++i) {
           if (!seen[i]) continue;
+          if (registration_.marker_color(i) >= 0 && registration_.marker_color(i) != obs[c].blobs[k].color) continue;
           const double d = (obs[c].blobs[k].centroid - predicted[i]).norm();
           if (d <= best_d) { best_d = d; best = i; }
         }
@@ -399,6 +403,7 @@ class RigSpheres {
   StaticVector<SphereViews, kMaxRigPoints> views_;
   StaticVector<Eigen::Vector3d, kMaxRigPoints> points_;
   std::array<std::size_t, kMaxRigPoints> point_views_{};  // points_[k] is of views_[point_views_[k]]
+  std::array<int, kMaxRigPoints> point_colors_{};         // points_[k]'s colour (Blob::color)
   RigBundleReport report_;
   double sigma_px_ = 0.1;
   double max_view_error_px_ = 2.0;

@@ -30,6 +30,23 @@ inline Tool sphere_pointer_tool() {
   return t;
 }
 
+// Four spheres of four colours on a square, the JHU tracker's kind of marker: the geometry
+// alone cannot tell the square's four turns apart (nor where the tip is), the colours do.
+inline Tool color_square_tool() {
+  Tool t;
+  t.name = "color_square";
+  t.kind = MarkerKind::spheres;
+  t.spheres.radius = 10.0;
+  t.spheres.colors = {{{20, 100, 100}, {35, 255, 255}},     // yellow
+                      {{50, 100, 100}, {75, 255, 255}},     // green
+                      {{100, 100, 100}, {125, 255, 255}},   // blue
+                      {{140, 100, 100}, {165, 255, 255}}};  // magenta
+  t.spheres.color = t.spheres.colors.front();
+  t.spheres.points = {{0.0, 0.0, 0.0}, {70.0, 0.0, 0.0}, {70.0, 70.0, 0.0}, {0.0, 70.0, 0.0}};
+  t.tip = {35.0, -120.0, 0.0};
+  return t;
+}
+
 // The ArUco pointer of formats.md: DICT_4X4_50 id 7, 50 mm.
 inline Tool aruco_pointer_tool() {
   Tool t;
@@ -105,10 +122,10 @@ inline SceneConfig spheres_scene() {
 }  // namespace detail
 
 inline std::vector<std::string_view> scene_preset_names() {
-  return {"spheres", "aruco", "occluded", "multi_camera", "jhu_rig"};
+  return {"spheres", "aruco", "occluded", "multi_camera", "jhu_rig", "jhu_colors"};
 }
 
-// A named scene: "spheres", "aruco", "occluded", "multi_camera" or "jhu_rig".
+// A named scene: "spheres", "aruco", "occluded", "multi_camera", "jhu_rig" or "jhu_colors".
 inline SceneConfig scene_preset(std::string_view name) {
   if (name == "spheres") return detail::spheres_scene();
   if (name == "aruco") {
@@ -163,6 +180,12 @@ inline SceneConfig scene_preset(std::string_view name) {
       return o;
     };
     s.occluders = {hand(20, 50, 0), hand(40, 70, 2), hand(85, 105, 1), hand(115, 140, 3), hand(125, 135, 0)};
+    return s;
+  }
+  if (name == "jhu_colors") {
+    // The JHU rig and hands with the JHU kind of tool: a square of four colours.
+    SceneConfig s = scene_preset("jhu_rig");
+    s.tools = {color_square_tool()};
     return s;
   }
   std::string names;

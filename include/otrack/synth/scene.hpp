@@ -504,6 +504,9 @@ inline void SceneConfig::validate() const {
     if (n > detail::kMaxToolMarkers) fail("tool '" + t.name + "' has more than 32 markers");
     if (t.kind == MarkerKind::spheres && !(t.spheres.radius > 0.0))
       fail("tool '" + t.name + "' has no sphere radius");
+    if (t.kind == MarkerKind::spheres && !t.spheres.colors.empty() && t.spheres.colors.size() != t.spheres.points.size())
+      fail("tool '" + t.name + "' has " + std::to_string(t.spheres.colors.size()) + " sphere colours for " +
+           std::to_string(t.spheres.points.size()) + " spheres");
     if (t.kind == MarkerKind::aruco) {
       for (const ArucoMarker& m : t.aruco) {
         (void)aruco_dictionary_id(m.dictionary);

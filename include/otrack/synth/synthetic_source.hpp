@@ -157,16 +157,19 @@ class SyntheticSource {
     const detail::SphereLook fallback = detail::sphere_look(HsvRange{{20, 100, 100}, {35, 255, 255}}, -1.0);
     const detail::SphereLook* first_look = nullptr;
     for (const Tool& t : config_.tools) {
-      looks_.push_back(t.kind == MarkerKind::spheres
-                           ? detail::sphere_look(t.spheres.color, config_.lighting.ambient)
-                           : fallback);
+      std::vector<detail::SphereLook> looks;  // one per sphere
+      if (t.kind == MarkerKind::spheres)
+        for (std::size_t i = 0; i < t.spheres.points.size(); ++i)
+          looks.push_back(detail::sphere_look(t.spheres.colors.empty() ? t.spheres.color : t.spheres.colors[i],
+                                              config_.lighting.ambient));
+      looks_.push_back(looks.empty() ? std::vector<detail::SphereLook>{fallback} : std::move(looks));
       std::vector<detail::ArucoTexture> tex;
       for (const ArucoMarker& m : t.aruco)
         tex.push_back(detail::make_aruco_texture(m, config_.aruco_quiet_zone));
       textures_.push_back(std::move(tex));
     }
     for (std::size_t k = 0; k < config_.tools.size(); ++k)
-      if (config_.tools[k].kind == MarkerKind::spheres && first_look == nullptr) first_look = &looks_[k];
+      if (config_.tools[k].kind == MarkerKind::spheres && first_look == nullptr) first_look = &looks_[k].front();
     if (first_look == nullptr) first_look = &fallback;
 
     make_background(*first_look);
@@ -438,7 +441,7 @@ class SyntheticSource {
       const Eigen::Vector3d p = h.s * d;
       const Eigen::Vector3d sphere_light = ring_light ? Eigen::Vector3d(-p.normalized()) : to_light;
       const detail::SphereItem& s = g.spheres[static_cast<std::size_t>(h.object)];
-      const detail::SphereLook& look = looks_[static_cast<std::size_t>(s.tool)];
+      const detail::SphereLook& look = looks_[static_cast<std::size_t>(s.tool)][static_cast<std::size_t>(s.marker)];
       const double lambert = std::max(0.0, (p - s.centre).dot(sphere_light) / s.radius);
       return look.bgr_top * (look.ambient + (1.0 - look.ambient) * lambert);
     }
@@ -693,7 +696,7 @@ class SyntheticSource {
   detail::SceneLayout layout_;
   detail::ViewLimits limits_;
   detail::RayMap rays_;
-  std::vector<detail::SphereLook> looks_;                    // per tool
+  std::vector<std::vector<detail::SphereLook>> looks_;       // per tool, per sphere
   std::vector<std::vector<detail::ArucoTexture>> textures_;  // per tool, per marker
   cv::Mat background_;
   std::vector<std::int8_t> noise_;

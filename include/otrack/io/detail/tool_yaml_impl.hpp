@@ -187,10 +187,9 @@ inline HsvRange read_color(const Reader& r, const YAML::Node& n, const std::stri
 }
 
 inline SphereMarkers read_spheres(const Reader& r, const YAML::Node& m, const std::string& key) {
-  r.only_keys(m, key, {"kind", "radius", "color", "points"});
+  r.only_keys(m, key, {"kind", "radius", "color", "colors", "points"});
   SphereMarkers s;
   s.radius = r.positive(r.require(m, key, "radius"), join(key, "radius"));
-  s.color = read_color(r, r.require(m, key, "color"), join(key, "color"));
   const std::string pkey = join(key, "points");
   const YAML::Node points = r.require(m, key, "points");
   // Three points fix a pose; four or more make the match to image blobs unambiguous.
@@ -200,6 +199,22 @@ inline SphereMarkers read_spheres(const Reader& r, const YAML::Node& m, const st
         detail::concat("expected a list of at least 3 sphere centres [x, y, z] (4 or more recommended), got ",
                        Reader::kind(points)));
   for (std::size_t i = 0; i < points.size(); ++i) s.points.push_back(r.vec3(points[i], index(pkey, i)));
+  // One colour for all spheres, or one per sphere (spheres told apart by colour).
+  const YAML::Node colors = r.optional(m, key, "colors", "(every sphere then has `color`)");
+  if (colors.IsDefined()) {
+    const std::string ckey = join(key, "colors");
+    if (m["color"].IsDefined())
+      r.fail(Reader::key_node(m, "color"), join(key, "color"),
+             "give either `color` (every sphere's) or `colors` (one per sphere), not both");
+    if (!colors.IsSequence() || colors.size() != points.size())
+      r.fail(colors, ckey,
+             detail::concat("expected one colour per sphere (", std::to_string(points.size()), "), got ",
+                            Reader::kind(colors)));
+    for (std::size_t i = 0; i < colors.size(); ++i) s.colors.push_back(read_color(r, colors[i], index(ckey, i)));
+    s.color = s.colors.front();
+  } else {
+    s.color = read_color(r, r.require(m, key, "color"), join(key, "color"));
+  }
   // Real spheres cannot overlap; centres closer than a diameter are a typo.
   for (std::size_t i = 0; i < s.points.size(); ++i)
     for (std::size_t j = i + 1; j < s.points.size(); ++j) {
@@ -396,12 +411,23 @@ OTRACK_INLINE std::string format_tool(const Tool& tool) {
     const auto& s = tool.spheres;
     out << YAML::BeginMap << YAML::Key << "kind" << YAML::Value << "spheres" << YAML::Key << "radius"
         << YAML::Value << s.radius;
-    out << YAML::Key << "color" << YAML::Value << YAML::BeginMap;
-    out << YAML::Key << "hsv_low" << YAML::Value << YAML::Flow << YAML::BeginSeq << s.color.low[0]
-        << s.color.low[1] << s.color.low[2] << YAML::EndSeq;
-    out << YAML::Key << "hsv_high" << YAML::Value << YAML::Flow << YAML::BeginSeq << s.color.high[0]
-        << s.color.high[1] << s.color.high[2] << YAML::EndSeq;
-    out << YAML::EndMap << YAML::Key << "points" << YAML::Value << YAML::BeginSeq;
+    auto color = [&](const HsvRange& c) {
+      out << YAML::BeginMap;
+      out << YAML::Key << "hsv_low" << YAML::Value << YAML::Flow << YAML::BeginSeq << c.low[0] << c.low[1]
+          << c.low[2] << YAML::EndSeq;
+      out << YAML::Key << "hsv_high" << YAML::Value << YAML::Flow << YAML::BeginSeq << c.high[0] << c.high[1]
+          << c.high[2] << YAML::EndSeq;
+      out << YAML::EndMap;
+    };
+    if (s.colors.empty()) {
+      out << YAML::Key << "color" << YAML::Value;
+      color(s.color);
+    } else {
+      out << YAML::Key << "colors" << YAML::Value << YAML::BeginSeq;
+      for (const HsvRange& c : s.colors) color(c);
+      out << YAML::EndSeq;
+    }
+    out << YAML::Key << "points" << YAML::Value << YAML::BeginSeq;
     for (const auto& p : s.points) vec(p);
     out << YAML::EndSeq << YAML::EndMap;
   } else {

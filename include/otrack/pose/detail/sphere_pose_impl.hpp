@@ -29,6 +29,10 @@ OTRACK_INLINE SpherePose::SpherePose(const Tool& tool, const CameraModel& camera
     throw std::invalid_argument("otrack::SpherePose: tool '" + tool.name + "' has " + std::to_string(n_) +
                                 " spheres; 3 to 16 are supported (4 or more recommended)");
   if (radius_ <= 0.0) throw std::invalid_argument("otrack::SpherePose: sphere radius must be positive");
+  if (!tool.spheres.colors.empty())
+    throw std::invalid_argument("otrack::SpherePose: tool '" + tool.name +
+                                "' tells its spheres apart by colour (`colors`), which the one-camera sphere method "
+                                "does not yet do; track it with a rig (otrack::rig_sphere_tracker), or give one `color`");
   for (std::size_t i = 0; i < n_; ++i) points_[i] = tool.spheres.points[i];
   for (std::size_t i = 0; i < n_; ++i)
     for (std::size_t j = 0; j < n_; ++j) dist_[i][j] = (points_[i] - points_[j]).norm();

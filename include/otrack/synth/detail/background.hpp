@@ -80,7 +80,8 @@ inline void remove_marker_colours(cv::Mat& bgr, const std::vector<Tool>& tools) 
   cv::Mat hsv;
   cv::cvtColor(bgr, hsv, cv::COLOR_BGR2HSV);
   for (const Tool& t : tools)
-    if (t.kind == MarkerKind::spheres) bgr.setTo(cv::Scalar::all(95), in_hsv_range(hsv, t.spheres.color));
+    if (t.kind == MarkerKind::spheres)
+      for (const HsvRange& c : sphere_colors(t.spheres).colors) bgr.setTo(cv::Scalar::all(95), in_hsv_range(hsv, c));
 }
 
 // Scale of the keep-out mask against the image (coarse is enough, and cheap to draw).
