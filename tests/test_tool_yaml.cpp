@@ -252,7 +252,7 @@ markers:
 tip: [35.0, -120.0, 0.0]
 )";
 
-TEST_CASE("a sphere tool may give each sphere its own colour; the colours it comes in are each listed once") {
+TEST_CASE("a sphere tool may give each sphere its own colour, and sphere_colors lists each colour once") {
   const otrack::Tool t = otrack::parse_tool(kColored, "square.yaml");
   REQUIRE(t.spheres.colors.size() == 4);
   CHECK(t.spheres.colors[2].low == std::array<int, 3>{100, 100, 100});

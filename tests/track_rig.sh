@@ -3,7 +3,7 @@
 # --camera/--input pair per camera, scored against the scene's truth with otrack-evaluate;
 # then the bad inputs of a rig, each a clear message: a camera file without its pose in the
 # rig, frames of the wrong size, sequences of different lengths, cameras that share no view,
-# and --camera/--input counts that differ.
+# and --camera/--input counts that differ. And a tool of spheres told apart by colour.
 # usage: track_rig.sh OTRACK_MAKE_SCENE OTRACK_TRACK OTRACK_EVALUATE WORK_DIR
 set -u
 make_scene=$1 track=$2 evaluate=$3 work=$4
@@ -30,6 +30,25 @@ awk -F, 'NR > 1 && $3 == "tracked" && ($17 < 2 || $18 == "" || $19 <= 0) { bad =
 awk -F, 'NR > 21 && $17 != 3 { bad = 1 } END { exit bad }' "$work/est.csv" || fail "frames 20-29 should use 3 cameras"
 "$evaluate" --estimate "$work/est.tum" --truth "$s/groundtruth.tum" --tip "0 -120 0" --min-matched 30 \
   --max-tip-median 0.05 --max-tip-p95 0.15 || fail "the rig's accuracy against the truth"
+
+# Spheres told apart by colour: the jhu_colors square (four turns alike in its geometry),
+# its tool file's colours written, read and used; the one-camera method refuses them.
+c=$work/colors
+"$make_scene" --preset jhu_colors --frames 30 --out "$c" >/dev/null || fail "otrack-make-scene --preset jhu_colors"
+grep -q '^  colors:' "$c/tool.yaml" || fail "the colour square's tool file lacks its colours"
+crig=()
+for k in 0 1 2 3; do
+  d=frames; [ $k -gt 0 ] && d=frames_$k
+  crig+=(--camera "$c/camera_$k.yaml" --input "$c/$d/frame_%05d.png")
+done
+out=$("$track" "${crig[@]}" --tool "$c/tool.yaml" --range 200 600 --threads 2 --tum "$work/colors.tum" 2>&1) ||
+  fail "the colour square's run: $out"
+"$evaluate" --estimate "$work/colors.tum" --truth "$c/groundtruth.tum" --tip "35 -120 0" --min-matched 30 \
+  --max-tip-median 0.05 --max-tip-p95 0.15 || fail "the colour square's accuracy against the truth"
+out=$("$track" --camera "$c/camera_0.yaml" --input "$c/frames/frame_%05d.png" --tool "$c/tool.yaml" 2>&1); rc=$?
+echo "$out" | tail -2
+[ $rc -eq 2 ] || fail "the one-camera method given colours: exit 2 expected, got $rc"
+grep -q 'by colour' <<<"$out" || fail "the one-camera method does not say it cannot use colours"
 
 # Bad input, each named.
 sed -e '/^# T_camera_rig/,$d' "$s/camera_2.yaml" > "$work/no_pose.yaml"
