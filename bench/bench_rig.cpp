@@ -117,14 +117,10 @@ void BM_RigBlobs(benchmark::State& state) {
 // The 3D stages alone (correspondence to the refined pose), on the blobs of a bundle.
 void BM_RigSpheresOnly(benchmark::State& state) {
   const auto& tool = scene().tools[0];
-  std::vector<std::array<otrack::BlobObservations, kCameras>> blobs;
-  for (std::uint64_t f = 0; f < frames()[0].size(); ++f) {
-    std::array<otrack::BlobObservations, kCameras> b;
-    for (std::size_t c = 0; c < kCameras; ++c) {
-      otrack::RigCameraBranch branch{tool.spheres, limits(c)};
-      b[c] = branch.process(frame_of(c, f));
-    }
-    blobs.push_back(b);
+  std::vector<std::array<otrack::BlobObservations, kCameras>> blobs(frames()[0].size());
+  for (std::size_t c = 0; c < kCameras; ++c) {  // one branch per camera: its colour table is built once
+    otrack::RigCameraBranch branch{tool.spheres, limits(c)};
+    for (std::uint64_t f = 0; f < blobs.size(); ++f) blobs[f][c] = branch.process(frame_of(c, f));
   }
   otrack::RigSpheres<> spheres{otrack::RigGeometry{scene().rig}, tool};
   std::uint64_t i = 0, tracked = 0;

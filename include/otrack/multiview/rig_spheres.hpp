@@ -213,8 +213,8 @@ class RigSpheres {
   static constexpr std::size_t kMaxSigmaWindow = 4096;
 
  private:
-  // The fitted tool projected into every camera: each marker from the blobs where its
-  // silhouette should be (each blob given to one marker only, the nearest), triangulated
+  // The fitted tool projected into every camera: each marker from the blobs where it should
+  // be (each blob given to one marker only, the nearest), triangulated
   // and fitted again. False (reg untouched) if that fit has fewer markers or is out of bounds.
   bool reproject_markers(std::span<const BlobObservations> obs, Registration& reg,
                          std::array<TriangulatedSphere, kMaxRigMarkers>& marker_sphere) {
@@ -224,8 +224,14 @@ class RigSpheres {
     std::array<bool, kMaxRigMarkers> seen{};
     for (std::size_t c = 0; c < obs.size(); ++c) {
       if (obs[c].blobs.empty()) continue;
-      for (std::size_t i = 0; i < M; ++i)
-        seen[i] = detail::silhouette_centroid(rig_, c, reg.T_rig_tool * registration_.marker(i), radius_, predicted[i]);
+      // Where each marker's centre projects: within a few tenths of a pixel of its
+      // silhouette's centroid, well inside view_match_px, at a fraction of the model's cost.
+      const CameraModel& cam = rig_.camera(c);
+      for (std::size_t i = 0; i < M; ++i) {
+        const Eigen::Vector3d p = cam.T_camera_rig() * (reg.T_rig_tool * registration_.marker(i));
+        seen[i] = p.z() > radius_;
+        if (seen[i]) predicted[i] = cam.project(p);
+      }
       for (std::size_t k = 0; k < obs[c].blobs.size(); ++k) {
         // The marker (of the blob's colour) this blob is nearest to, if near enough.
         std::size_t best = M;

@@ -23,6 +23,7 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <Eigen/LU>
 
 #include <otrack/core/static_vector.hpp>
 #include <otrack/multiview/rig_geometry.hpp>
@@ -97,9 +98,14 @@ inline bool triangulate_linear(const RigGeometry& rig, const SphereViews& views,
       b += row * rhs;
     }
   }
-  const Eigen::LDLT<Eigen::Matrix3d> ldlt(A);
-  if (ldlt.info() != Eigen::Success || ldlt.rcond() < 1e-12) return false;
-  X = ldlt.solve(b);
+  // A 3x3 inverse by cofactors: a fraction of LDLT's cost with its condition estimate,
+  // which was a tenth of the 3D stages' time. A (symmetric, positive semi-definite) is
+  // near-singular when the rays are near-parallel: det A against trace(A)^3 tells it, as
+  // the product of its eigenvalues against the cube of their sum.
+  const double trace = A.trace();
+  const double det = A.determinant();
+  if (!(trace > 0.0) || !(det > 1e-12 * trace * trace * trace)) return false;
+  X = A.inverse() * b;
   return X.allFinite();
 }
 
@@ -170,16 +176,10 @@ class CentreLeastSquares {
   std::array<Eigen::Vector2d, kMaxRigCameras> offset_{};
 };
 
-// Fills the kept views' errors and the covariance at X (from H, J^T J at X, if the solver
-// has it); false where the model breaks.
-inline bool finish_sphere(const RigGeometry& rig, const SphereViews& views, double radius, const Eigen::Vector3d& X,
-                          TriangulatedSphere& out, const Eigen::Matrix3d* H_at_X = nullptr) {
-  CentreLeastSquares problem(rig, views, radius);
-  if (!problem.set_offsets(X)) return false;
-  Eigen::Matrix3d H;
-  Eigen::Vector3d g;
-  if (H_at_X != nullptr) H = *H_at_X;
-  else if (!problem.linearize(X, H, g)) return false;
+// Fills the kept views' errors and the covariance at X from the problem's residuals (its
+// offsets set at or next to X) and H (J^T J at X); false where the model breaks.
+inline bool finish_sphere(const CentreLeastSquares& problem, const SphereViews& views, const Eigen::Vector3d& X,
+                          const Eigen::Matrix3d& H, TriangulatedSphere& out) {
   out.centre = X;
   out.views = views;
   out.error_px.clear();
@@ -192,6 +192,16 @@ inline bool finish_sphere(const RigGeometry& rig, const SphereViews& views, doub
   }
   out.covariance_per_px2 = (H + 1e-12 * Eigen::Matrix3d::Identity()).ldlt().solve(Eigen::Matrix3d::Identity());
   return true;
+}
+
+// The same for a centre X found some other way: the offsets and J^T J worked out at X.
+inline bool finish_sphere(const RigGeometry& rig, const SphereViews& views, double radius, const Eigen::Vector3d& X,
+                          TriangulatedSphere& out) {
+  CentreLeastSquares problem(rig, views, radius);
+  Eigen::Matrix3d H;
+  Eigen::Vector3d g;
+  if (!problem.set_offsets(X) || !problem.linearize(X, H, g)) return false;
+  return finish_sphere(problem, views, X, H, out);
 }
 
 // Solves a sphere from its views (solve(views, out): false where it cannot), then drops the
@@ -230,7 +240,11 @@ struct SilhouetteTriangulation {
         if (!problem.set_offsets(X)) return false;
         if (!std::isfinite(levenberg_marquardt(X, problem, H, solver).cost)) return false;
       }
-      return detail::finish_sphere(rig, kept, radius, X, o, solver.hessian_at_solution ? &H : nullptr);
+      // The second pass moves the centre by hundredths of a millimetre, over which the
+      // offsets change by ~1e-5 px: its offsets are the model's at its end, to that.
+      Eigen::Vector3d g;
+      if (!solver.hessian_at_solution && !problem.linearize(X, H, g)) return false;
+      return detail::finish_sphere(problem, kept, X, H, o);
     });
   }
 };
