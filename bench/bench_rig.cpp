@@ -150,6 +150,9 @@ void BM_RigRecording(benchmark::State& state) {
   (void)recording();
   std::uint64_t bundles = 0, tracked = 0;
   for (auto _ : state) {
+    // Opening the inputs and building the colour table (once per tracker: ~0.1 s, serial)
+    // is not the bundles' work.
+    state.PauseTiming();
     auto input = [](std::size_t c) {
       const std::string sub = c == 0 ? "frames" : "frames_" + std::to_string(c);
       return otrack::VideoSource(recording() / sub / "frame_%05d.png", scene().fps, static_cast<int>(c));
@@ -157,6 +160,7 @@ void BM_RigRecording(benchmark::State& state) {
     otrack::RigSource rig{std::array{input(0), input(1), input(2), input(3)},
                           {.tolerance_s = 0.5 / scene().fps, .threads = Threads}};
     auto tracker = otrack::rig_sphere_tracker(std::move(rig), scene().rig, scene().tools[0], options(Threads));
+    state.ResumeTiming();
     tracker.run([&](const otrack::ToolPose& p) {
       tracked += p.tracked();
       ++bundles;

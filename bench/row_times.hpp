@@ -11,10 +11,11 @@
 class RowTimes : public benchmark::ConsoleReporter {
  public:
   void ReportRuns(const std::vector<Run>& runs) override {
+    // With --benchmark_repetitions, a row's median stands for it (after its repetitions).
     for (const auto& r : runs)
-      if (r.run_type == Run::RT_Iteration) {
-        cpu_[r.benchmark_name()] = r.GetAdjustedCPUTime();
-        real_[r.benchmark_name()] = r.GetAdjustedRealTime();
+      if (r.run_type == Run::RT_Iteration || (r.run_type == Run::RT_Aggregate && r.aggregate_name == "median")) {
+        cpu_[r.run_name.str()] = r.GetAdjustedCPUTime();
+        real_[r.run_name.str()] = r.GetAdjustedRealTime();
       }
     ConsoleReporter::ReportRuns(runs);
   }

@@ -299,6 +299,15 @@ class RigSpheres {
     PoseProblem(const RigSpheres& s, const Registration& reg, const std::array<TriangulatedSphere, kMaxRigMarkers>& spheres)
         : s_(s), reg_(reg), spheres_(spheres) {}
 
+    // The offsets of the triangulated spheres, at their centres: where the registered pose
+    // puts the markers, to within the FRE (hundredths of a millimetre, ~1e-5 px of offset).
+    void take_sphere_offsets() {
+      std::size_t k = 0;
+      for (std::size_t i = 0; i < s_.registration_.marker_count(); ++i) {
+        if (reg_.point[i] < 0) continue;
+        for (const Eigen::Vector2d& o : spheres_[i].offset_px) offset_[k++] = o;
+      }
+    }
     // The silhouette offsets at T (triangulation.hpp: worked out where the solver starts and ends).
     bool set_offsets(const Eigen::Isometry3d& T) {
       std::size_t k = 0;
@@ -365,7 +374,8 @@ class RigSpheres {
     Eigen::Matrix<double, 6, 6> JtJ;
     LevenbergMarquardtResult lm;
     for (int pass = 0; pass < 2; ++pass) {  // the silhouette offsets at the start, then at the end
-      if (!problem.set_offsets(T)) return;
+      if (pass == 0) problem.take_sphere_offsets();
+      else if (!problem.set_offsets(T)) return;
       lm = levenberg_marquardt(T, problem, JtJ, {.max_iterations = 10, .relative_tolerance = 1e-8, .hessian_at_solution = true});
       if (!std::isfinite(lm.cost)) return;
     }

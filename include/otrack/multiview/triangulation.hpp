@@ -47,6 +47,9 @@ struct TriangulatedSphere {
   Eigen::Matrix3d covariance_per_px2 = Eigen::Matrix3d::Identity();
   SphereViews views;                                  // the views it kept
   StaticVector<double, kMaxRigCameras> error_px;      // |model - measured| of each kept view
+  // Each kept view's silhouette offset at the centre (silhouette_offset): where a solver
+  // over the same views starting next to the centre can begin (multiview/rig_spheres.hpp).
+  StaticVector<Eigen::Vector2d, kMaxRigCameras> offset_px;
   double squared_error_px2 = 0.0;                     // sum of error_px^2
   int rejected = 0;                                   // views dropped as out of bounds
 };
@@ -168,6 +171,7 @@ class CentreLeastSquares {
     return true;
   }
   static Eigen::Vector3d moved(const Eigen::Vector3d& X, const Gradient& dx) { return X + dx; }
+  [[nodiscard]] const Eigen::Vector2d& offset(std::size_t v) const { return offset_[v]; }
 
  private:
   const RigGeometry& rig_;
@@ -183,10 +187,12 @@ inline bool finish_sphere(const CentreLeastSquares& problem, const SphereViews& 
   out.centre = X;
   out.views = views;
   out.error_px.clear();
+  out.offset_px.clear();
   out.squared_error_px2 = 0.0;
   for (std::size_t v = 0; v < views.size(); ++v) {
     Eigen::Vector2d r = Eigen::Vector2d::Zero();
     if (!problem.residual(X, v, r)) return false;
+    out.offset_px.push_back(problem.offset(v));
     out.error_px.push_back(r.norm());
     out.squared_error_px2 += r.squaredNorm();
   }
