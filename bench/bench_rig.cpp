@@ -150,8 +150,8 @@ void BM_RigRecording(benchmark::State& state) {
   (void)recording();
   std::uint64_t bundles = 0, tracked = 0;
   for (auto _ : state) {
-    // Opening the inputs and building the colour table (once per tracker: ~0.1 s, serial)
-    // is not the bundles' work.
+    // Opening the inputs and building the tracker (its colour table: ~0.1 s; ~0.4 s in all,
+    // serial) is not the bundles' work.
     state.PauseTiming();
     auto input = [](std::size_t c) {
       const std::string sub = c == 0 ? "frames" : "frames_" + std::to_string(c);

@@ -7,6 +7,8 @@
 #include <algorithm>
 #include <memory>
 #include <numeric>
+#include <stdexcept>
+#include <string>
 #include <vector>
 
 #include <opencv2/calib3d.hpp>
@@ -224,6 +226,8 @@ class KalmanFiltering : public Module {
 class Pipeline {
  public:
   Pipeline(const otrack::Tool& tool, const otrack::CameraModel& cam, float min_radius) {
+    if (!tool.spheres.colors.empty())
+      throw std::invalid_argument("MOTT baseline: tool '" + tool.name + "' tells its spheres apart by colour; MOTT did not");
     modules_.push_back(std::make_unique<HsvThresholding>(tool.spheres.color));
     modules_.push_back(std::make_unique<ContourExtraction>(min_radius));
     modules_.push_back(std::make_unique<PnpRansacPose>(tool, cam));

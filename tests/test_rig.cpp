@@ -396,6 +396,63 @@ TEST_CASE("rig method: against the JHU pairwise midpoints, the silhouette model 
   CHECK(refined.tip_mm.median < silhouette.tip_mm.median);
 }
 
+TEST_CASE("colours: blobs of two colours on one epipolar line are no sphere, a colour's clutter leaves the others room") {
+  const otrack::SceneConfig& s = jhu_scene();
+  const otrack::RigGeometry rig(std::vector<otrack::CameraModel>{s.rig[0], s.rig[1]});
+  const Eigen::Vector3d X = s.trajectory(0).T_ref_tool(0.0).translation();  // in both views
+  const double radius = 10.0;
+  std::array<otrack::BlobObservations, 2> obs;
+  for (std::size_t c = 0; c < 2; ++c) {
+    otrack::Blob b;
+    b.centroid = *model_centroid(rig, s, c, X);
+    obs[c].blobs.push_back(b);
+  }
+  otrack::SphereCorrespondence correspondence(rig, radius);
+  otrack::StaticVector<otrack::SphereViews, otrack::kMaxRigPoints> spheres;
+  correspondence(rig, obs, spheres);
+  CHECK(spheres.size() == 1);  // alike: one sphere
+  obs[0].blobs[0].color = 0;
+  obs[1].blobs[0].color = 1;
+  correspondence(rig, obs, spheres);
+  CHECK(spheres.empty());      // the same place in two colours: two different spheres, each seen once
+  obs[1].blobs[0].color = 0;
+  correspondence(rig, obs, spheres);
+  CHECK(spheres.size() == 1);
+
+  // Two views of one camera are one ray twice: no point.
+  otrack::SphereViews twice;
+  const otrack::SphereView v{0, 0, obs[0].blobs[0].centroid, rig.camera(0).undistort(obs[0].blobs[0].centroid)};
+  twice.push_back(v);
+  twice.push_back(v);
+  Eigen::Vector3d out;
+  CHECK_FALSE(otrack::detail::triangulate_linear(rig, twice, out));
+
+  // Registration with coloured markers wants the points' colours.
+  otrack::PointRegistration reg(otrack::color_square_tool().spheres.points, {}, std::vector<int>{0, 1, 2, 3});
+  otrack::StaticVector<Eigen::Vector3d, otrack::kMaxRigPoints> points;
+  CHECK_THROWS_AS(reg(points), std::invalid_argument);
+  otrack::Tool short_of_colours = otrack::color_square_tool();
+  short_of_colours.spheres.colors.pop_back();
+  CHECK_THROWS_WITH(otrack::sphere_colors(short_of_colours.spheres), Catch::Matchers::Contains("3 sphere colours for 4"));
+
+  // A frame full of yellow clutter: the other colours keep their share of the blob slots.
+  otrack::SceneConfig cluttered = otrack::scene_preset("jhu_colors");
+  cluttered.frame_count = 1;
+  otrack::SyntheticSource src(cluttered, 0);
+  auto frame = src.next();
+  REQUIRE(frame);
+  cv::Mat img = frame->image.mat().clone();
+  for (int k = 0; k < 90; ++k)  // small yellow discs in a grid along the top
+    cv::circle(img, cv::Point(20 + (k % 30) * 40, 20 + (k / 30) * 40), 8, cv::Scalar(0, 230, 230), cv::FILLED);
+  otrack::ColorBlobs blobs(cluttered.tools[0].spheres, otrack::BlobLimits{});
+  const otrack::BlobObservations found = blobs.process({otrack::ImageView<otrack::Bgr8>::from(img), frame->stamp});
+  std::array<int, 4> per_color{};
+  for (const otrack::Blob& b : found.blobs) ++per_color[static_cast<std::size_t>(b.color)];
+  CHECK(per_color[0] == 16);  // yellow: its share, the rest dropped
+  CHECK(found.dropped >= 60);  // of ~90 yellow blobs
+  for (std::size_t k = 1; k < 4; ++k) CHECK(per_color[k] >= 1);  // the green, blue and magenta spheres
+}
+
 TEST_CASE("rig method: four colours on a square (the JHU markers) are told apart by colour, where the geometry cannot") {
   otrack::SceneConfig scene = otrack::scene_preset("jhu_colors");
   scene.frame_count = 80;  // two hands, one of them with another
@@ -411,8 +468,9 @@ TEST_CASE("rig method: four colours on a square (the JHU markers) are told apart
   CHECK(colored.false_poses == 0);
   CHECK(colored.tip_mm.median <= 0.05);
   CHECK(colored.tip_mm.p95 <= 0.15);
-  for (const otrack::ToolPose& p : run.poses)
-    if (p.tracked()) CHECK(p.cameras >= 2);
+  int with_three = 0;  // hands hid the square from camera 0 (frames 20-50) and 2 (40-70)
+  for (const otrack::ToolPose& p : run.poses) with_three += p.tracked() && p.cameras == 3;
+  CHECK(with_three > 20);
 
   // The same square in one colour: its four turns fit the points alike, and the tracker,
   // with nothing else to go by, reports wrong ones. The colours are what tells them apart.

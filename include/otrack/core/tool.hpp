@@ -3,6 +3,7 @@
 
 #include <array>
 #include <cstddef>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -39,6 +40,9 @@ struct SphereColors {
 };
 
 inline SphereColors sphere_colors(const SphereMarkers& s) {
+  if (!s.colors.empty() && s.colors.size() != s.points.size())
+    throw std::invalid_argument("otrack::sphere_colors: " + std::to_string(s.colors.size()) + " sphere colours for " +
+                                std::to_string(s.points.size()) + " spheres; give one per sphere, or none");
   SphereColors out;
   if (s.colors.empty()) {
     out.colors = {s.color};

@@ -9,6 +9,8 @@
 //
 // Each colour reads the frame once (with `decimation`, its coarse grid once and the frame
 // only around what it found there), so a four-colour tool costs about four coarse passes.
+// Each colour keeps at most its share of the kMaxBlobs slots, so that clutter in one colour
+// cannot crowd out the spheres of the others (what is left out is counted in `dropped`).
 
 #include <cstddef>
 #include <type_traits>
@@ -40,12 +42,14 @@ class ColorBlobs {
     if (!labelled_) return blobs_.process_fused(frame, thresholds_.front());
     BlobObservations out;
     out.stamp = frame.stamp;
+    const std::size_t share = kMaxBlobs / thresholds_.size();
     for (std::size_t k = 0; k < thresholds_.size(); ++k) {
       const BlobObservations one = blobs_.process_fused(frame, thresholds_[k]);
       out.dropped += one.dropped;
-      for (Blob b : one.blobs) {
+      for (std::size_t i = 0; i < one.blobs.size(); ++i) {
+        Blob b = one.blobs[i];
         b.color = static_cast<int>(k);
-        if (!out.blobs.push_back(b)) ++out.dropped;
+        if (i >= share || !out.blobs.push_back(b)) ++out.dropped;
       }
     }
     return out;

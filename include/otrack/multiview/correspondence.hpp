@@ -119,11 +119,11 @@ class SphereCorrespondence {
     if (!detail::triangulate_linear(rig, h.views, X) || !in_front(rig, X, h.views)) return;
     for (std::size_t c = 0; c < obs.size() && c < rig.size(); ++c) {
       if (c == a || c == b || obs[c].blobs.empty()) continue;
-      // The projected centre: within a few tenths of a pixel of the silhouette's centroid,
-      // well inside view_match_px, at a fraction of the model's cost.
+      // Where its silhouette should be (detail::silhouette_centre_px): well inside
+      // view_match_px, at a fraction of the full model's cost.
       const Eigen::Vector3d p = rig.camera(c).T_camera_rig() * X;
-      if (p.z() < options_.min_depth_mm) continue;
-      const Eigen::Vector2d px = rig.camera(c).project(p);
+      if (p.z() < options_.min_depth_mm || p.z() <= radius_) continue;
+      const Eigen::Vector2d px = detail::silhouette_centre_px(rig.camera(c), p, radius_);
       const int color = obs[a].blobs[i].color;
       std::size_t nearest = 0;
       double best = options_.view_match_px;

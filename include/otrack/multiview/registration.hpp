@@ -16,10 +16,12 @@
 // distances; the FRE tells them apart. Markers of distinct colours take points of their own
 // colour only: that tells apart what the geometry cannot (a symmetric tool's turns).
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstddef>
 #include <limits>
+#include <stdexcept>
 #include <vector>
 
 #include <Eigen/Core>
@@ -69,9 +71,12 @@ class PointRegistration {
   [[nodiscard]] const RegistrationOptions& options() const { return options_; }
 
   // The best assignment of `points` (rig frame) to the markers, and its fit; point_colors[p]
-  // is point p's colour (Blob::color; -1: it may be any marker).
+  // is point p's colour (Blob::color), needed when the markers have colours: a marker of a
+  // colour takes only points of that colour, a marker of none (-1) takes any point.
   Registration operator()(const StaticVector<Eigen::Vector3d, kMaxRigPoints>& points,
                           const std::array<int, kMaxRigPoints>* point_colors = nullptr) {
+    if (point_colors == nullptr && std::any_of(color_.begin(), color_.end(), [](int c) { return c >= 0; }))
+      throw std::invalid_argument("otrack::PointRegistration: the markers have colours; give the points' colours");
     points_ = &points;
     point_colors_ = point_colors;
     best_ = Registration{};
@@ -119,7 +124,7 @@ class PointRegistration {
     }
     for (std::size_t p = 0; p < pts.size(); ++p) {
       if (used[p]) continue;
-      if (color_[i] >= 0 && point_colors_ != nullptr && (*point_colors_)[p] != color_[i]) continue;
+      if (color_[i] >= 0 && (*point_colors_)[p] != color_[i]) continue;
       bool consistent = true;
       for (std::size_t j = 0; j < i && consistent; ++j)
         if (assign[j] >= 0)

@@ -224,13 +224,13 @@ class RigSpheres {
     std::array<bool, kMaxRigMarkers> seen{};
     for (std::size_t c = 0; c < obs.size(); ++c) {
       if (obs[c].blobs.empty()) continue;
-      // Where each marker's centre projects: within a few tenths of a pixel of its
-      // silhouette's centroid, well inside view_match_px, at a fraction of the model's cost.
+      // Where each marker's silhouette should be: its undistorted ellipse centre, through
+      // the lens (detail::silhouette_centre_px), at a fraction of the full model's cost.
       const CameraModel& cam = rig_.camera(c);
       for (std::size_t i = 0; i < M; ++i) {
         const Eigen::Vector3d p = cam.T_camera_rig() * (reg.T_rig_tool * registration_.marker(i));
         seen[i] = p.z() > radius_;
-        if (seen[i]) predicted[i] = cam.project(p);
+        if (seen[i]) predicted[i] = detail::silhouette_centre_px(cam, p, radius_);
       }
       for (std::size_t k = 0; k < obs[c].blobs.size(); ++k) {
         // The marker (of the blob's colour) this blob is nearest to, if near enough.
@@ -299,14 +299,17 @@ class RigSpheres {
     PoseProblem(const RigSpheres& s, const Registration& reg, const std::array<TriangulatedSphere, kMaxRigMarkers>& spheres)
         : s_(s), reg_(reg), spheres_(spheres) {}
 
-    // The offsets of the triangulated spheres, at their centres: where the registered pose
-    // puts the markers, to within the FRE (hundredths of a millimetre, ~1e-5 px of offset).
-    void take_sphere_offsets() {
+    // The offsets the triangulated spheres were solved with: where the registered pose puts
+    // the markers, to within the FRE (hundredths of a millimetre, ~1e-5 px of offset). False
+    // if a sphere has none for its views (a Triangulate that does not fill offset_px).
+    bool take_sphere_offsets() {
       std::size_t k = 0;
       for (std::size_t i = 0; i < s_.registration_.marker_count(); ++i) {
         if (reg_.point[i] < 0) continue;
+        if (spheres_[i].offset_px.size() != spheres_[i].views.size()) return false;
         for (const Eigen::Vector2d& o : spheres_[i].offset_px) offset_[k++] = o;
       }
+      return true;
     }
     // The silhouette offsets at T (triangulation.hpp: worked out where the solver starts and ends).
     bool set_offsets(const Eigen::Isometry3d& T) {
@@ -374,8 +377,7 @@ class RigSpheres {
     Eigen::Matrix<double, 6, 6> JtJ;
     LevenbergMarquardtResult lm;
     for (int pass = 0; pass < 2; ++pass) {  // the silhouette offsets at the start, then at the end
-      if (pass == 0) problem.take_sphere_offsets();
-      else if (!problem.set_offsets(T)) return;
+      if (!(pass == 0 && problem.take_sphere_offsets()) && !problem.set_offsets(T)) return;
       lm = levenberg_marquardt(T, problem, JtJ, {.max_iterations = 10, .relative_tolerance = 1e-8, .hessian_at_solution = true});
       if (!std::isfinite(lm.cost)) return;
     }

@@ -47,8 +47,9 @@ struct TriangulatedSphere {
   Eigen::Matrix3d covariance_per_px2 = Eigen::Matrix3d::Identity();
   SphereViews views;                                  // the views it kept
   StaticVector<double, kMaxRigCameras> error_px;      // |model - measured| of each kept view
-  // Each kept view's silhouette offset at the centre (silhouette_offset): where a solver
-  // over the same views starting next to the centre can begin (multiview/rig_spheres.hpp).
+  // Each kept view's silhouette offset (silhouette_offset) as the solver last set it, at or
+  // within hundredths of a millimetre of the centre: where a solver over the same views
+  // starting next to the centre can begin (multiview/rig_spheres.hpp).
   StaticVector<Eigen::Vector2d, kMaxRigCameras> offset_px;
   double squared_error_px2 = 0.0;                     // sum of error_px^2
   int rejected = 0;                                   // views dropped as out of bounds
@@ -64,6 +65,15 @@ inline bool silhouette_centroid(const RigGeometry& rig, std::size_t c, const Eig
   if (!sphere_image(cam, cam.T_camera_rig() * centre, radius, s)) return false;
   px = distorted_centroid(cam, s);
   return true;
+}
+
+// Where the silhouette of a sphere at camera-frame point p lies, near enough to match
+// blobs by: its undistorted ellipse's centre (that of the projection of (x, y, z - r^2/z)),
+// through the lens. Off the true centroid by the lens's bend of the ellipse only (a few
+// tenths of a pixel at most); the centre's own projection is off by ~f |n| (r/z)^2, which
+// reaches ~2 px at the corners at 200 mm.
+inline Eigen::Vector2d silhouette_centre_px(const CameraModel& cam, const Eigen::Vector3d& p, double radius) {
+  return cam.project(Eigen::Vector3d(p.x(), p.y(), p.z() - radius * radius / p.z()));
 }
 
 // d(pixel)/d(point) of a camera-frame point's projection: the pinhole's, through the lens
@@ -105,10 +115,13 @@ inline bool triangulate_linear(const RigGeometry& rig, const SphereViews& views,
   // which was a tenth of the 3D stages' time. A (symmetric, positive semi-definite) is
   // near-singular when the rays are near-parallel: det A against trace(A)^3 tells it, as
   // the product of its eigenvalues against the cube of their sum.
+  Eigen::Matrix3d inverse;
+  double det = 0.0;
+  bool invertible = false;
+  A.computeInverseAndDetWithCheck(inverse, det, invertible, 0.0);
   const double trace = A.trace();
-  const double det = A.determinant();
-  if (!(trace > 0.0) || !(det > 1e-12 * trace * trace * trace)) return false;
-  X = A.inverse() * b;
+  if (!invertible || !(trace > 0.0) || !(det > 1e-12 * trace * trace * trace)) return false;
+  X = inverse * b;
   return X.allFinite();
 }
 
