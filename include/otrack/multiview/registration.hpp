@@ -22,6 +22,7 @@
 #include <cstddef>
 #include <limits>
 #include <stdexcept>
+#include <string>
 #include <vector>
 
 #include <Eigen/Core>
@@ -53,7 +54,8 @@ class PointRegistration {
  public:
   PointRegistration() = default;
   // `markers`: the tool's marker positions (tool frame, mm), at most kMaxRigMarkers.
-  // `colors[i]`: marker i's colour (SphereColors::sphere; -1, or none given: any point).
+  // `colors[i]`: marker i's colour (SphereColors::sphere; -1: any point), one per marker, or
+  // none for markers that look alike.
   template <class Points>
   explicit PointRegistration(const Points& markers, RegistrationOptions options = {},
                              const std::vector<int>& colors = {})
@@ -61,8 +63,12 @@ class PointRegistration {
     for (const Eigen::Vector3d& m : markers) markers_.push_back(m);
     for (std::size_t i = 0; i < markers_.size(); ++i)
       for (std::size_t j = 0; j < markers_.size(); ++j) dist_[i][j] = (markers_[i] - markers_[j]).norm();
+    if (!colors.empty() && colors.size() != markers_.size())
+      throw std::invalid_argument("otrack::PointRegistration: " + std::to_string(colors.size()) + " colours for " +
+                                  std::to_string(markers_.size()) + " markers");
     color_.fill(-1);
-    for (std::size_t i = 0; i < colors.size() && i < markers_.size(); ++i) color_[i] = colors[i];
+    for (std::size_t i = 0; i < colors.size(); ++i) color_[i] = colors[i];
+    colored_ = std::any_of(colors.begin(), colors.end(), [](int c) { return c >= 0; });
   }
 
   [[nodiscard]] std::size_t marker_count() const { return markers_.size(); }
@@ -75,7 +81,7 @@ class PointRegistration {
   // colour takes only points of that colour, a marker of none (-1) takes any point.
   Registration operator()(const StaticVector<Eigen::Vector3d, kMaxRigPoints>& points,
                           const std::array<int, kMaxRigPoints>* point_colors = nullptr) {
-    if (point_colors == nullptr && std::any_of(color_.begin(), color_.end(), [](int c) { return c >= 0; }))
+    if (point_colors == nullptr && colored_)
       throw std::invalid_argument("otrack::PointRegistration: the markers have colours; give the points' colours");
     points_ = &points;
     point_colors_ = point_colors;
@@ -143,6 +149,7 @@ class PointRegistration {
   StaticVector<Eigen::Vector3d, kMaxRigMarkers> markers_;
   std::array<std::array<double, kMaxRigMarkers>, kMaxRigMarkers> dist_{};
   std::array<int, kMaxRigMarkers> color_{};
+  bool colored_ = false;  // some marker has a colour
   RegistrationOptions options_;
   const StaticVector<Eigen::Vector3d, kMaxRigPoints>* points_ = nullptr;
   const std::array<int, kMaxRigPoints>* point_colors_ = nullptr;

@@ -300,8 +300,8 @@ class RigSpheres {
         : s_(s), reg_(reg), spheres_(spheres) {}
 
     // The offsets the triangulated spheres were solved with: where the registered pose puts
-    // the markers, to within the FRE (hundredths of a millimetre, ~1e-5 px of offset). False
-    // if a sphere has none for its views (a Triangulate that does not fill offset_px).
+    // the markers, to within the FRE; the second pass works them out at the pose. False if a
+    // sphere has none for its views (a Triangulate that does not fill offset_px).
     bool take_sphere_offsets() {
       std::size_t k = 0;
       for (std::size_t i = 0; i < s_.registration_.marker_count(); ++i) {

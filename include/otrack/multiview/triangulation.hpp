@@ -47,9 +47,9 @@ struct TriangulatedSphere {
   Eigen::Matrix3d covariance_per_px2 = Eigen::Matrix3d::Identity();
   SphereViews views;                                  // the views it kept
   StaticVector<double, kMaxRigCameras> error_px;      // |model - measured| of each kept view
-  // Each kept view's silhouette offset (silhouette_offset) as the solver last set it, at or
-  // within hundredths of a millimetre of the centre: where a solver over the same views
-  // starting next to the centre can begin (multiview/rig_spheres.hpp).
+  // Each kept view's silhouette offset (silhouette_offset) as the solver last set it, at the
+  // start of its last pass: where a solver over the same views starting next to the centre
+  // can begin (multiview/rig_spheres.hpp).
   StaticVector<Eigen::Vector2d, kMaxRigCameras> offset_px;
   double squared_error_px2 = 0.0;                     // sum of error_px^2
   int rejected = 0;                                   // views dropped as out of bounds
@@ -69,9 +69,9 @@ inline bool silhouette_centroid(const RigGeometry& rig, std::size_t c, const Eig
 
 // Where the silhouette of a sphere at camera-frame point p lies, near enough to match
 // blobs by: its undistorted ellipse's centre (that of the projection of (x, y, z - r^2/z)),
-// through the lens. Off the true centroid by the lens's bend of the ellipse only (a few
-// tenths of a pixel at most); the centre's own projection is off by ~f |n| (r/z)^2, which
-// reaches ~2 px at the corners at 200 mm.
+// through the lens. Off the true centroid by the lens's bend of the ellipse only; the
+// centre's own projection is off by ~f |n| (r/z)^2 besides (derived: ~1.8 px in the corners
+// of the 720p presets at 200 mm).
 inline Eigen::Vector2d silhouette_centre_px(const CameraModel& cam, const Eigen::Vector3d& p, double radius) {
   return cam.project(Eigen::Vector3d(p.x(), p.y(), p.z() - radius * radius / p.z()));
 }
@@ -117,10 +117,10 @@ inline bool triangulate_linear(const RigGeometry& rig, const SphereViews& views,
   // the product of its eigenvalues against the cube of their sum.
   Eigen::Matrix3d inverse;
   double det = 0.0;
-  bool invertible = false;
+  bool invertible = false;  // |det| > 0; the test below is the stricter one
   A.computeInverseAndDetWithCheck(inverse, det, invertible, 0.0);
   const double trace = A.trace();
-  if (!invertible || !(trace > 0.0) || !(det > 1e-12 * trace * trace * trace)) return false;
+  if (!(trace > 0.0) || !(det > 1e-12 * trace * trace * trace)) return false;
   X = inverse * b;
   return X.allFinite();
 }
@@ -259,8 +259,9 @@ struct SilhouetteTriangulation {
         if (!problem.set_offsets(X)) return false;
         if (!std::isfinite(levenberg_marquardt(X, problem, H, solver).cost)) return false;
       }
-      // The second pass moves the centre by hundredths of a millimetre, over which the
-      // offsets change by ~1e-5 px: its offsets are the model's at its end, to that.
+      // The second pass starts where the first ended and moves the centre little: its
+      // offsets stand for the model's at its end (test_rig's figures are the same to the
+      // last printed digit as with the offsets worked out again).
       Eigen::Vector3d g;
       if (!solver.hessian_at_solution && !problem.linearize(X, H, g)) return false;
       return detail::finish_sphere(problem, kept, X, H, o);
