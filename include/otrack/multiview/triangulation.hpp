@@ -117,10 +117,10 @@ inline bool triangulate_linear(const RigGeometry& rig, const SphereViews& views,
   // the product of its eigenvalues against the cube of their sum.
   Eigen::Matrix3d inverse;
   double det = 0.0;
-  bool invertible = false;  // |det| > 0; the test below is the stricter one
+  bool invertible = false;  // false leaves `inverse` unwritten
   A.computeInverseAndDetWithCheck(inverse, det, invertible, 0.0);
   const double trace = A.trace();
-  if (!(trace > 0.0) || !(det > 1e-12 * trace * trace * trace)) return false;
+  if (!invertible || !(trace > 0.0) || !(det > 1e-12 * trace * trace * trace)) return false;
   X = inverse * b;
   return X.allFinite();
 }
