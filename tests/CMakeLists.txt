@@ -61,6 +61,7 @@ otrack_add_test(test_logs)
 target_include_directories(test_logs PRIVATE ${PROJECT_SOURCE_DIR}/bench)  # count_allocations.hpp
 otrack_add_test(test_sphere_pose)
 otrack_add_test(test_fusion)
+otrack_add_test(test_box_tracking)
 otrack_add_test(test_synth)
 otrack_add_test(test_synth_aruco)
 otrack_add_test(test_synth_alloc)

@@ -5,6 +5,7 @@
 // when it is available.
 
 #include <otrack/metrics/accuracy.hpp>
+#include <otrack/metrics/box_metrics.hpp>
 #include <otrack/metrics/performance.hpp>
 #include <otrack/metrics/pose_error.hpp>
 #include <otrack/metrics/process_usage.hpp>

@@ -4,10 +4,12 @@
 // it from files (metrics/truth.hpp); the accuracy metrics score poses against it.
 
 #include <cstdint>
+#include <optional>
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include <otrack/core/box.hpp>
 #include <otrack/core/static_vector.hpp>
 
 namespace otrack {
@@ -23,6 +25,9 @@ struct ToolTruth {
   std::uint32_t partly_visible_mask = 0;
   int marker_count = 0;
   bool fully_visible = false;  // every marker visible
+  // The image box of the tool's markers, hidden ones too (core/tool_box.hpp); empty when
+  // the tool is out of view. Synthetic scenes and box files (boxes.csv) give it.
+  std::optional<Box> box;
 };
 
 struct FrameTruth {

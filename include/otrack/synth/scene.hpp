@@ -25,6 +25,7 @@
 #include <otrack/core/camera.hpp>
 #include <otrack/core/static_vector.hpp>
 #include <otrack/core/tool.hpp>
+#include <otrack/core/tool_box.hpp>
 #include <otrack/core/truth.hpp>
 #include <otrack/io/aruco_dictionary.hpp>
 #include <otrack/synth/trajectory.hpp>
@@ -457,6 +458,7 @@ inline FrameTruth frame_truth(const SceneConfig& cfg, const SceneGeometry& g, co
     t.T_camera_tool = g.T_camera_tool[k];
     t.tip_camera = t.T_camera_tool * tool.tip;
     t.marker_count = static_cast<int>(marker_count(tool));
+    t.box = tool_box(camera, tool, t.T_camera_tool);
     truth.tools.push_back(t);
   }
   const auto mark = [&](int tool, int marker, Seen seen) {

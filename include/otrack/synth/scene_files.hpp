@@ -9,6 +9,8 @@
 //   groundtruth.tum        T_camera_tool of tool 0 in camera 0, every frame
 //                          (groundtruth_cam<c>_tool<k>.tum for the others)
 //   visibility.csv         frame,timestamp,camera,tool,fully_visible,visible_mask,partly_visible_mask
+//   boxes.csv              image,x,y,w,h: tool 0's image box in camera 0 (core/tool_box.hpp),
+//                          frames where it is in view
 
 #include <cstdio>
 #include <filesystem>
@@ -39,6 +41,11 @@ namespace detail {
 inline std::string numbered(const char* stem, std::size_t i, const char* ext) {
   return std::string(stem) + "_" + std::to_string(i) + ext;
 }
+inline std::string name_of(std::uint64_t i) {
+  char name[32];
+  std::snprintf(name, sizeof name, "frame_%05llu.png", static_cast<unsigned long long>(i));
+  return name;
+}
 }  // namespace detail
 
 // Renders the scene and writes it under `dir` (created). Throws FileError on a write failure.
@@ -63,6 +70,11 @@ inline void write_scene(const SceneConfig& scene, const std::filesystem::path& d
   std::ofstream vis(dir / "visibility.csv");
   if (!vis) throw FileError(dir / "visibility.csv", "cannot open for writing");
   vis << "frame,timestamp,camera,tool,fully_visible,visible_mask,partly_visible_mask\n";
+  // The box truth of tool 0 in camera 0, as a detector's training file has it (formats.md):
+  // image (relative to this file; a video's frame as frames.avi#index), x, y, w, h in pixels.
+  std::ofstream boxes(dir / "boxes.csv");
+  if (!boxes) throw FileError(dir / "boxes.csv", "cannot open for writing");
+  boxes << "image,x,y,w,h\n";
 
   for (std::size_t c = 0; c < scene.rig.size(); ++c) {
     std::vector<TumWriter> truth;
@@ -85,11 +97,17 @@ inline void write_scene(const SceneConfig& scene, const std::filesystem::path& d
         }
         video.write(image);
       } else {
-        char name[32];
-        std::snprintf(name, sizeof name, "frame_%05llu.png", static_cast<unsigned long long>(i));
+        const std::string name = detail::name_of(i);
         if (!cv::imwrite((frame_dir / name).string(), image)) throw FileError(frame_dir / name, "cannot write the frame");
       }
       const FrameTruth& t = source.truth();
+      if (c == 0 && !t.tools.empty() && t.tools[0].box) {
+        const Box& b = *t.tools[0].box;
+        const std::string image = options.video ? "frames.avi#" + std::to_string(i) : "frames/" + detail::name_of(i);
+        char row[96];
+        std::snprintf(row, sizeof row, ",%.2f,%.2f,%.2f,%.2f\n", b.x, b.y, b.w, b.h);
+        boxes << image << row;
+      }
       for (std::size_t k = 0; k < t.tools.size(); ++k) {
         Stamp stamp;
         stamp.timestamp = t.timestamp;
@@ -104,6 +122,7 @@ inline void write_scene(const SceneConfig& scene, const std::filesystem::path& d
     for (auto& w : truth) w.close();
   }
   if (!vis.flush()) throw FileError(dir / "visibility.csv", "write error");
+  if (!boxes.flush()) throw FileError(dir / "boxes.csv", "write error");
 }
 
 struct VisibilityRow {

@@ -1,0 +1,12 @@
+#pragma once
+// Tracking a tool's image box across frames with several experts (Product of Tracking
+// Experts): KLT and dense-flow followers, marker methods as detectors, their product.
+
+#include <otrack/core/box.hpp>
+#include <otrack/core/tool_box.hpp>
+#include <otrack/metrics/box_metrics.hpp>
+#include <otrack/tracking/box_experts.hpp>
+#include <otrack/tracking/box_tracker.hpp>
+#include <otrack/tracking/flow_box.hpp>
+#include <otrack/tracking/klt_box.hpp>
+#include <otrack/tracking/marker_box_detector.hpp>

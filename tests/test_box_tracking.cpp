@@ -1,0 +1,214 @@
+// Box tracking with several experts (Product of Tracking Experts): the box truth of the
+// scenes, the IoU metric, KLT and dense flow as followers, marker methods as detectors,
+// their product against the detector + KLT baseline and each expert alone, on rendered
+// sequences with fast motion, motion blur and partial occlusion.
+#include <catch2/catch.hpp>
+
+#include <cstdio>
+#include <optional>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include <otrack/aruco.hpp>
+#include <otrack/otrack.hpp>
+#include <otrack/synth.hpp>
+#include <otrack/tracking.hpp>
+
+namespace {
+
+// The aruco tool moving four times as fast as the preset, blurred (half the frame time
+// open), its marker partly hidden by a disc in two stretches.
+otrack::SceneConfig hard_aruco_scene() {
+  otrack::SceneConfig s = otrack::scene_preset("aruco");
+  s.frame_count = 150;
+  s.still.clear();
+  s.motion.time_scale = 6.0;
+  s.motion_blur = {true, 4, 0.5};
+  otrack::Occluder disc;
+  disc.frames = {30, 55};
+  disc.radius = 12.0;
+  otrack::Occluder later = disc;
+  later.frames = {95, 120};
+  later.radius = 16.0;
+  s.occluders = {disc, later};
+  return s;
+}
+
+// The same trouble for the sphere pointer: fast, blurred, a sphere hidden in two stretches.
+otrack::SceneConfig hard_sphere_scene() {
+  otrack::SceneConfig s = otrack::scene_preset("spheres");
+  s.frame_count = 150;
+  s.still.clear();
+  s.motion.time_scale = 6.0;
+  s.motion_blur = {true, 4, 0.5};
+  otrack::Occluder disc;
+  disc.frames = {30, 55};
+  disc.covers = 0b0100;
+  otrack::Occluder bar;
+  bar.frames = {95, 120};
+  bar.covers = 0b0011;
+  bar.shape = otrack::OccluderShape::bar;
+  s.occluders = {disc, bar};
+  return s;
+}
+
+std::vector<cv::Mat> render(const otrack::SceneConfig& scene) {
+  std::vector<cv::Mat> frames;
+  otrack::SyntheticSource source{scene};
+  while (auto f = source.next()) frames.push_back(f->image.mat().clone());
+  return frames;
+}
+
+auto aruco_detector(const otrack::SceneConfig& scene) {
+  const auto& tool = scene.tools[0];
+  const auto& cam = scene.rig[0];
+  return otrack::MarkerBoxDetector{otrack::chain(otrack::ArucoExtract{tool, cam}, otrack::PlanarPose{tool, cam}), cam, tool};
+}
+
+auto sphere_detector(const otrack::SceneConfig& scene) {
+  const auto& tool = scene.tools[0];
+  const auto& cam = scene.rig[0];
+  return otrack::MarkerBoxDetector{otrack::chain(otrack::HsvThreshold{tool.spheres.color},
+                                                 otrack::Blobs{otrack::sphere_blob_limits(tool, cam)},
+                                                 otrack::SpherePose{tool, cam}),
+                                   cam, tool};
+}
+
+struct Scored {
+  otrack::BoxSummary summary;
+  std::size_t reseeds = 0;
+};
+
+// Runs `tracker` over the frames; with `start_from_truth`, its track starts on the first
+// frame's true box (for followers alone, which cannot start a track).
+template <class Tracker>
+Scored run(Tracker tracker, const std::vector<cv::Mat>& frames, const otrack::SceneConfig& scene, bool start_from_truth) {
+  const std::vector<otrack::FrameTruth> truths = otrack::scene_truths(scene);
+  if (start_from_truth) tracker.start(*truths.at(0).tools[0].box);
+  auto p = otrack::MemorySource<otrack::Bgr8>{frames, scene.fps} | std::move(tracker) | otrack::BoxMetrics{truths};
+  p.run();
+  return {p.template stage<otrack::BoxMetrics>().summary(), p.template stage<1>().reseeds()};
+}
+
+void print(const char* name, const Scored& s) {
+  std::printf("[box] %-28s IoU>0.5 %5.1f %%  mean IoU %.3f  TP %3llu FP %3llu FN %3llu TN %3llu  reseeds %zu\n", name,
+              100.0 * s.summary.iou_rate, s.summary.mean_iou, static_cast<unsigned long long>(s.summary.true_positives),
+              static_cast<unsigned long long>(s.summary.false_positives),
+              static_cast<unsigned long long>(s.summary.false_negatives),
+              static_cast<unsigned long long>(s.summary.true_negatives), s.reseeds);
+}
+
+}  // namespace
+
+TEST_CASE("box truth: the tool's markers' outline, clipped to the image, empty out of view") {
+  const otrack::SceneConfig scene = otrack::scene_preset("spheres");
+  const auto& cam = scene.rig[0];
+  const auto& tool = scene.tools[0];
+  const otrack::FrameTruth t = scene.truth(10);
+  REQUIRE(t.tools[0].box);
+  const otrack::Box b = *t.tools[0].box;
+  for (const Eigen::Vector3d& p : tool.spheres.points) {
+    const Eigen::Vector2d px = cam.project(t.tools[0].T_camera_tool * p);
+    CHECK(px.x() > b.x);
+    CHECK(px.x() < b.x + b.w);
+    CHECK(px.y() > b.y);
+    CHECK(px.y() < b.y + b.h);
+  }
+  // Behind the camera: no box. Half out of the image: clipped to it.
+  Eigen::Isometry3d behind = Eigen::Isometry3d::Identity();
+  behind.translation() = Eigen::Vector3d(0, 0, -300);
+  CHECK_FALSE(otrack::tool_box(cam, tool, behind));
+  Eigen::Isometry3d at_edge = Eigen::Isometry3d::Identity();
+  at_edge.translation() = cam.ray(Eigen::Vector2d(0.0, 540.0)) * 300.0;
+  const auto clipped = otrack::tool_box(cam, tool, at_edge);
+  REQUIRE(clipped);
+  CHECK(clipped->x == 0.0);
+  CHECK(clipped->w > 0.0);
+}
+
+TEST_CASE("IoU metric: true and false positives and negatives, the IoU > 0.5 rate") {
+  std::vector<otrack::FrameTruth> truths(4);
+  for (std::size_t i = 0; i < truths.size(); ++i) {
+    truths[i].sequence = i;
+    truths[i].tools.push_back({});
+  }
+  truths[0].tools[0].box = otrack::Box{100, 100, 50, 50};
+  truths[1].tools[0].box = otrack::Box{100, 100, 50, 50};
+  truths[2].tools[0].box = otrack::Box{100, 100, 50, 50};
+  otrack::BoxMetrics m{truths};
+  const auto at = [](std::uint64_t i, std::optional<otrack::Box> b) {
+    otrack::TrackedBox t;
+    t.stamp.sequence = i;
+    t.box = b;
+    return t;
+  };
+  m.consume(at(0, otrack::Box{105, 100, 50, 50}));  // IoU 0.82: true positive
+  m.consume(at(1, otrack::Box{130, 100, 50, 50}));  // IoU 0.25: false positive
+  m.consume(at(2, std::nullopt));                   // missed: false negative
+  m.consume(at(3, std::nullopt));                   // out of view, nothing reported: true negative
+  const otrack::BoxSummary s = m.summary();
+  CHECK(s.frames == 4);
+  CHECK(s.in_view == 3);
+  CHECK(s.true_positives == 1);
+  CHECK(s.false_positives == 1);
+  CHECK(s.false_negatives == 1);
+  CHECK(s.true_negatives == 1);
+  CHECK(s.iou_rate == Approx(1.0 / 3.0));
+  CHECK(s.accuracy == Approx(0.5));
+  CHECK(s.mean_iou == Approx((45.0 * 50 / (55.0 * 50) + 20.0 / 80.0) / 3.0));
+}
+
+TEST_CASE("box experts on a fast, blurred, partly occluded ArUco sequence: the product beats detector + KLT and each expert") {
+  const otrack::SceneConfig scene = hard_aruco_scene();
+  const std::vector<cv::Mat> frames = render(scene);
+  REQUIRE(frames.size() == 150);
+  otrack::BoxTrackerOptions product;
+  otrack::BoxTrackerOptions baseline;
+  baseline.fusion = otrack::BoxFusion::detector_first;
+  otrack::BoxTrackerOptions alone;
+  alone.max_frames_undetected = 0;
+
+  const Scored detector = run(otrack::BoxTracker{product, aruco_detector(scene)}, frames, scene, false);
+  print("detector alone", detector);
+  const Scored klt = run(otrack::BoxTracker{alone, otrack::KltBox{}}, frames, scene, true);
+  print("KLT alone", klt);
+  const Scored flow = run(otrack::BoxTracker{alone, otrack::FlowBox{}}, frames, scene, true);
+  print("flow alone", flow);
+  const Scored det_klt = run(otrack::BoxTracker{baseline, aruco_detector(scene), otrack::KltBox{}}, frames, scene, false);
+  print("detector + KLT (baseline)", det_klt);
+  const Scored fused = run(otrack::BoxTracker{product, aruco_detector(scene), otrack::KltBox{}, otrack::FlowBox{}}, frames, scene, false);
+  print("product (det, KLT, flow)", fused);
+  otrack::BoxTrackerOptions pote = product;
+  pote.uncertainty = otrack::BoxUncertainty::box_size;
+  const Scored fused_eq4 = run(otrack::BoxTracker{pote, aruco_detector(scene), otrack::KltBox{}, otrack::FlowBox{}}, frames, scene, false);
+  print("product, PoTE eq. 4", fused_eq4);
+  CHECK(fused.summary.iou_rate >= det_klt.summary.iou_rate);
+  CHECK(fused.summary.iou_rate > detector.summary.iou_rate);
+  CHECK(fused.summary.iou_rate > klt.summary.iou_rate);
+  CHECK(fused.summary.iou_rate > flow.summary.iou_rate);
+}
+
+TEST_CASE("box experts on a fast, blurred, partly occluded sphere sequence: the product beats detector + KLT and each expert") {
+  const otrack::SceneConfig scene = hard_sphere_scene();
+  const std::vector<cv::Mat> frames = render(scene);
+  otrack::BoxTrackerOptions product;
+  otrack::BoxTrackerOptions baseline;
+  baseline.fusion = otrack::BoxFusion::detector_first;
+  otrack::BoxTrackerOptions alone;
+  alone.max_frames_undetected = 0;
+  const Scored detector = run(otrack::BoxTracker{product, sphere_detector(scene)}, frames, scene, false);
+  print("spheres: detector alone", detector);
+  const Scored klt = run(otrack::BoxTracker{alone, otrack::KltBox{}}, frames, scene, true);
+  print("spheres: KLT alone", klt);
+  const Scored flow = run(otrack::BoxTracker{alone, otrack::FlowBox{}}, frames, scene, true);
+  print("spheres: flow alone", flow);
+  const Scored det_klt = run(otrack::BoxTracker{baseline, sphere_detector(scene), otrack::KltBox{}}, frames, scene, false);
+  print("spheres: detector + KLT", det_klt);
+  const Scored fused = run(otrack::BoxTracker{product, sphere_detector(scene), otrack::KltBox{}, otrack::FlowBox{}}, frames, scene, false);
+  print("spheres: product", fused);
+  CHECK(fused.summary.iou_rate >= det_klt.summary.iou_rate);
+  CHECK(fused.summary.iou_rate > detector.summary.iou_rate);
+  CHECK(fused.summary.iou_rate > klt.summary.iou_rate);
+  CHECK(fused.summary.iou_rate > flow.summary.iou_rate);
+}
