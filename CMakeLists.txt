@@ -18,7 +18,7 @@ if(otrack_top_level AND NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
 endif()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
-find_package(OpenCV 4.6 REQUIRED COMPONENTS core imgproc imgcodecs videoio video calib3d aruco)
+find_package(OpenCV 4.6 REQUIRED COMPONENTS core imgproc imgcodecs videoio video calib3d objdetect ml aruco)
 find_package(yaml-cpp REQUIRED)
 find_package(TBB REQUIRED)  # oneTBB: parallel branches (core/branches.hpp)
 
@@ -30,7 +30,8 @@ target_include_directories(otrack INTERFACE
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 # Imported targets: their headers reach users as SYSTEM headers, so their warnings are not ours.
 target_link_libraries(otrack INTERFACE Eigen3::Eigen yaml-cpp TBB::tbb
-  opencv_core opencv_imgproc opencv_imgcodecs opencv_videoio opencv_video opencv_calib3d opencv_aruco)
+  opencv_core opencv_imgproc opencv_imgcodecs opencv_videoio opencv_video opencv_calib3d opencv_objdetect opencv_ml
+  opencv_aruco)
 
 # otrack::compiled: the same library with its heaviest non-template parts (SE(3) helpers,
 # camera and tool files, the pose stages, the ArUco extractor, the Kalman filter) compiled

@@ -32,9 +32,10 @@ target_compile_options(otrack-bench PRIVATE -Wno-old-style-cast -Wno-conversion 
 # The demo writes an overlay image (otrack/viz/overlay.hpp: highgui for a window).
 target_link_libraries(otrack-demo PRIVATE opencv_highgui opencv_videoio)
 otrack_add_example(otrack-marker otrack_marker.cpp)
+otrack_add_example(otrack-train-detector otrack_train_detector.cpp)
 # Tools whose own speed is not the point (they evaluate, calibrate, write scenes) build at
 # -O2: a third less compile time than -O3. otrack-track, otrack-demo and otrack-bench, which
 # track and time, stay at the build type's level.
-foreach(tool otrack-evaluate otrack-make-scene otrack-calibrate otrack-pivot otrack-marker)
+foreach(tool otrack-evaluate otrack-make-scene otrack-calibrate otrack-pivot otrack-marker otrack-train-detector)
   target_compile_options(${tool} PRIVATE -O2)
 endforeach()

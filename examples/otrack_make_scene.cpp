@@ -7,9 +7,11 @@
 //   otrack-make-scene --preset aruco --dictionary DICT_APRILTAG_36h11 --marker-id 3 --out tag/
 //   otrack-make-scene --preset jhu_rig --calibration-views 24 --out rig/
 //     (also writes rig/calibration/camera_<c>/board_<NNN>.png: ChArUco views for otrack-calibrate)
+#include <cstdint>
 #include <cstdio>
 #include <exception>
 #include <filesystem>
+#include <optional>
 #include <stdexcept>
 #include <string>
 
@@ -34,6 +36,11 @@ int main(int argc, char** argv) {
   int marker_id = -1;
   app.add_option("--dictionary", dictionary, "planar scenes: the marker's dictionary (e.g. DICT_APRILTAG_36h11)");
   app.add_option("--marker-id", marker_id, "planar scenes: the marker's id");
+  std::string background;
+  app.add_option("--background", background, "a photograph behind the scene (resized to the frame), e.g. to train a detector over")
+      ->check(CLI::ExistingFile);
+  std::optional<std::uint64_t> seed;
+  app.add_option("--seed", seed, "the scene's seed (its motion and noise; default: the preset's)");
   otrack::BoardViewsOptions board_views;
   board_views.shots = 0;
   app.add_option("--calibration-views", board_views.shots,
@@ -55,6 +62,8 @@ int main(int argc, char** argv) {
       if (m.id >= info->size)
         throw std::invalid_argument("--marker-id: " + m.dictionary + " has ids 0.." + std::to_string(info->size - 1));
     }
+    if (!background.empty()) scene.background.image_path = background;
+    if (seed) scene.seed = *seed;
     otrack::write_scene(scene, out, options);
     std::printf("otrack-make-scene: '%s' written to %s (%zu camera(s), %zu tool(s), %llu frames at %.0f fps)\n",
                 preset.c_str(), out.c_str(), scene.rig.size(), scene.tools.size(),

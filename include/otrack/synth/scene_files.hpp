@@ -103,10 +103,10 @@ inline void write_scene(const SceneConfig& scene, const std::filesystem::path& d
       const FrameTruth& t = source.truth();
       if (c == 0 && !t.tools.empty() && t.tools[0].box) {
         const Box& b = *t.tools[0].box;
-        const std::string image = options.video ? "frames.avi#" + std::to_string(i) : "frames/" + detail::name_of(i);
+        const std::string file = options.video ? "frames.avi#" + std::to_string(i) : "frames/" + detail::name_of(i);
         char row[96];
         std::snprintf(row, sizeof row, ",%.2f,%.2f,%.2f,%.2f\n", b.x, b.y, b.w, b.h);
-        boxes << image << row;
+        boxes << file << row;
       }
       for (std::size_t k = 0; k < t.tools.size(); ++k) {
         Stamp stamp;

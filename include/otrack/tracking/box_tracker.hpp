@@ -7,13 +7,26 @@
 // - each frame, the followers (KLT, flow) carry the last box forward and the detectors look
 //   for the tool; a detection takes part only if its score passes min_score and it overlaps
 //   the last box (PoTE eq. 5; of several, the best scored);
-// - every box that took part is a Gaussian over the box centre, with its expert's own
-//   covariance (BoxUncertainty::expert) or PoTE's eq. 4 from the box's size
-//   (BoxUncertainty::box_size), and the centre is their product (eq. 3); the box keeps the
-//   size of the last detection (PoTE's choice);
+// - every box that took part is a Gaussian over the box centre and the centre is their
+//   product (eq. 3); the box keeps the size of the last detection (PoTE's choice). The
+//   Gaussians' covariances (BoxUncertainty):
+//     learned (the default): a detector's own; a follower's own plus what its errors
+//       against the detections have been (a running mean of their outer products, PoTE's
+//       eq. 4 until a detection has been seen). A follower's own spread does not show its
+//       systematic errors (DIS underestimates large motions, KLT lags in blur); its record
+//       against the detections does, and an expert that has been wrong weighs less;
+//     expert: each expert's own;
+//     box_size: PoTE's eq. 4 for every expert, from the box's size;
+// - a follower farther from the detection than both their covariances allow (a squared
+//   Mahalanobis distance above max_disagreement, 99 % in 2-D) sits the frame out of the
+//   product: the product of Gaussians assumes its experts see the same thing;
 // - a follower is re-seeded on the detection when it disagrees with it (IoU below
 //   reseed_iou) or drifts (it lost most of what it followed), as the Fraunhofer KLT was
 //   re-initialised by its absolute tracker;
+// - a track that no detection has confirmed for regate_frames frames takes a detection
+//   that does not overlap it (it restarts there): the followers have carried it that long
+//   on their own and may have drifted off the tool, and a detection scoring above
+//   min_score outranks them (PoTE's overlap test assumes the last box is right);
 // - with no expert answering, or no detection for max_frames_undetected frames, the track
 //   is lost: no box is reported until a detection starts a new one.
 //
@@ -32,6 +45,8 @@
 #include <type_traits>
 #include <utility>
 
+#include <Eigen/Cholesky>
+#include <Eigen/Core>
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -44,14 +59,17 @@
 namespace otrack {
 
 enum class BoxFusion { product, detector_first };
-enum class BoxUncertainty { expert, box_size };
+enum class BoxUncertainty { learned, expert, box_size };
 
 struct BoxTrackerOptions {
   BoxFusion fusion = BoxFusion::product;
-  BoxUncertainty uncertainty = BoxUncertainty::expert;
+  BoxUncertainty uncertainty = BoxUncertainty::learned;
+  double error_memory = 0.2;       // learned: the weight of the newest error in a follower's record
+  double max_disagreement = 9.21;  // squared Mahalanobis distance from the detection beyond which a follower sits out
   double min_score = 0.5;          // PoTE's tau_thresh
   double reseed_iou = 0.5;         // a follower overlapping the detection less is re-seeded
   int max_frames_undetected = 30;  // a track no detection confirmed for this long is lost (0: no limit)
+  int regate_frames = 5;           // ... for this long, it takes a detection that does not overlap it
 };
 
 // What the tracker says of one frame.
@@ -93,7 +111,8 @@ class BoxTracker {
     for_each([&]<std::size_t K>(auto& e) {
       if constexpr (BoxDetector<std::remove_cvref_t<decltype(e)>>) {
         std::optional<BoxAnswer> d = e.detect(bf);
-        if (!d || d->score < options_.min_score || (last_ && iou(d->box, *last_) <= 0.0)) return;
+        const bool gated = last_ && undetected_ < options_.regate_frames;
+        if (!d || d->score < options_.min_score || (gated && iou(d->box, *last_) <= 0.0)) return;
         if (!detection || d->score > detection->score) {
           detection = d;
           detection_expert = K;
@@ -117,17 +136,27 @@ class BoxTracker {
     }
     if (options_.fusion == BoxFusion::product) {
       StaticVector<Gaussian2, sizeof...(E) + 1> experts;
-      const auto gaussian = [this](const BoxAnswer& a) {
+      const auto gaussian = [this](const BoxAnswer& a, std::size_t follower) {
         if (options_.uncertainty == BoxUncertainty::box_size) return box_gaussian(a.box);
         Gaussian2 g;
         g.mean = {a.box.cx(), a.box.cy()};
         g.covariance = a.covariance;
+        if (options_.uncertainty == BoxUncertainty::learned && follower < sizeof...(E))
+          g.covariance += errors_[follower] ? *errors_[follower] : box_gaussian(a.box).covariance;
         return g;
       };
-      if (detection) experts.push_back(gaussian(*detection));
+      std::optional<Gaussian2> detected;
+      if (detection) experts.push_back(*(detected = gaussian(*detection, sizeof...(E))));
       for (std::size_t k = 0; k < followed.size(); ++k)
         if (followed[k]) {
-          experts.push_back(gaussian(*followed[k]));
+          const Gaussian2 g = gaussian(*followed[k], k);
+          // A follower that the detection contradicts beyond both their uncertainties (99 %
+          // of a 2-D Gaussian) has lost the tool: it sits this frame out of the product.
+          if (detected) {
+            const Eigen::Vector2d e = g.mean - detected->mean;
+            if (e.dot((g.covariance + detected->covariance).ldlt().solve(e)) > options_.max_disagreement) continue;
+          }
+          experts.push_back(g);
           out.answered |= 1u << k;
         }
       if (const auto g = product_of_experts<2>(std::span<const Gaussian2>(experts.begin(), experts.size()))) {
@@ -146,6 +175,13 @@ class BoxTracker {
       return out;
     }
     if (!out.centre) out.centre = box_gaussian(*box);
+    if (detection)  // each follower's record against the detection
+      for (std::size_t k = 0; k < followed.size(); ++k)
+        if (followed[k]) {
+          const Eigen::Vector2d e(followed[k]->box.cx() - detection->box.cx(), followed[k]->box.cy() - detection->box.cy());
+          const Eigen::Matrix2d ee = e * e.transpose();
+          errors_[k] = errors_[k] ? Eigen::Matrix2d((1.0 - options_.error_memory) * *errors_[k] + options_.error_memory * ee) : ee;
+        }
 
     // Followers take the settled box; on a detection, those that disagree or drift start afresh.
     for_each([&]<std::size_t K>(auto& e) {
@@ -186,6 +222,7 @@ class BoxTracker {
   cv::Mat grey_, previous_grey_;
   std::optional<Box> last_, start_;
   std::array<double, 2> size_{0.0, 0.0};
+  std::array<std::optional<Eigen::Matrix2d>, sizeof...(E)> errors_{};  // followers' records (learned)
   int undetected_ = 0;
   std::size_t reseeds_ = 0;
 };

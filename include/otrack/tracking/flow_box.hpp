@@ -1,6 +1,7 @@
 #pragma once
-// Dense optical flow as a box follower (PoTE III-B): the flow of every pixel inside the
-// box between the previous frame and this one, and the box moves by their mean. The flow
+// Dense optical flow as a box follower (PoTE III-B): the flow of the pixels inside the box
+// between the previous frame and this one, and the box moves by their mean (over the box's
+// inner part: FlowBoxOptions::inset). The flow
 // is DIS (OpenCV's DISOpticalFlow), worked out only over the box and a margin around it,
 // so its cost follows the box, not the frame. The box keeps its size, as PoTE's does. The
 // centre's covariance is that of the mean flow: the flow's spread over the number of DIS
@@ -27,6 +28,7 @@ struct FlowBoxOptions {
   double margin = 0.5;      // flow is worked out over the box grown by this share of its size on each side
   int min_margin_px = 16;
   double floor_px = 0.5;    // the centre's standard deviation is never claimed below this
+  double inset = 0.2;       // the flow is averaged over the box less this share of its size on each side
 };
 
 class FlowBox {
@@ -63,13 +65,19 @@ class FlowBox {
     }
     dis_->calc(previous_, current_, flow_);
     cv::Scalar mean, stddev;
-    cv::meanStdDev(flow_(inside - region.tl()), mean, stddev);
+    // The flow near the box's rim is smoothed toward the background's by DIS's variational
+    // refinement (its mean over the whole box ran 1-3 px a frame short on the aruco scene):
+    // only the box's inner part is averaged.
+    const cv::Rect in_region = inside - region.tl();
+    const int ix = static_cast<int>(options_.inset * in_region.width), iy = static_cast<int>(options_.inset * in_region.height);
+    const cv::Rect core(in_region.x + ix, in_region.y + iy, std::max(1, in_region.width - 2 * ix), std::max(1, in_region.height - 2 * iy));
+    cv::meanStdDev(flow_(core), mean, stddev);
     Box moved = b;
     moved.x += mean[0];
     moved.y += mean[1];
     const Eigen::Matrix2d spread = Eigen::Vector2d(stddev[0] * stddev[0], stddev[1] * stddev[1]).asDiagonal();
     constexpr double kPatchArea = 8.0 * 8.0;  // DIS's default patch
-    return BoxAnswer{moved, mean_covariance(spread, inside.area() / kPatchArea, options_.floor_px)};
+    return BoxAnswer{moved, mean_covariance(spread, core.area() / kPatchArea, options_.floor_px)};
   }
 
  private:

@@ -1,0 +1,101 @@
+// otrack-train-detector: a learned box detector (HOG features, linear SVM) from images
+// with annotated boxes, for tools without markers (PoTE's detector).
+//
+//   otrack-make-scene --preset spheres --background photo.jpg --out scene/   # or your own photos
+//   otrack-train-detector --boxes scene/boxes.csv --out detector.yaml
+//
+// The box file is `image,x,y,w,h` (docs/formats.md), images relative to it. Prints what it
+// trained on and how the model scores its own training boxes; the model file is read back
+// by otrack::load_hog_model and the HogBoxDetector stage.
+#include <cstdio>
+#include <exception>
+#include <map>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+#include <opencv2/imgcodecs.hpp>
+
+#include <otrack/io/box_csv.hpp>
+#include <otrack/io/errors.hpp>
+#include <otrack/tracking/hog_detector.hpp>
+#include <otrack/tracking/hog_model.hpp>
+#include <otrack/tracking/hog_training.hpp>
+
+int main(int argc, char** argv) {
+  CLI::App app{"otrack-train-detector: a HOG + linear SVM box detector from annotated images"};
+  std::string boxes, out;
+  std::vector<int> window;
+  otrack::HogTrainOptions options;
+  app.add_option("--boxes", boxes, "annotated boxes, CSV image,x,y,w,h (images relative to the file)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  app.add_option("--out", out, "the model file to write (YAML)")->required();
+  app.add_option("--window", window, "the SVM's window, width height in pixels (default: the boxes' aspect, 64 on the short side)")
+      ->expected(2);
+  app.add_option("--cell", options.cell, "HOG cell side, px (default 8)")->check(CLI::Range(2, 64));
+  app.add_option("--negatives", options.negatives_per_image, "random negatives per image (default 20)")->check(CLI::Range(0, 1000));
+  app.add_option("--hard-rounds", options.hard_negative_rounds, "rounds of hard negatives (default 2)")->check(CLI::Range(0, 10));
+  app.add_option("--c", options.svm_c, "the SVM's C (default 0.1)")->check(CLI::PositiveNumber);
+  app.add_option("--seed", options.seed, "for the random negatives (default 1)");
+  CLI11_PARSE(app, argc, argv);
+  if (window.size() == 2) {
+    if (window[0] < 8 || window[1] < 8 || window[0] % options.cell != 0 || window[1] % options.cell != 0) {
+      std::fprintf(stderr, "otrack-train-detector: --window needs sides of at least 8 px that the cell (%d) divides\n",
+                   options.cell);
+      return 2;
+    }
+    options.window = {window[0], window[1]};
+  }
+
+  try {
+    const std::vector<otrack::AnnotatedBox> rows = otrack::read_box_csv(boxes);
+    std::map<std::string, std::vector<otrack::Box>> by_image;
+    for (const auto& r : rows) by_image[r.image.string()].push_back(r.box);
+    std::vector<otrack::HogTrainingImage> images;
+    for (const auto& [path, list] : by_image) {
+      otrack::HogTrainingImage im;
+      im.image = cv::imread(path, cv::IMREAD_GRAYSCALE);
+      if (im.image.empty()) throw otrack::FileError(path, "cannot read this image (listed in " + boxes + ")");
+      im.boxes = list;
+      images.push_back(std::move(im));
+    }
+    std::printf("%s: %zu boxes in %zu images\n", boxes.c_str(), rows.size(), images.size());
+    otrack::HogTrainReport report;
+    const otrack::HogModel model = otrack::train_hog_detector(images, options, &report);
+    otrack::save_hog_model(out, model);
+
+    // How the model finds its own training boxes (an upper bound on what to expect elsewhere).
+    otrack::HogDetector detector(model);
+    std::size_t found = 0, extra = 0, total = 0;
+    for (const auto& im : images) {
+      const auto detections = detector.detect(im.image);
+      for (const otrack::Box& b : im.boxes) {
+        ++total;
+        for (const auto& d : detections)
+          if (otrack::iou(d.box, b) > 0.5) {
+            ++found;
+            break;
+          }
+      }
+      for (const auto& d : detections) {
+        bool near = false;
+        for (const otrack::Box& b : im.boxes) near = near || otrack::iou(d.box, b) > 0.5;
+        if (!near) ++extra;
+      }
+    }
+    std::printf("trained on %zu positives, %zu negatives, %zu hard negatives; window %dx%d, frames shrunk by %.3f\n",
+                report.positives, report.negatives, report.hard_negatives, model.window.width, model.window.height,
+                model.image_scale);
+    std::printf("min score %.3f (positives' 5th percentile %.3f, highest negative %.3f)\n", model.min_score,
+                report.positive_score_p05, report.negative_score_max);
+    std::printf("on its own training images: %zu of %zu boxes found (IoU > 0.5), %zu other detections\n", found, total,
+                extra);
+    std::printf("wrote %s\n", out.c_str());
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "otrack-train-detector: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}

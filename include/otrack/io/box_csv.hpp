@@ -1,0 +1,63 @@
+#pragma once
+// Annotated boxes: the CSV a learned detector is trained from (otrack-train-detector) and
+// the synthetic scenes write as their box truth (boxes.csv):
+//
+//   image,x,y,w,h
+//   frames/frame_00000.png,812.40,301.75,196.20,161.10
+//
+// One row per box (an image may have several rows, or none: images listed nowhere are not
+// read). x, y: the top-left corner; w, h: the size; pixels. `image` is relative to the
+// CSV's folder unless absolute. Errors name the file, the line and what is wrong.
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include <otrack/core/box.hpp>
+#include <otrack/io/errors.hpp>
+
+namespace otrack {
+
+struct AnnotatedBox {
+  std::filesystem::path image;  // resolved against the CSV's folder
+  Box box;
+};
+
+inline std::vector<AnnotatedBox> read_box_csv(const std::filesystem::path& path) {
+  std::ifstream in(path);
+  if (!in) throw FileError(path, "cannot open the box file");
+  std::vector<AnnotatedBox> rows;
+  std::string line;
+  int number = 0;
+  const std::filesystem::path folder = path.parent_path();
+  while (std::getline(in, line)) {
+    ++number;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (line.empty() || line[0] == '#') continue;
+    if (number == 1 && line.rfind("image,", 0) == 0) continue;  // the header
+    const std::size_t comma = line.find(',');
+    if (comma == std::string::npos || comma == 0)
+      throw FileError(path, "", number, "expected image,x,y,w,h, got '" + line + "'");
+    AnnotatedBox row;
+    const std::filesystem::path image = line.substr(0, comma);
+    row.image = image.is_absolute() ? image : folder / image;
+    double v[4];
+    const char* p = line.c_str() + comma + 1;
+    for (int i = 0; i < 4; ++i) {
+      char* end = nullptr;
+      v[i] = std::strtod(p, &end);
+      if (end == p || (i < 3 && *end != ',') || (i == 3 && *end != '\0'))
+        throw FileError(path, "", number, "expected four numbers x,y,w,h after the image, got '" + line + "'");
+      p = end + 1;
+    }
+    if (!(v[2] > 0.0) || !(v[3] > 0.0) || !(v[0] >= 0.0) || !(v[1] >= 0.0))
+      throw FileError(path, "", number, "a box needs x, y >= 0 and w, h > 0, got '" + line + "'");
+    row.box = Box{v[0], v[1], v[2], v[3]};
+    rows.push_back(std::move(row));
+  }
+  return rows;
+}
+
+}  // namespace otrack

@@ -1,0 +1,120 @@
+#pragma once
+// The learned detector (tracking/hog_model.hpp) over a frame: the frame shrunk by the
+// model's image_scale, HOG windows scored by the SVM at every place and at scales 1.1
+// apart (cv::HOGDescriptor::detectMultiScale, no grouping of its own), then greedy
+// non-maximum suppression: of windows overlapping by IoU > nms_iou, the best scored stays.
+//
+// As a box tracker's detector (HogBoxDetector) it answers with the best-scored box that
+// overlaps the track's last box (PoTE: of the reliable detections that intersect the last
+// box, the one of maximum score), or else the best overall (the tracker decides whether it
+// may restart the track there: BoxTrackerOptions::regate_frames). Its score is
+// the SVM margin mapped into (0, 1), 0.5 at the model's min_score (a logistic of slope 4
+// per unit of margin: monotone, not a calibrated probability), so BoxTrackerOptions'
+// default min_score of 0.5 keeps what the model's threshold keeps. It knows no covariance
+// of its own: its answer's is PoTE's eq. 4, from the box's size.
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <numeric>
+#include <optional>
+#include <stdexcept>
+#include <utility>
+#include <vector>
+
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
+#include <opencv2/objdetect.hpp>
+
+#include <otrack/core/box.hpp>
+#include <otrack/tracking/box_experts.hpp>
+#include <otrack/tracking/hog_model.hpp>
+
+namespace otrack {
+
+struct ScoredBox {
+  Box box;
+  double score = 0.0;
+};
+
+// Greedy non-maximum suppression, best score first.
+inline std::vector<ScoredBox> suppress_overlaps(std::vector<ScoredBox> boxes, double max_iou) {
+  std::sort(boxes.begin(), boxes.end(), [](const ScoredBox& a, const ScoredBox& b) { return a.score > b.score; });
+  std::vector<ScoredBox> kept;
+  for (const ScoredBox& b : boxes)
+    if (std::none_of(kept.begin(), kept.end(), [&](const ScoredBox& k) { return iou(k.box, b.box) > max_iou; }))
+      kept.push_back(b);
+  return kept;
+}
+
+struct HogDetectOptions {
+  double scale_step = 1.1;   // between the scales searched
+  double nms_iou = 0.3;
+  double min_score = -1.0;   // below 0: the model's own
+};
+
+class HogDetector {
+ public:
+  explicit HogDetector(HogModel model, HogDetectOptions options = {})
+      : model_(std::move(model)), options_(options), hog_(model_.descriptor()) {
+    if (model_.detector.size() != model_.feature_count() + 1)
+      throw std::invalid_argument("otrack::HogDetector: the model's detector does not fit its window, cell and bins");
+    hog_.setSVMDetector(model_.detector);
+  }
+
+  // Every detection in a grey image (full size), suppressed, best first.
+  std::vector<ScoredBox> detect(const cv::Mat& grey) {
+    const double s = model_.image_scale;
+    if (s != 1.0) cv::resize(grey, small_, cv::Size(), s, s, s < 1.0 ? cv::INTER_AREA : cv::INTER_LINEAR);
+    else small_ = grey;
+    found_.clear();
+    weights_.clear();
+    if (small_.cols < model_.window.width || small_.rows < model_.window.height) return {};
+    const double threshold = options_.min_score >= 0.0 ? options_.min_score : model_.min_score;
+    // (a margin below the model's threshold is never reported: the tracker's gate sees only these)
+    hog_.detectMultiScale(small_, found_, weights_, threshold, cv::Size(model_.cell, model_.cell), cv::Size(0, 0),
+                          options_.scale_step, 0.0);
+    std::vector<ScoredBox> boxes;
+    boxes.reserve(found_.size());
+    for (std::size_t i = 0; i < found_.size(); ++i) {
+      const cv::Rect& r = found_[i];
+      boxes.push_back({Box{r.x / s, r.y / s, r.width / s, r.height / s}, i < weights_.size() ? weights_[i] : 0.0});
+    }
+    return suppress_overlaps(std::move(boxes), options_.nms_iou);
+  }
+
+  [[nodiscard]] const HogModel& model() const { return model_; }
+
+ private:
+  HogModel model_;
+  HogDetectOptions options_;
+  cv::HOGDescriptor hog_;
+  cv::Mat small_;
+  std::vector<cv::Rect> found_;
+  std::vector<double> weights_;
+};
+
+class HogBoxDetector {
+ public:
+  explicit HogBoxDetector(HogModel model, HogDetectOptions options = {}) : detector_(std::move(model), options) {}
+
+  std::optional<BoxAnswer> detect(const BoxFrame& f) {
+    const std::vector<ScoredBox> found = detector_.detect(f.grey);  // best first
+    if (found.empty()) return std::nullopt;
+    const ScoredBox* pick = &found.front();
+    if (f.last)
+      for (const ScoredBox& b : found)
+        if (iou(b.box, *f.last) > 0.0) {
+          pick = &b;
+          break;
+        }
+    return pote_answer(pick->box, 1.0 / (1.0 + std::exp(-4.0 * (pick->score - detector_.model().min_score))));
+  }
+
+  HogDetector& detector() { return detector_; }
+
+ private:
+  HogDetector detector_;
+};
+
+}  // namespace otrack
