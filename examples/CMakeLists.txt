@@ -33,6 +33,7 @@ target_compile_options(otrack-bench PRIVATE -Wno-old-style-cast -Wno-conversion 
 target_link_libraries(otrack-demo PRIVATE opencv_highgui opencv_videoio)
 otrack_add_example(otrack-marker otrack_marker.cpp)
 otrack_add_example(otrack-train-detector otrack_train_detector.cpp)
+otrack_add_example(otrack-track-box otrack_track_box.cpp)
 # Tools whose own speed is not the point (they evaluate, calibrate, write scenes) build at
 # -O2: a third less compile time than -O3. otrack-track, otrack-demo and otrack-bench, which
 # track and time, stay at the build type's level.

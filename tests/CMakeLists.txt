@@ -130,6 +130,11 @@ if(TARGET otrack-track AND TARGET otrack-make-scene)
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/track_faults.sh $<TARGET_FILE:otrack-make-scene>
                    $<TARGET_FILE:otrack-track> ${CMAKE_CURRENT_BINARY_DIR}/track_faults)
 endif()
+if(TARGET otrack-track-box AND TARGET otrack-train-detector AND TARGET otrack-make-scene)
+  add_test(NAME "otrack-train-detector and otrack-track-box over photographs, and their bad inputs"
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/track_box.sh $<TARGET_FILE:otrack-make-scene>
+                   $<TARGET_FILE:otrack-train-detector> $<TARGET_FILE:otrack-track-box> ${CMAKE_CURRENT_BINARY_DIR}/track_box)
+endif()
 if(TARGET otrack-track AND TARGET otrack-make-scene AND TARGET otrack-evaluate)
   add_test(NAME "otrack-track: a four-camera rig, scored, and a rig's bad inputs"
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/track_rig.sh $<TARGET_FILE:otrack-make-scene>

@@ -5,6 +5,8 @@
 #include <catch2/catch.hpp>
 
 #include <cstdio>
+#include <filesystem>
+#include <fstream>
 #include <optional>
 #include <vector>
 
@@ -286,4 +288,49 @@ TEST_CASE("learned detector (HOG + linear SVM): trained over two photographs, th
   CHECK(fused.summary.iou_rate > detector.summary.iou_rate);
   CHECK(fused.summary.iou_rate > klt.summary.iou_rate);
   CHECK(fused.summary.iou_rate > flow.summary.iou_rate);
+}
+
+TEST_CASE("box files and detector models: read back, and refused with the file, line or key") {
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "otrack_test_box_files";
+  std::filesystem::create_directories(dir);
+  {
+    std::ofstream f(dir / "boxes.csv");
+    f << "image,x,y,w,h\n# a comment\nframes/frame_00012.png,1.5,2,30,40\n/abs/video.avi#7,0,0,10,10\n";
+  }
+  const auto rows = otrack::read_box_csv(dir / "boxes.csv");
+  REQUIRE(rows.size() == 2);
+  CHECK(rows[0].image == dir / "frames/frame_00012.png");
+  CHECK(rows[0].box.x == 1.5);
+  CHECK(rows[0].box.h == 40.0);
+  CHECK(rows[1].image == "/abs/video.avi#7");
+  CHECK(otrack::frame_number_of(rows[0].image) == 12u);
+  CHECK(otrack::frame_number_of(rows[1].image) == 7u);
+  CHECK_FALSE(otrack::frame_number_of("still.png"));
+  for (const char* bad : {"a.png,1,2,3\n", "a.png,1,2,3,x\n", "a.png,1,2,0,5\n", ",1,2,3,4\n"}) {
+    { std::ofstream f(dir / "bad.csv"); f << "image,x,y,w,h\n" << bad; }
+    try {
+      (void)otrack::read_box_csv(dir / "bad.csv");
+      FAIL("accepted " << bad);
+    } catch (const otrack::FileError& e) {
+      CHECK(e.line() == 2);
+    }
+  }
+  otrack::HogModel m;
+  m.detector.assign(m.feature_count() + 1, 0.25f);
+  m.image_scale = 0.5;
+  otrack::save_hog_model(dir / "model.yaml", m);
+  const otrack::HogModel back = otrack::load_hog_model(dir / "model.yaml");
+  CHECK(back.window == m.window);
+  CHECK(back.image_scale == 0.5);
+  CHECK(back.detector == m.detector);
+  m.detector.pop_back();
+  otrack::save_hog_model(dir / "short.yaml", m);
+  try {
+    (void)otrack::load_hog_model(dir / "short.yaml");
+    FAIL("accepted a detector of the wrong length");
+  } catch (const otrack::FileError& e) {
+    CHECK(e.key() == "detector");
+  }
+  CHECK_THROWS_AS(otrack::load_hog_model(dir / "missing.yaml"), otrack::FileError);
+  std::filesystem::remove_all(dir);
 }

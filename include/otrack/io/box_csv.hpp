@@ -9,9 +9,12 @@
 // read). x, y: the top-left corner; w, h: the size; pixels. `image` is relative to the
 // CSV's folder unless absolute. Errors name the file, the line and what is wrong.
 
+#include <cctype>
+#include <cstdint>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -58,6 +61,20 @@ inline std::vector<AnnotatedBox> read_box_csv(const std::filesystem::path& path)
     rows.push_back(std::move(row));
   }
   return rows;
+}
+
+// The frame an annotated image is: the last number in its file name (frame_00012.png: 12;
+// a video's frames.avi#12: 12), as the scenes and numbered recordings name them. Empty if
+// the name holds no number.
+inline std::optional<std::uint64_t> frame_number_of(const std::filesystem::path& image) {
+  const std::string name = image.filename().string();
+  const std::size_t hash = name.rfind('#');
+  const std::string stem = hash != std::string::npos ? name.substr(hash + 1) : image.stem().string();
+  const std::size_t end = stem.find_last_of("0123456789");
+  if (end == std::string::npos) return std::nullopt;
+  std::size_t begin = end;
+  while (begin > 0 && std::isdigit(static_cast<unsigned char>(stem[begin - 1]))) --begin;
+  return std::stoull(stem.substr(begin, end - begin + 1));
 }
 
 }  // namespace otrack
