@@ -33,3 +33,7 @@ endif()
 # A four-camera rig: one thread against two, and per camera against the mono method.
 add_executable(bench_rig bench_rig.cpp)
 target_link_libraries(bench_rig PRIVATE otrack::compiled otrack_warnings benchmark::benchmark)
+
+# Box tracking with experts: a detector alone, with KLT, with KLT and flow; the learned detector.
+add_executable(bench_box bench_box.cpp)
+target_link_libraries(bench_box PRIVATE otrack::compiled otrack_warnings benchmark::benchmark)
