@@ -37,6 +37,7 @@ otrack_add_example(otrack-track-box otrack_track_box.cpp)
 # Tools whose own speed is not the point (they evaluate, calibrate, write scenes) build at
 # -O2: a third less compile time than -O3. otrack-track, otrack-demo and otrack-bench, which
 # track and time, stay at the build type's level.
-foreach(tool otrack-evaluate otrack-make-scene otrack-calibrate otrack-pivot otrack-marker otrack-train-detector)
+foreach(tool otrack-evaluate otrack-make-scene otrack-calibrate otrack-pivot otrack-marker otrack-train-detector
+            otrack-track-box)
   target_compile_options(${tool} PRIVATE -O2)
 endforeach()

@@ -11,8 +11,9 @@
 // the last number in its image's name; frames up to the file's last one that it does not
 // list count as out of view) and prints PoTE's measure, the IoU > 0.5 rate.
 //
-// The CSV: frame,timestamp,status,x,y,w,h,detected,experts (status tracked or lost; experts
-// a bit per expert that took part: 1 the detector, 2 KLT, 4 flow).
+// The CSV: frame,timestamp,status,x,y,w,h,detected,experts (status tracked, lost, or
+// bad_frame for a frame the source could not read; experts a bit per expert that took
+// part: 1 the detector, 2 KLT, 4 flow).
 #include <cstdint>
 #include <cstdio>
 #include <exception>
@@ -39,14 +40,19 @@ struct Outputs {
   std::string truth;
 };
 
-// Every frame's box truth from an annotated box file, frames 0 to its last.
+// Every frame's box truth from an annotated box file, frames 0 to its last. The number in
+// an image's name is the frame (0 the first: the source counts its frames from 0).
 std::vector<otrack::FrameTruth> truths_from_boxes(const std::string& path) {
+  constexpr std::uint64_t kMaxFrame = 10'000'000;  // beyond: names that are timestamps, not frame numbers
   std::vector<otrack::FrameTruth> truths;
   for (const otrack::AnnotatedBox& row : otrack::read_box_csv(path)) {
     const std::optional<std::uint64_t> frame = otrack::frame_number_of(row.image);
-    if (!frame)
-      throw otrack::FileError(path, "no frame number in the image name '" + row.image.filename().string() + "'");
+    if (!frame || *frame > kMaxFrame)
+      throw otrack::FileError(path, "the image name '" + row.image.filename().string() +
+                                        "' holds no frame number (0 to 10,000,000) to match the input's frames by");
     if (*frame >= truths.size()) truths.resize(*frame + 1);
+    if (!truths[*frame].tools.empty())
+      throw otrack::FileError(path, "frame " + std::to_string(*frame) + " has two boxes: --truth scores one tool");
     truths[*frame].tools.resize(1);
     truths[*frame].tools[0].box = row.box;
   }
@@ -96,6 +102,10 @@ int run(otrack::VideoSource source, Tracker tracker, const Outputs& o, const cha
               static_cast<unsigned long long>(csv.tracked()), o.csv.c_str());
   if (!o.truth.empty()) {
     const otrack::BoxSummary s = p.template stage<otrack::BoxMetrics>().summary();
+    if (s.in_view == 0) {
+      std::fprintf(stderr, "otrack-track-box: %s: no frame of the input has a box in it to score against\n", o.truth.c_str());
+      return 1;
+    }
     std::printf("against %s: IoU > 0.5 in %.1f %% of the %llu frames in view (mean IoU %.3f); TP %llu FP %llu FN %llu TN %llu\n",
                 o.truth.c_str(), 100.0 * s.iou_rate, static_cast<unsigned long long>(s.in_view), s.mean_iou,
                 static_cast<unsigned long long>(s.true_positives), static_cast<unsigned long long>(s.false_positives),
@@ -104,16 +114,14 @@ int run(otrack::VideoSource source, Tracker tracker, const Outputs& o, const cha
   return 0;
 }
 
+// One tracker type per detector: --baseline is the same pack fused as detector_first (the
+// flow is then worked out and not used: one instantiation instead of two, for build time).
 template <class Detector>
 int track(otrack::VideoSource source, Detector detector, bool baseline, const Outputs& o) {
-  if (baseline) {
-    otrack::BoxTrackerOptions options;
-    options.fusion = otrack::BoxFusion::detector_first;
-    return run(std::move(source), otrack::BoxTracker{options, std::move(detector), otrack::KltBox{}}, o,
-               "detector + KLT");
-  }
-  return run(std::move(source), otrack::BoxTracker{otrack::BoxTrackerOptions{}, std::move(detector), otrack::KltBox{}, otrack::FlowBox{}},
-             o, "product of detector, KLT and flow");
+  otrack::BoxTrackerOptions options;
+  if (baseline) options.fusion = otrack::BoxFusion::detector_first;
+  return run(std::move(source), otrack::BoxTracker{options, std::move(detector), otrack::KltBox{}, otrack::FlowBox{}}, o,
+             baseline ? "detector + KLT" : "product of detector, KLT and flow");
 }
 
 }  // namespace

@@ -41,9 +41,10 @@ int main(int argc, char** argv) {
   app.add_option("--seed", options.seed, "for the random negatives (default 1)");
   CLI11_PARSE(app, argc, argv);
   if (window.size() == 2) {
-    if (window[0] < 8 || window[1] < 8 || window[0] % options.cell != 0 || window[1] % options.cell != 0) {
-      std::fprintf(stderr, "otrack-train-detector: --window needs sides of at least 8 px that the cell (%d) divides\n",
-                   options.cell);
+    if (window[0] < 2 * options.cell || window[1] < 2 * options.cell || window[0] % options.cell != 0 ||
+        window[1] % options.cell != 0) {
+      std::fprintf(stderr, "otrack-train-detector: --window needs sides of at least two cells (%d px) that the cell divides\n",
+                   2 * options.cell);
       return 2;
     }
     options.window = {window[0], window[1]};

@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <optional>
 #include <vector>
 
@@ -333,4 +334,108 @@ TEST_CASE("box files and detector models: read back, and refused with the file, 
   }
   CHECK_THROWS_AS(otrack::load_hog_model(dir / "missing.yaml"), otrack::FileError);
   std::filesystem::remove_all(dir);
+}
+
+namespace {
+
+// Experts that say what they are told, frame by frame (index = frame sequence).
+struct ScriptedDetector {
+  std::vector<std::optional<otrack::BoxAnswer>> script;
+  std::optional<otrack::BoxAnswer> detect(const otrack::BoxFrame& f) {
+    const auto i = f.frame.stamp.sequence;
+    return i < script.size() ? script[i] : std::nullopt;
+  }
+};
+struct ScriptedFollower {
+  std::vector<std::optional<otrack::BoxAnswer>> script;
+  int* reseeds = nullptr;
+  std::optional<otrack::BoxAnswer> follow(const otrack::BoxFrame& f) {
+    const auto i = f.frame.stamp.sequence;
+    return i < script.size() ? script[i] : std::nullopt;
+  }
+  void reseed(const otrack::BoxFrame&, const otrack::Box&) { ++*reseeds; }
+  [[nodiscard]] bool drifting() const { return false; }
+};
+
+otrack::BoxAnswer at(double cx, double cy, double sd = 1.0, double score = 1.0) {
+  return {otrack::Box{cx - 20, cy - 20, 40, 40}, Eigen::Matrix2d::Identity() * sd * sd, score};
+}
+
+template <class Tracker>
+std::vector<otrack::TrackedBox> play(Tracker& t, std::size_t frames) {
+  cv::Mat image(120, 400, CV_8UC3, cv::Scalar(90, 90, 90));
+  std::vector<otrack::TrackedBox> out;
+  for (std::size_t i = 0; i < frames; ++i) {
+    otrack::BgrFrame f{otrack::ImageView<otrack::Bgr8>::from(image), {}};
+    f.stamp.sequence = i;
+    out.push_back(t.process(f));
+  }
+  return out;
+}
+
+}  // namespace
+
+TEST_CASE("BoxTracker's rules: start, gate, re-gate, outlier followers, re-seeding, lost") {
+  using std::nullopt;
+  int reseeds = 0;
+  SECTION("a track starts only from a detection; the product weighs by covariance") {
+    ScriptedDetector d{{nullopt, at(100, 60, 1.0), at(104, 60, 1.0)}};
+    ScriptedFollower k{{nullopt, nullopt, at(101, 60, 1.0)}, &reseeds};
+    otrack::BoxTrackerOptions o;
+    o.uncertainty = otrack::BoxUncertainty::expert;
+    otrack::BoxTracker t{o, d, k};
+    const auto r = play(t, 3);
+    CHECK_FALSE(r[0].tracked());                  // the follower alone cannot start a track
+    REQUIRE(r[1].tracked());
+    CHECK(r[1].box->cx() == Approx(100.0));       // the detection's box
+    CHECK(reseeds == 1);                          // the follower was seeded on it
+    REQUIRE(r[2].tracked());
+    CHECK(r[2].box->cx() == Approx(102.5));       // equal covariances: the mean of 104 and 101
+    CHECK(r[2].answered == 0b11u);
+  }
+  SECTION("a detection that does not overlap the last box is refused, until the track has gone 5 frames unconfirmed") {
+    std::vector<std::optional<otrack::BoxAnswer>> det(10), fol(10);
+    det[0] = at(100, 60);
+    for (std::size_t i = 1; i < 10; ++i) {
+      det[i] = at(300, 60);  // far away: no overlap with the followed box
+      fol[i] = at(100, 60);
+    }
+    otrack::BoxTracker t{ScriptedDetector{det}, ScriptedFollower{fol, &reseeds}};
+    const auto r = play(t, 10);
+    for (std::size_t i = 1; i <= 5; ++i) {
+      CHECK_FALSE(r[i].detected);
+      CHECK(r[i].box->cx() == Approx(100.0));
+    }
+    CHECK(r[6].detected);  // regate_frames = 5: the detection restarts the track there
+    CHECK(r[6].box->cx() == Approx(300.0));
+  }
+  SECTION("a follower the detection contradicts sits the frame out, and is re-seeded") {
+    ScriptedDetector d{{at(100, 60), at(110, 60, 0.5)}};
+    ScriptedFollower k{{nullopt, at(140, 60, 0.5)}, &reseeds};
+    otrack::BoxTracker t{d, k};
+    const auto r = play(t, 2);
+    REQUIRE(r[1].tracked());
+    CHECK(r[1].box->cx() == Approx(110.0));
+    CHECK(r[1].answered == 0b01u);
+    CHECK(reseeds == 2);
+  }
+  SECTION("lost: no expert answers, or no detection for max_frames_undetected frames; NaN answers are dropped") {
+    std::vector<std::optional<otrack::BoxAnswer>> det(8), fol(8);
+    det[0] = at(100, 60);
+    for (std::size_t i = 1; i < 8; ++i) fol[i] = at(100, 60);
+    det[7] = at(100, 60, 1.0, std::numeric_limits<double>::quiet_NaN());
+    otrack::BoxTrackerOptions o;
+    o.max_frames_undetected = 3;
+    otrack::BoxTracker t{o, ScriptedDetector{det}, ScriptedFollower{fol, &reseeds}};
+    const auto r = play(t, 8);
+    CHECK(r[3].tracked());
+    CHECK_FALSE(r[4].tracked());  // a 4th frame without a detection
+    CHECK_FALSE(r[5].tracked());  // and no new start from the follower
+    CHECK_FALSE(r[7].tracked());  // a NaN-scored detection starts nothing
+    ScriptedDetector once{{at(100, 60)}};
+    otrack::BoxTracker silent{once};
+    const auto s = play(silent, 2);
+    CHECK(s[0].tracked());
+    CHECK_FALSE(s[1].tracked());  // nothing answered
+  }
 }

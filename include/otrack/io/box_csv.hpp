@@ -6,10 +6,11 @@
 //   frames/frame_00000.png,812.40,301.75,196.20,161.10
 //
 // One row per box (an image may have several rows, or none: images listed nowhere are not
-// read). x, y: the top-left corner; w, h: the size; pixels. `image` is relative to the
-// CSV's folder unless absolute. Errors name the file, the line and what is wrong.
+// read). x, y: the top-left corner; w, h: the size; pixels, finite. `image` is relative to
+// the CSV's folder unless absolute. Errors name the file, the line and what is wrong.
 
 #include <cctype>
+#include <cmath>
 #include <cstdint>
 #include <cstdlib>
 #include <filesystem>
@@ -49,10 +50,12 @@ inline std::vector<AnnotatedBox> read_box_csv(const std::filesystem::path& path)
     double v[4];
     const char* p = line.c_str() + comma + 1;
     for (int i = 0; i < 4; ++i) {
+      while (*p == ' ') ++p;
       char* end = nullptr;
       v[i] = std::strtod(p, &end);
-      if (end == p || (i < 3 && *end != ',') || (i == 3 && *end != '\0'))
-        throw FileError(path, "", number, "expected four numbers x,y,w,h after the image, got '" + line + "'");
+      while (end != p && *end == ' ') ++end;
+      if (end == p || !std::isfinite(v[i]) || (i < 3 && *end != ',') || (i == 3 && *end != '\0'))
+        throw FileError(path, "", number, "expected four finite numbers x,y,w,h after the image, got '" + line + "'");
       p = end + 1;
     }
     if (!(v[2] > 0.0) || !(v[3] > 0.0) || !(v[0] >= 0.0) || !(v[1] >= 0.0))
@@ -74,6 +77,7 @@ inline std::optional<std::uint64_t> frame_number_of(const std::filesystem::path&
   if (end == std::string::npos) return std::nullopt;
   std::size_t begin = end;
   while (begin > 0 && std::isdigit(static_cast<unsigned char>(stem[begin - 1]))) --begin;
+  if (end - begin + 1 > 18) return std::nullopt;  // not a frame number (and would overflow)
   return std::stoull(stem.substr(begin, end - begin + 1));
 }
 

@@ -26,12 +26,15 @@
 namespace otrack {
 
 // One frame as the experts see it: the frame, its grey image and the previous frame's
-// (empty on the first frame of a track), and the box the track had in the previous frame.
+// (empty on the first frame of a track), the box the track had in the previous frame, and
+// whether a detection must overlap that box to take part (false once the track has gone
+// unconfirmed long enough: BoxTrackerOptions::regate_frames).
 struct BoxFrame {
   const BgrFrame& frame;
   const cv::Mat& grey;
   const cv::Mat& previous_grey;
   const std::optional<Box>& last;
+  bool gated = true;
 };
 
 struct BoxAnswer {
@@ -49,6 +52,13 @@ inline BoxAnswer pote_answer(const Box& b, double score = 1.0) {
 // which the expert does not claim to know the centre (its systematic errors).
 inline Eigen::Matrix2d mean_covariance(const Eigen::Matrix2d& spread, double n, double floor_px) {
   return spread / std::max(n, 1.0) + floor_px * floor_px * Eigen::Matrix2d::Identity();
+}
+
+// An answer with a box and covariance of finite numbers and a box of some size (an expert
+// that returns NaN has failed, and must not poison the track).
+inline bool finite_answer(const BoxAnswer& a) {
+  return std::isfinite(a.box.x) && std::isfinite(a.box.y) && std::isfinite(a.box.w) && std::isfinite(a.box.h) &&
+         a.box.w > 0.0 && a.box.h > 0.0 && a.covariance.allFinite() && !std::isnan(a.score);
 }
 
 template <class E>

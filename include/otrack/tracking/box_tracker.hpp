@@ -11,8 +11,8 @@
 //   product (eq. 3); the box keeps the size of the last detection (PoTE's choice). The
 //   Gaussians' covariances (BoxUncertainty):
 //     learned (the default): a detector's own; a follower's own plus what its errors
-//       against the detections have been (a running mean of their outer products, PoTE's
-//       eq. 4 until a detection has been seen). A follower's own spread does not show its
+//       against the detections have been (a running mean of their outer products,
+//       starting from PoTE's eq. 4). A follower's own spread does not show its
 //       systematic errors (DIS underestimates large motions, KLT lags in blur); its record
 //       against the detections does, and an expert that has been wrong weighs less;
 //     expert: each expert's own;
@@ -20,9 +20,10 @@
 // - a follower farther from the detection than both their covariances allow (a squared
 //   Mahalanobis distance above max_disagreement, 99 % in 2-D) sits the frame out of the
 //   product: the product of Gaussians assumes its experts see the same thing;
-// - a follower is re-seeded on the detection when it disagrees with it (IoU below
-//   reseed_iou) or drifts (it lost most of what it followed), as the Fraunhofer KLT was
-//   re-initialised by its absolute tracker;
+// - on a detection, a follower is re-seeded on the fused box (which, a disagreeing
+//   follower having sat out, is the detection's place) when it disagrees with the
+//   detection (IoU below reseed_iou), drifts (it lost most of what it followed) or did
+//   not answer, as the Fraunhofer KLT was re-initialised by its absolute tracker;
 // - a track that no detection has confirmed for regate_frames frames takes a detection
 //   that does not overlap it (it restarts there): the followers have carried it that long
 //   on their own and may have drifted off the tool, and a detection scoring above
@@ -102,7 +103,7 @@ class BoxTracker {
     std::swap(grey_, previous_grey_);
     cv::cvtColor(f.image.mat(), grey_, cv::COLOR_BGR2GRAY);
     if (previous_grey_.size() != grey_.size()) previous_grey_.release();
-    const BoxFrame bf{f, grey_, previous_grey_, last_};
+    const BoxFrame bf{f, grey_, previous_grey_, last_, last_ && undetected_ < options_.regate_frames};
 
     std::optional<BoxAnswer> detection;
     if (start_) detection = pote_answer(*std::exchange(start_, std::nullopt));
@@ -111,14 +112,16 @@ class BoxTracker {
     for_each([&]<std::size_t K>(auto& e) {
       if constexpr (BoxDetector<std::remove_cvref_t<decltype(e)>>) {
         std::optional<BoxAnswer> d = e.detect(bf);
-        const bool gated = last_ && undetected_ < options_.regate_frames;
-        if (!d || d->score < options_.min_score || (gated && iou(d->box, *last_) <= 0.0)) return;
+        if (!d || !finite_answer(*d) || !(d->score >= options_.min_score) || (bf.gated && iou(d->box, *last_) <= 0.0)) return;
         if (!detection || d->score > detection->score) {
           detection = d;
           detection_expert = K;
         }
       } else {
-        if (last_) followed[K] = e.follow(bf);
+        if (last_) {
+          followed[K] = e.follow(bf);
+          if (followed[K] && !finite_answer(*followed[K])) followed[K].reset();
+        }
       }
     });
 
@@ -180,7 +183,10 @@ class BoxTracker {
         if (followed[k]) {
           const Eigen::Vector2d e(followed[k]->box.cx() - detection->box.cx(), followed[k]->box.cy() - detection->box.cy());
           const Eigen::Matrix2d ee = e * e.transpose();
-          errors_[k] = errors_[k] ? Eigen::Matrix2d((1.0 - options_.error_memory) * *errors_[k] + options_.error_memory * ee) : ee;
+          // The first error blends into PoTE's eq. 4 prior rather than replacing it: one
+          // lucky match must not make a follower look exact.
+          const Eigen::Matrix2d before = errors_[k] ? *errors_[k] : box_gaussian(followed[k]->box).covariance;
+          errors_[k] = (1.0 - options_.error_memory) * before + options_.error_memory * ee;
         }
 
     // Followers take the settled box; on a detection, those that disagree or drift start afresh.

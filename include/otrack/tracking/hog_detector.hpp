@@ -6,8 +6,8 @@
 //
 // As a box tracker's detector (HogBoxDetector) it answers with the best-scored box that
 // overlaps the track's last box (PoTE: of the reliable detections that intersect the last
-// box, the one of maximum score), or else the best overall (the tracker decides whether it
-// may restart the track there: BoxTrackerOptions::regate_frames). Its score is
+// box, the one of maximum score), or else, and whenever the track is no longer gated by its
+// last box (BoxFrame::gated), the best overall. Its score is
 // the SVM margin mapped into (0, 1), 0.5 at the model's min_score (a logistic of slope 4
 // per unit of margin: monotone, not a calibrated probability), so BoxTrackerOptions'
 // default min_score of 0.5 keeps what the model's threshold keeps. It knows no covariance
@@ -57,19 +57,20 @@ class HogDetector {
  public:
   explicit HogDetector(HogModel model, HogDetectOptions options = {})
       : model_(std::move(model)), options_(options), hog_(model_.descriptor()) {
-    if (model_.detector.size() != model_.feature_count() + 1)
-      throw std::invalid_argument("otrack::HogDetector: the model's detector does not fit its window, cell and bins");
+    if (const auto problem = hog_model_problem(model_))
+      throw std::invalid_argument("otrack::HogDetector: the model's " + problem->first + " " + problem->second);
     hog_.setSVMDetector(model_.detector);
   }
 
   // Every detection in a grey image (full size), suppressed, best first.
   std::vector<ScoredBox> detect(const cv::Mat& grey) {
     const double s = model_.image_scale;
-    if (s != 1.0) cv::resize(grey, small_, cv::Size(), s, s, s < 1.0 ? cv::INTER_AREA : cv::INTER_LINEAR);
-    else small_ = grey;
     found_.clear();
     weights_.clear();
-    if (small_.cols < model_.window.width || small_.rows < model_.window.height) return {};
+    const cv::Size shrunk(static_cast<int>(std::lround(grey.cols * s)), static_cast<int>(std::lround(grey.rows * s)));
+    if (shrunk.width < model_.window.width || shrunk.height < model_.window.height) return {};
+    if (s != 1.0) cv::resize(grey, small_, shrunk, 0, 0, s < 1.0 ? cv::INTER_AREA : cv::INTER_LINEAR);
+    else small_ = grey;
     const double threshold = options_.min_score >= 0.0 ? options_.min_score : model_.min_score;
     // (a margin below the model's threshold is never reported: the tracker's gate sees only these)
     hog_.detectMultiScale(small_, found_, weights_, threshold, cv::Size(model_.cell, model_.cell), cv::Size(0, 0),
@@ -102,7 +103,7 @@ class HogBoxDetector {
     const std::vector<ScoredBox> found = detector_.detect(f.grey);  // best first
     if (found.empty()) return std::nullopt;
     const ScoredBox* pick = &found.front();
-    if (f.last)
+    if (f.last && f.gated)
       for (const ScoredBox& b : found)
         if (iou(b.box, *f.last) > 0.0) {
           pick = &b;

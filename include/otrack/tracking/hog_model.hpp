@@ -14,8 +14,11 @@
 //   min_score: 0.0          # SVM margin above which a window is a detection
 //   detector: [...]         # the SVM's weights, one per HOG feature, then its bias
 
+#include <cmath>
 #include <filesystem>
+#include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <opencv2/core.hpp>
@@ -36,8 +39,31 @@ struct HogModel {
   [[nodiscard]] cv::HOGDescriptor descriptor() const {
     return cv::HOGDescriptor(window, cv::Size(2 * cell, 2 * cell), cv::Size(cell, cell), cv::Size(cell, cell), bins);
   }
-  [[nodiscard]] std::size_t feature_count() const { return descriptor().getDescriptorSize(); }
+  // 0 for a window under two cells (HOG's block), which no model has (hog_model_problem).
+  [[nodiscard]] std::size_t feature_count() const {
+    if (cell < 2 || window.width < 2 * cell || window.height < 2 * cell || window.width % cell != 0 ||
+        window.height % cell != 0)
+      return 0;
+    return descriptor().getDescriptorSize();
+  }
 };
+
+// What is wrong with a model, as (key, problem); empty if nothing is.
+inline std::optional<std::pair<std::string, std::string>> hog_model_problem(const HogModel& m) {
+  using P = std::pair<std::string, std::string>;
+  if (m.cell < 2 || m.bins < 2) return P{"cell", "and bins must be at least 2"};
+  if (m.window.width < 2 * m.cell || m.window.height < 2 * m.cell || m.window.width % m.cell != 0 ||
+      m.window.height % m.cell != 0)
+    return P{"window", "must be at least two cells (" + std::to_string(2 * m.cell) + " px) on each side and a whole number of cells"};
+  if (!(m.image_scale >= 1e-3 && m.image_scale <= 100.0)) return P{"image_scale", "must be between 0.001 and 100"};
+  if (!std::isfinite(m.min_score)) return P{"min_score", "must be a finite number"};
+  if (m.detector.size() != m.feature_count() + 1)
+    return P{"detector", "has " + std::to_string(m.detector.size()) + " numbers; the window, cell and bins need " +
+                             std::to_string(m.feature_count() + 1)};
+  for (const float v : m.detector)
+    if (!std::isfinite(v)) return P{"detector", "holds a number that is not finite"};
+  return std::nullopt;
+}
 
 inline void save_hog_model(const std::filesystem::path& path, const HogModel& m) {
   cv::FileStorage fs(path.string(), cv::FileStorage::WRITE);
@@ -61,22 +87,14 @@ inline HogModel load_hog_model(const std::filesystem::path& path) {
   HogModel m;
   std::vector<int> window;
   fs["window"] >> window;
-  if (window.size() != 2 || window[0] < 8 || window[1] < 8)
-    throw FileError(path, "window", "expected [width, height], each at least 8");
+  if (window.size() != 2) throw FileError(path, "window", "expected [width, height]");
   m.window = {window[0], window[1]};
   fs["cell"] >> m.cell;
   fs["bins"] >> m.bins;
   fs["image_scale"] >> m.image_scale;
   fs["min_score"] >> m.min_score;
-  if (m.cell < 2 || m.window.width % m.cell != 0 || m.window.height % m.cell != 0)
-    throw FileError(path, "cell", "must be at least 2 and divide the window");
-  if (m.bins < 2) throw FileError(path, "bins", "must be at least 2");
-  if (!(m.image_scale > 0.0)) throw FileError(path, "image_scale", "must be positive");
   fs["detector"] >> m.detector;
-  if (m.detector.size() != m.feature_count() + 1)
-    throw FileError(path, "detector",
-                    "has " + std::to_string(m.detector.size()) + " numbers; the window, cell and bins need " +
-                        std::to_string(m.feature_count() + 1));
+  if (const auto problem = hog_model_problem(m)) throw FileError(path, problem->first, problem->second);
   return m;
 }
 

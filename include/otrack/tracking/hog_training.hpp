@@ -2,12 +2,13 @@
 // Training the learned detector (tracking/hog_model.hpp) from images with annotated boxes:
 //
 // - positives: every box not cut by the image border, cropped and resized to the window;
-// - negatives: random windows of the boxes' sizes that overlap no box (IoU < 0.2);
+// - negatives: random windows of the boxes' sizes that barely overlap any box (IoU < 0.2);
 // - a linear SVM (OpenCV's ml::SVM) on their HOG features, then rounds of hard negatives:
 //   what the detector finds in the training images that overlaps no box (IoU < 0.3) is
 //   added to the negatives and the SVM trained again;
 // - the window's aspect is the boxes' median, its short side 64 px (or options.window);
-//   frames are shrunk so that the smallest boxes (their 5th percentile) fill the window.
+//   frames are scaled so that the smallest boxes (their 5th percentile) fill the window
+//   (shrunk, as a rule; enlarged at most 4x for boxes smaller than the window).
 //
 // The model's min_score is the lower of the training positives' 5th percentile margin and
 // the highest margin of any training negative under the final SVM (at least 0): above every
@@ -94,9 +95,15 @@ inline HogModel train_hog_detector(std::span<const HogTrainingImage> images, Hog
   } else {
     const double aspect = detail::percentile(aspects, 0.5);
     const auto round_to_cell = [&](double v) { return std::max(2, static_cast<int>(std::lround(v / model.cell))) * model.cell; };
-    model.window = aspect >= 1.0 ? cv::Size(round_to_cell(64.0 * aspect), 64) : cv::Size(64, round_to_cell(64.0 / aspect));
+    const int side = round_to_cell(64.0);
+    model.window = aspect >= 1.0 ? cv::Size(round_to_cell(side * aspect), side) : cv::Size(side, round_to_cell(side / aspect));
   }
-  model.image_scale = model.window.width / detail::percentile(widths, 0.05);
+  if (model.cell < 2 || model.window.width < 2 * model.cell || model.window.height < 2 * model.cell ||
+      model.window.width % model.cell != 0 || model.window.height % model.cell != 0)
+    throw std::invalid_argument("otrack::train_hog_detector: the window (" + std::to_string(model.window.width) + "x" +
+                                std::to_string(model.window.height) + ") must be at least two cells of " +
+                                std::to_string(model.cell) + " px on each side and a whole number of cells");
+  model.image_scale = std::min(4.0, model.window.width / detail::percentile(widths, 0.05));
   cv::HOGDescriptor hog = model.descriptor();
   const int features = static_cast<int>(hog.getDescriptorSize());
 
@@ -106,11 +113,12 @@ inline HogModel train_hog_detector(std::span<const HogTrainingImage> images, Hog
   cv::Mat patch;
   const auto add = [&](const cv::Mat& grey, const Box& b, int label) {
     const cv::Rect r = box_pixels(b, grey.size());
-    if (r.width < 4 || r.height < 4) return;
+    if (r.width < 4 || r.height < 4) return false;
     cv::resize(grey(r), patch, model.window, 0, 0, cv::INTER_AREA);
     hog.compute(patch, descriptor);
     samples.push_back(cv::Mat(1, features, CV_32F, descriptor.data()));
     labels.push_back(label);
+    return true;
   };
 
   std::mt19937 rng(options.seed);
@@ -120,10 +128,7 @@ inline HogModel train_hog_detector(std::span<const HogTrainingImage> images, Hog
     greys.push_back(detail::grey_of(im.image));
     const cv::Mat& grey = greys.back();
     for (const Box& b : im.boxes)
-      if (detail::inside_image(b, grey.size(), 2.0)) {
-        add(grey, b, 1);
-        ++r.positives;
-      }
+      if (detail::inside_image(b, grey.size(), 2.0) && add(grey, b, 1)) ++r.positives;
     std::uniform_int_distribution<std::size_t> pick(0, widths.size() - 1);
     for (int n = 0, tries = 0; n < options.negatives_per_image && tries < 50 * options.negatives_per_image; ++tries) {
       const double w = widths[pick(rng)] * std::uniform_real_distribution<double>(0.7, 1.4)(rng);
@@ -132,12 +137,13 @@ inline HogModel train_hog_detector(std::span<const HogTrainingImage> images, Hog
       const Box c{std::uniform_real_distribution<double>(0.0, grey.cols - w)(rng),
                   std::uniform_real_distribution<double>(0.0, grey.rows - h)(rng), w, h};
       if (std::any_of(im.boxes.begin(), im.boxes.end(), [&](const Box& b) { return iou(b, c) >= 0.2; })) continue;
-      add(grey, c, -1);
+      if (!add(grey, c, -1)) continue;
       ++r.negatives;
       ++n;
     }
   }
   if (r.negatives == 0) throw std::invalid_argument("otrack::train_hog_detector: no room for a negative in any image");
+  if (r.positives < 5) throw std::invalid_argument("otrack::train_hog_detector: fewer than 5 boxes of at least 4 px");
 
   const auto train = [&] {
     cv::Ptr<cv::ml::SVM> svm = cv::ml::SVM::create();
@@ -183,7 +189,7 @@ inline HogModel train_hog_detector(std::span<const HogTrainingImage> images, Hog
         if (n >= options.hard_negatives_per_image) break;
         if (std::any_of(images[i].boxes.begin(), images[i].boxes.end(), [&](const Box& b) { return iou(b, d.box) >= 0.3; }))
           continue;
-        add(greys[i], d.box, -1);
+        if (!add(greys[i], d.box, -1)) continue;
         ++n;
         ++added;
       }

@@ -41,7 +41,9 @@ struct KltBoxOptions {
 
 class KltBox {
  public:
-  explicit KltBox(KltBoxOptions options = {}) : options_(options) {}
+  explicit KltBox(KltBoxOptions options = {}) : options_(options) {
+    options_.min_corners = std::max(options_.min_corners, 1);  // a vote is needed to take a median
+  }
 
   void reseed(const BoxFrame& f, const Box& box) {
     points_.clear();
@@ -130,7 +132,7 @@ class KltBox {
       wsum += weights_[j];
       w2sum += weights_[j] * weights_[j];
     }
-    if (!(wsum > 0.0)) {  // every vote within 3 MADs has weight: only when all are tied
+    if (!(wsum > 0.0)) {  // no vote within 3 MADs (NaN residuals): the median, and a wide spread
       spread = Eigen::Matrix2d::Identity() * (dx * dx + dy * dy + 1.0);
       n = 1.0;
       return {mx, my};
