@@ -9,6 +9,7 @@
 #include <fstream>
 #include <limits>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include <opencv2/core.hpp>
@@ -102,6 +103,35 @@ void print(const char* name, const Scored& s) {
               static_cast<unsigned long long>(s.summary.true_negatives), s.reseeds);
 }
 
+// The comparison the tracking issue asks for, side by side: the detector alone, KLT and
+// flow alone (started on the true box: they cannot start a track), detector + KLT (the
+// baseline) and the product of all three. `detector` is copied into each tracker.
+struct Comparison {
+  Scored detector, klt, flow, baseline, product;
+};
+
+template <class Detector>
+Comparison compare(const char* label, const Detector& detector, const std::vector<cv::Mat>& frames,
+                   const otrack::SceneConfig& scene, otrack::BoxTrackerOptions product = {}) {
+  otrack::BoxTrackerOptions baseline;
+  baseline.fusion = otrack::BoxFusion::detector_first;
+  otrack::BoxTrackerOptions alone;
+  alone.max_frames_undetected = 0;
+  Comparison c;
+  c.detector = run(otrack::BoxTracker{product, detector}, frames, scene, false);
+  c.klt = run(otrack::BoxTracker{alone, otrack::KltBox{}}, frames, scene, true);
+  c.flow = run(otrack::BoxTracker{alone, otrack::FlowBox{}}, frames, scene, true);
+  c.baseline = run(otrack::BoxTracker{baseline, detector, otrack::KltBox{}}, frames, scene, false);
+  c.product = run(otrack::BoxTracker{product, detector, otrack::KltBox{}, otrack::FlowBox{}}, frames, scene, false);
+  const std::string l = label;
+  print((l + ": detector alone").c_str(), c.detector);
+  print((l + ": KLT alone").c_str(), c.klt);
+  print((l + ": flow alone").c_str(), c.flow);
+  print((l + ": detector + KLT").c_str(), c.baseline);
+  print((l + ": product").c_str(), c.product);
+  return c;
+}
+
 }  // namespace
 
 TEST_CASE("box truth: the tool's markers' outline, clipped to the image, empty out of view") {
@@ -166,58 +196,28 @@ TEST_CASE("box experts on a fast, blurred, partly occluded ArUco sequence: the p
   const otrack::SceneConfig scene = hard_aruco_scene();
   const std::vector<cv::Mat> frames = render(scene);
   REQUIRE(frames.size() == 150);
-  otrack::BoxTrackerOptions product;
-  otrack::BoxTrackerOptions baseline;
-  baseline.fusion = otrack::BoxFusion::detector_first;
-  otrack::BoxTrackerOptions alone;
-  alone.max_frames_undetected = 0;
-
-  const Scored detector = run(otrack::BoxTracker{product, aruco_detector(scene)}, frames, scene, false);
-  print("detector alone", detector);
-  const Scored klt = run(otrack::BoxTracker{alone, otrack::KltBox{}}, frames, scene, true);
-  print("KLT alone", klt);
-  const Scored flow = run(otrack::BoxTracker{alone, otrack::FlowBox{}}, frames, scene, true);
-  print("flow alone", flow);
-  const Scored det_klt = run(otrack::BoxTracker{baseline, aruco_detector(scene), otrack::KltBox{}}, frames, scene, false);
-  print("detector + KLT (baseline)", det_klt);
-  const Scored fused = run(otrack::BoxTracker{product, aruco_detector(scene), otrack::KltBox{}, otrack::FlowBox{}}, frames, scene, false);
-  print("product (det, KLT, flow)", fused);
-  otrack::BoxTrackerOptions pote = product;
-  pote.uncertainty = otrack::BoxUncertainty::box_size;
-  const Scored fused_eq4 = run(otrack::BoxTracker{pote, aruco_detector(scene), otrack::KltBox{}, otrack::FlowBox{}}, frames, scene, false);
-  print("product, PoTE eq. 4", fused_eq4);
-  otrack::BoxTrackerOptions own = product;
-  own.uncertainty = otrack::BoxUncertainty::expert;
-  const Scored fused_own = run(otrack::BoxTracker{own, aruco_detector(scene), otrack::KltBox{}, otrack::FlowBox{}}, frames, scene, false);
-  print("product, experts' own spread", fused_own);
-  CHECK(fused.summary.iou_rate >= det_klt.summary.iou_rate);
-  CHECK(fused.summary.iou_rate > detector.summary.iou_rate);
-  CHECK(fused.summary.iou_rate > klt.summary.iou_rate);
-  CHECK(fused.summary.iou_rate > flow.summary.iou_rate);
+  const Comparison c = compare("aruco", aruco_detector(scene), frames, scene);
+  CHECK(c.product.summary.iou_rate >= c.baseline.summary.iou_rate);
+  CHECK(c.product.summary.iou_rate > c.detector.summary.iou_rate);
+  CHECK(c.product.summary.iou_rate > c.klt.summary.iou_rate);
+  CHECK(c.product.summary.iou_rate > c.flow.summary.iou_rate);
+  // The covariances the product weighs by: PoTE's eq. 4, and the experts' own (printed).
+  for (const auto u : {otrack::BoxUncertainty::box_size, otrack::BoxUncertainty::expert}) {
+    otrack::BoxTrackerOptions o;
+    o.uncertainty = u;
+    print(u == otrack::BoxUncertainty::box_size ? "aruco: product, PoTE eq. 4" : "aruco: product, experts' own spread",
+          run(otrack::BoxTracker{o, aruco_detector(scene), otrack::KltBox{}, otrack::FlowBox{}}, frames, scene, false));
+  }
 }
 
 TEST_CASE("box experts on a fast, blurred, partly occluded sphere sequence: the product beats detector + KLT and each expert") {
   const otrack::SceneConfig scene = hard_sphere_scene();
   const std::vector<cv::Mat> frames = render(scene);
-  otrack::BoxTrackerOptions product;
-  otrack::BoxTrackerOptions baseline;
-  baseline.fusion = otrack::BoxFusion::detector_first;
-  otrack::BoxTrackerOptions alone;
-  alone.max_frames_undetected = 0;
-  const Scored detector = run(otrack::BoxTracker{product, sphere_detector(scene)}, frames, scene, false);
-  print("spheres: detector alone", detector);
-  const Scored klt = run(otrack::BoxTracker{alone, otrack::KltBox{}}, frames, scene, true);
-  print("spheres: KLT alone", klt);
-  const Scored flow = run(otrack::BoxTracker{alone, otrack::FlowBox{}}, frames, scene, true);
-  print("spheres: flow alone", flow);
-  const Scored det_klt = run(otrack::BoxTracker{baseline, sphere_detector(scene), otrack::KltBox{}}, frames, scene, false);
-  print("spheres: detector + KLT", det_klt);
-  const Scored fused = run(otrack::BoxTracker{product, sphere_detector(scene), otrack::KltBox{}, otrack::FlowBox{}}, frames, scene, false);
-  print("spheres: product", fused);
-  CHECK(fused.summary.iou_rate >= det_klt.summary.iou_rate);
-  CHECK(fused.summary.iou_rate > detector.summary.iou_rate);
-  CHECK(fused.summary.iou_rate > klt.summary.iou_rate);
-  CHECK(fused.summary.iou_rate > flow.summary.iou_rate);
+  const Comparison c = compare("spheres", sphere_detector(scene), frames, scene);
+  CHECK(c.product.summary.iou_rate >= c.baseline.summary.iou_rate);
+  CHECK(c.product.summary.iou_rate > c.detector.summary.iou_rate);
+  CHECK(c.product.summary.iou_rate > c.klt.summary.iou_rate);
+  CHECK(c.product.summary.iou_rate > c.flow.summary.iou_rate);
 }
 
 namespace {
@@ -255,7 +255,7 @@ std::vector<otrack::HogTrainingImage> training_images(const otrack::SceneConfig&
 
 }  // namespace
 
-TEST_CASE("learned detector (HOG + linear SVM): trained over two photographs, the product beats detector + KLT and each expert over a third") {
+TEST_CASE("learned detector (HOG + linear SVM): trained over two photographs, over a third the product beats each expert alone and stays within 5 points of detector + KLT") {
   std::vector<otrack::HogTrainingImage> train = training_images(photo_scene("building.jpg", 21, false), 2);
   for (auto& im : training_images(photo_scene("home.jpg", 22, false), 2)) train.push_back(std::move(im));
   otrack::HogTrainReport report;
@@ -267,28 +267,14 @@ TEST_CASE("learned detector (HOG + linear SVM): trained over two photographs, th
 
   const otrack::SceneConfig scene = photo_scene("aero1.jpg", 23, true);
   const std::vector<cv::Mat> frames = render(scene);
-  otrack::BoxTrackerOptions product;
-  otrack::BoxTrackerOptions baseline;
-  baseline.fusion = otrack::BoxFusion::detector_first;
-  otrack::BoxTrackerOptions alone;
-  alone.max_frames_undetected = 0;
-  const Scored detector = run(otrack::BoxTracker{product, otrack::HogBoxDetector{model}}, frames, scene, false);
-  print("HOG: detector alone", detector);
-  const Scored klt = run(otrack::BoxTracker{alone, otrack::KltBox{}}, frames, scene, true);
-  print("HOG scene: KLT alone", klt);
-  const Scored flow = run(otrack::BoxTracker{alone, otrack::FlowBox{}}, frames, scene, true);
-  print("HOG scene: flow alone", flow);
-  const Scored det_klt = run(otrack::BoxTracker{baseline, otrack::HogBoxDetector{model}, otrack::KltBox{}}, frames, scene, false);
-  print("HOG: detector + KLT", det_klt);
-  const Scored fused = run(otrack::BoxTracker{product, otrack::HogBoxDetector{model}, otrack::KltBox{}, otrack::FlowBox{}}, frames, scene, false);
-  print("HOG: product", fused);
-  CHECK(detector.summary.iou_rate > 0.8);
+  const Comparison c = compare("HOG", otrack::HogBoxDetector{model}, frames, scene);
+  CHECK(c.detector.summary.iou_rate > 0.8);
   // Not the tracking issue's "beats detector + KLT": with this detector the product stays
   // within a few frames of the baseline (docs/tracking.md says why); this keeps it there.
-  CHECK(fused.summary.iou_rate >= det_klt.summary.iou_rate - 0.05);
-  CHECK(fused.summary.iou_rate > detector.summary.iou_rate);
-  CHECK(fused.summary.iou_rate > klt.summary.iou_rate);
-  CHECK(fused.summary.iou_rate > flow.summary.iou_rate);
+  CHECK(c.product.summary.iou_rate >= c.baseline.summary.iou_rate - 0.05);
+  CHECK(c.product.summary.iou_rate > c.detector.summary.iou_rate);
+  CHECK(c.product.summary.iou_rate > c.klt.summary.iou_rate);
+  CHECK(c.product.summary.iou_rate > c.flow.summary.iou_rate);
 }
 
 TEST_CASE("box files and detector models: read back, and refused with the file, line or key") {
