@@ -21,14 +21,20 @@
 
 namespace {
 
-// The aruco tool moving four times as fast as the preset, blurred (half the frame time
-// open), its marker partly hidden by a disc in two stretches.
-otrack::SceneConfig hard_aruco_scene() {
-  otrack::SceneConfig s = otrack::scene_preset("aruco");
+// A preset's tool moving six times as fast, blurred (4 sub-frames, half the frame time
+// open), over 150 frames.
+otrack::SceneConfig fast_and_blurred(const char* preset) {
+  otrack::SceneConfig s = otrack::scene_preset(preset);
   s.frame_count = 150;
   s.still.clear();
   s.motion.time_scale = 6.0;
   s.motion_blur = {true, 4, 0.5};
+  return s;
+}
+
+// The aruco tool, its marker partly hidden by a disc in two stretches.
+otrack::SceneConfig hard_aruco_scene() {
+  otrack::SceneConfig s = fast_and_blurred("aruco");
   otrack::Occluder disc;
   disc.frames = {30, 55};
   disc.radius = 12.0;
@@ -39,13 +45,9 @@ otrack::SceneConfig hard_aruco_scene() {
   return s;
 }
 
-// The same trouble for the sphere pointer: fast, blurred, a sphere hidden in two stretches.
+// The sphere pointer, a sphere hidden by a disc, then two by a bar.
 otrack::SceneConfig hard_sphere_scene() {
-  otrack::SceneConfig s = otrack::scene_preset("spheres");
-  s.frame_count = 150;
-  s.still.clear();
-  s.motion.time_scale = 6.0;
-  s.motion_blur = {true, 4, 0.5};
+  otrack::SceneConfig s = fast_and_blurred("spheres");
   otrack::Occluder disc;
   disc.frames = {30, 55};
   disc.covers = 0b0100;
