@@ -22,6 +22,7 @@
 
 #include <otrack/core/box.hpp>
 #include <otrack/core/frame.hpp>
+#include <otrack/fusion/product_of_experts.hpp>
 
 namespace otrack {
 
@@ -44,9 +45,7 @@ struct BoxAnswer {
 };
 
 // PoTE eq. 4: the box's centre as the mean, diag(w, h) / 6 as the covariance.
-inline BoxAnswer pote_answer(const Box& b, double score = 1.0) {
-  return {b, Eigen::Vector2d(b.w / 6.0, b.h / 6.0).asDiagonal(), score};
-}
+inline BoxAnswer pote_answer(const Box& b, double score = 1.0) { return {b, box_gaussian(b).covariance, score}; }
 
 // The covariance of a mean of n samples of covariance `spread`, with a floor (px) below
 // which the expert does not claim to know the centre (its systematic errors).
