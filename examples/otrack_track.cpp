@@ -15,6 +15,14 @@
 // planar markers otrack::aruco_tracker (OpenCV's ArUco detector) or otrack::apriltag_tracker
 // (libapriltag: --detector apriltag, and the default where otrack::planar_detector_for says
 // so, for tools whose markers are all AprilTag families, which OpenCV 4.6 decodes poorly).
+// --pipeline NAME picks one by name (otrack::PipelineMenu: one dispatch per run).
+//
+// Parameters by name (docs/runtime.md): --list-params prints the method's for a camera and
+// a tool (no --input needed); --params file.yaml and --set stage.param=value set them, and a
+// value out of range or unknown ends the program with exit 2 before anything is opened:
+//
+//   otrack-track --camera camera.yaml --tool tool.yaml --list-params
+//   otrack-track ... --input session.mp4 --set pose.max_rms_px=1.5 --set windows.enabled=false
 #include <algorithm>
 #include <array>
 #include <cstdio>
@@ -24,6 +32,7 @@
 #include <stdexcept>
 #include <utility>
 #include <string>
+#include <variant>
 #include <vector>
 
 // GCC 12 sees a null dereference in std::vector<std::string>'s reallocation inside CLI11's
@@ -107,8 +116,49 @@ int run(Tracker& tracker, const otrack::Tool& tool, const char* method, std::uin
   return complete ? 0 : 1;
 }
 
+// Parameters by name from the command line: a file, single values, or the list.
+struct Parameters {
+  std::string file;
+  std::vector<std::string> sets;  // "stage.param=value"
+  bool list = false;
+};
+
+// Sets the command line's parameters on the tracker, or lists them. Returns the exit status
+// when the program ends here (listed: 0, refused: 2), -1 to go on and track.
+template <class Tracker>
+int set_parameters(Tracker& tracker, const Parameters& parameters) {
+  try {
+    if (!parameters.file.empty()) otrack::apply_parameter_file(tracker, parameters.file);
+    for (const std::string& set : parameters.sets) {
+      const auto eq = set.find('=');
+      if (eq == std::string::npos || eq == 0) {
+        std::fprintf(stderr, "otrack-track: --set %s: expected stage.param=value\n", set.c_str());
+        return 2;
+      }
+      try {
+        tracker.set_parameter(set.substr(0, eq), set.substr(eq + 1));
+      } catch (const otrack::ParameterError& e) {
+        std::fprintf(stderr, "otrack-track: --set %s: %s\n", set.c_str(), e.what());
+        return 2;
+      }
+    }
+  } catch (const otrack::FileError& e) {
+    std::fprintf(stderr, "otrack-track: --params: %s\n", e.what());
+    return 2;
+  }
+  if (parameters.list) {
+    for (const otrack::ParameterRef& p : tracker.parameters())
+      std::printf("%-32s %-6s %-10s %-16s %s\n", p.name.c_str(), std::string(p.type).c_str(),
+                  otrack::current_value(p).c_str(), otrack::describe_range(p).c_str(),
+                  std::string(p.description).c_str());
+    return 0;
+  }
+  return -1;
+}
+
 // What the command line asked to be written or streamed.
 struct Outputs {
+  Parameters parameters;
   std::string tum, csv;
   bool rig = false;  // the CSV's rig columns
 #ifdef OTRACK_HAS_IGTL
@@ -119,6 +169,8 @@ struct Outputs {
 // The method's pipeline followed by the sinks the command line asked for.
 template <class Method>
 int track(Method method, const otrack::Tool& tool, const char* name, const Outputs& outputs, std::uint64_t max_frames) {
+  // Before any output is opened: a refused parameter overwrites no earlier results.
+  if (const int status = set_parameters(method, outputs.parameters); status >= 0) return status;
   using otrack_examples::MaybeSink;
   MaybeSink<otrack::TumWriter> tum_sink;
   MaybeSink<otrack::CsvLog> csv_sink;
@@ -152,7 +204,7 @@ int track_rig(const std::vector<otrack::CameraModel>& cameras, const std::vector
               const otrack::Tool& tool, const otrack::RigSphereMethodOptions& options, Outputs outputs,
               std::uint64_t max_frames) {
   auto open = [&](std::size_t c) {
-    otrack::VideoSource s(inputs[c], fps, static_cast<int>(c));
+    otrack::VideoSource s = inputs.empty() ? otrack::VideoSource{} : otrack::VideoSource(inputs[c], fps, static_cast<int>(c));
     s.expect_size(cameras[c].width(), cameras[c].height());
     return s;
   };
@@ -201,6 +253,52 @@ std::vector<otrack::CameraModel> load_rig(const std::vector<std::string>& paths,
   return cameras;
 }
 
+// What every one-camera pipeline is made from.
+struct MonoSetup {
+  const otrack::CameraModel& camera;
+  const otrack::Tool& tool;
+  Range range;
+  std::string input;  // empty: no frames (--list-params)
+  double fps = 0.0;
+
+  [[nodiscard]] otrack::VideoSource source() const {
+    otrack::VideoSource s = input.empty() ? otrack::VideoSource{} : otrack::VideoSource(input, fps);
+    s.expect_size(camera.width(), camera.height());  // a frame of another size would be tracked with the wrong K
+    return s;
+  }
+  template <class Options>
+  [[nodiscard]] Options options() const {
+    Options o;
+    if (range.set()) o.range = {range.min_mm, range.max_mm};
+    return o;
+  }
+};
+
+// The one-camera pipelines, by name (--pipeline): made once, run by one std::visit.
+auto mono_pipelines() {
+  auto spheres = [](const MonoSetup& s) {
+    return otrack::sphere_tracker(s.source(), s.camera, s.tool, s.options<otrack::SphereMethodOptions>());
+  };
+  auto spheres_whole_frame = [](const MonoSetup& s) {
+    auto o = s.options<otrack::SphereMethodOptions>();
+    o.windows.enabled = false;
+    return otrack::sphere_tracker(s.source(), s.camera, s.tool, o);
+  };
+  auto aruco = [](const MonoSetup& s) {
+    return otrack::aruco_tracker(s.source(), s.camera, s.tool, s.options<otrack::ArucoMethodOptions>());
+  };
+#ifdef OTRACK_HAS_APRILTAG
+  auto apriltag = [](const MonoSetup& s) {
+    return otrack::apriltag_tracker(s.source(), s.camera, s.tool, s.options<otrack::AprilTagMethodOptions>());
+  };
+  return otrack::pipeline_menu(otrack::named("spheres", spheres), otrack::named("spheres-whole-frame", spheres_whole_frame),
+                               otrack::named("aruco", aruco), otrack::named("apriltag", apriltag));
+#else
+  return otrack::pipeline_menu(otrack::named("spheres", spheres), otrack::named("spheres-whole-frame", spheres_whole_frame),
+                               otrack::named("aruco", aruco));
+#endif
+}
+
 #ifdef OTRACK_HAS_IGTL
 // "host:port" (the receiver's server) or a bare port (otrack's server); empty on a bad one.
 std::optional<otrack::IgtlEndpoint> igtl_endpoint(const std::string& text, otrack::IgtlRole role) {
@@ -237,14 +335,18 @@ int main(int argc, char** argv) {
       ->check(CLI::ExistingFile);
   app.add_option("--tool", tool_path, "tool file (YAML)")->required()->check(CLI::ExistingFile);
   app.add_option("--input", inputs,
-                 "video file, image pattern (frames/frame_%05d.png) or folder; a rig: one per --camera, in order")
-      ->required();
+                 "video file, image pattern (frames/frame_%05d.png) or folder; a rig: one per --camera, in order "
+                 "(required but with --list-params)");
   app.add_option("--threads", threads, "a rig: threads for the per-camera work (0: one per core, 1: none in parallel)")
       ->check(CLI::Range(0, 64));
   app.add_option("--fps", fps, "frame rate of an image sequence (default: the video's, or 30)");
   app.add_option("--tum", tum, "write the trajectory (TUM: timestamp tx ty tz qx qy qz qw)");
   app.add_option("--csv", csv, "write the per-frame log (CSV)");
   app.add_option("--max-frames", max_frames, "stop after this many frames (0: all)");
+  std::string pipeline;
+  app.add_option("--pipeline", pipeline,
+                 "one camera: the pipeline to run, by name (spheres, spheres-whole-frame, aruco, apriltag; default: the "
+                 "tool's, spheres or a planar detector)");
   std::string detector = "auto";
   app.add_option("--detector", detector,
                  "planar markers: aruco (OpenCV), apriltag (libapriltag), or auto (apriltag for AprilTag families)")
@@ -270,8 +372,17 @@ int main(int argc, char** argv) {
                  "device names are <name>ToTracker and <name>TipToTracker, at most 20 characters");
   app.add_flag("--igtl-status", igtl_status,
                "while the tool is lost, send a STATUS message (else nothing, as PLUS's 'send valid transforms only')");
+  Parameters parameters;
+  app.add_option("--params", parameters.file, "set the method's parameters from a YAML file (stage.param: value)")
+      ->check(CLI::ExistingFile);
+  app.add_option("--set", parameters.sets, "set one of the method's parameters, stage.param=value (repeatable; after "
+                                           "--params)");
+  app.add_flag("--list-params", parameters.list,
+               "print the method's parameters for this camera and tool, one per line: stage.param type value range "
+               "description (after --params and --set), and exit");
   CLI11_PARSE(app, argc, argv);
   Outputs outputs;
+  outputs.parameters = parameters;
   outputs.tum = tum;
   outputs.csv = csv;
   if (!igtl_client.empty() || !igtl_server.empty()) {
@@ -306,7 +417,11 @@ int main(int argc, char** argv) {
   // says once, naming the file.
   cv::utils::logging::setLogLevel(cv::utils::logging::LOG_LEVEL_ERROR);
 
-  if (camera_paths.size() != inputs.size()) {
+  if (inputs.empty() && !parameters.list) {
+    std::fprintf(stderr, "otrack-track: --input is required\n");
+    return 2;
+  }
+  if (!inputs.empty() && camera_paths.size() != inputs.size()) {
     std::fprintf(stderr, "otrack-track: %zu --camera and %zu --input: give one --input per --camera, in the same order\n",
                  camera_paths.size(), inputs.size());
     return 2;
@@ -337,40 +452,28 @@ int main(int argc, char** argv) {
       }
     }
     const auto camera = otrack::load_camera(camera_paths[0]);
-    otrack::VideoSource source(inputs[0], fps);
-    source.expect_size(camera.width(), camera.height());  // a frame of another size would be tracked with the wrong K
-    otrack_examples::install_stop_on_signal();
-    switch (tool.kind) {
-      case otrack::MarkerKind::spheres: {
-        // The range sizes the blob bounds and the coarse grid: the nearer the far end, the
-        // coarser the grid and the faster the frame.
-        otrack::SphereMethodOptions options;
-        if (range.set()) options.range = {range.min_mm, range.max_mm};
-        options.windows.enabled = !no_windows;
-        return track(otrack::sphere_tracker(std::move(source), camera, tool, options), tool, "spheres", outputs,
-                     max_frames);
-      }
-      case otrack::MarkerKind::aruco: {
-        const bool apriltag = detector == "apriltag" ||
-                              (detector == "auto" && otrack::planar_detector_for(tool) == otrack::PlanarDetector::apriltag);
-#ifdef OTRACK_HAS_APRILTAG
-        if (apriltag) {
-          otrack::AprilTagMethodOptions options;
-          if (range.set()) options.range = {range.min_mm, range.max_mm};
-          return track(otrack::apriltag_tracker(std::move(source), camera, tool, options), tool, "apriltag", outputs,
-                       max_frames);
-        }
-#else
-        if (apriltag && detector == "apriltag") {
-          std::fprintf(stderr, "otrack-track: --detector apriltag: this build has no libapriltag (apt-get install libapriltag-dev, then rebuild)\n");
-          return 2;
-        }
-#endif
-        otrack::ArucoMethodOptions options;
-        if (range.set()) options.range = {range.min_mm, range.max_mm};
-        return track(otrack::aruco_tracker(std::move(source), camera, tool, options), tool, "aruco", outputs, max_frames);
+    // The tool's own method unless --pipeline names one: spheres, or for planar markers
+    // OpenCV's ArUco detector or libapriltag (--detector, and the default where
+    // otrack::planar_detector_for says so).
+    if (pipeline.empty()) {
+      if (tool.kind == otrack::MarkerKind::spheres) {
+        pipeline = no_windows ? "spheres-whole-frame" : "spheres";
+      } else {
+        const bool apriltag = detector == "apriltag" || (detector == "auto" && otrack::planar_detector_for(tool) ==
+                                                                                   otrack::PlanarDetector::apriltag);
+        pipeline = apriltag ? "apriltag" : "aruco";
       }
     }
+    const auto menu = mono_pipelines();
+    if (!menu.contains(pipeline)) {
+      std::fprintf(stderr, "otrack-track: --pipeline %s: %s\n", pipeline.c_str(),
+                   pipeline == "apriltag" ? "this build has no libapriltag (apt-get install libapriltag-dev, then rebuild)"
+                                          : ("expected one of " + menu.list()).c_str());
+      return 2;
+    }
+    auto method = menu.make(pipeline, MonoSetup{camera, tool, range, inputs.empty() ? std::string() : inputs[0], fps});
+    otrack_examples::install_stop_on_signal();
+    return std::visit([&](auto& m) { return track(std::move(m), tool, pipeline.c_str(), outputs, max_frames); }, method);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "otrack-track: %s\n", e.what());
     return 2;

@@ -8,3 +8,4 @@
 #include <otrack/io/tum_writer.hpp>
 #include <otrack/io/csv_log.hpp>
 #include <otrack/io/ros_camera_info.hpp>
+#include <otrack/io/parameter_yaml.hpp>

@@ -31,6 +31,8 @@
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <string_view>
+#include <tuple>
 #include <type_traits>
 #include <vector>
 
@@ -41,6 +43,7 @@
 #include <otrack/core/camera.hpp>
 #include <otrack/core/concepts.hpp>
 #include <otrack/core/config.hpp>
+#include <otrack/core/parameters.hpp>
 #include <otrack/core/prediction.hpp>
 #include <otrack/core/tool.hpp>
 #include <otrack/io/aruco_dictionary.hpp>
@@ -90,7 +93,26 @@ class ArucoExtract {
 
   [[nodiscard]] const ArucoExtractOptions& options() const { return options_; }
   // The detector parameters used at full resolution (tune them here).
-  [[nodiscard]] cv::aruco::DetectorParameters& parameters() { return *fine_; }
+  [[nodiscard]] cv::aruco::DetectorParameters& detector_parameters() { return *fine_; }
+
+  // Parameters by name (core/parameters.hpp): markers.search_windows, ...
+  static constexpr std::string_view stage_name = "markers";
+  static constexpr auto parameters() {
+    using A = ArucoExtract;
+    return std::tuple{
+        param<A>("search_windows", [](A& a) -> bool& { return a.options_.search_windows; }, {0, 1},
+                 "while tracked, search a window around the predicted markers (false: every frame whole)"),
+        param<A>("window_margin_px", [](A& a) -> double& { return a.options_.window_margin_px; }, {0.0, 1000.0},
+                 "around the predicted corners (px)"),
+        param<A>("window_guard_px", [](A& a) -> double& { return a.options_.window_guard_px; }, {0.0, 1000.0},
+                 "a corner found closer to the window's border: search the frame (px)"),
+        param<A>("motion_margin", [](A& a) -> double& { return a.options_.motion_margin; }, {0.0, 100.0},
+                 "window grown by this many times the corners' predicted motion"),
+        param<A>("max_window_share", [](A& a) -> double& { return a.options_.max_window_share; }, {0.0, 1.0},
+                 "a window covering more of the frame: search the frame"),
+        param<A>("subpix_window", [](A& a) -> int& { return a.options_.subpix_window; }, {1, 50},
+                 "cornerSubPix half window (px)")};
+  }
 
   // Counters since construction: frames answered from a window, from the full frame, and
   // full-frame searches that fell back from ArUco 3 to the default mode.

@@ -23,6 +23,8 @@
 #include <array>
 #include <cstddef>
 #include <optional>
+#include <string>
+#include <string_view>
 #include <tuple>
 #include <type_traits>
 #include <utility>
@@ -53,6 +55,12 @@ class Chain {
   auto& stage() { return std::get<I>(stages_); }
   template <class S>
   S& stage() { return std::get<S>(stages_); }
+
+  // Parameters by name (core/parameters.hpp): the stages' as if they stood in the pipeline.
+  template <class F>
+  void for_each_part(F&& f) {
+    std::apply([&](auto&... s) { (f(std::string_view{}, s), ...); }, stages_);
+  }
 
  private:
   static constexpr std::size_t kCount = sizeof...(Stages);
@@ -181,6 +189,14 @@ class Branches {
   auto& branch() { return std::get<K>(branches_); }
   [[nodiscard]] const BranchOptions& options() const { return runner_.options(); }
 
+  // Parameters by name: "branch0.stage.param", "branch1.stage.param", ...
+  template <class F>
+  void for_each_part(F&& f) {
+    [&]<std::size_t... K>(std::index_sequence<K...>) {
+      (f(std::string_view{"branch" + std::to_string(K)}, std::get<K>(branches_)), ...);
+    }(std::index_sequence_for<B...>{});
+  }
+
  private:
   detail::BranchRunner runner_;
   std::tuple<B...> branches_;
@@ -209,6 +225,12 @@ class BranchArray {
 
   B& branch(std::size_t k) { return branches_[k]; }
   [[nodiscard]] const BranchOptions& options() const { return runner_.options(); }
+
+  // Parameters by name: "branch0.stage.param", ... (each copy its own).
+  template <class F>
+  void for_each_part(F&& f) {
+    for (std::size_t k = 0; k < N; ++k) f(std::string_view{"branch" + std::to_string(k)}, branches_[k]);
+  }
 
  private:
   template <std::size_t... K>
@@ -274,6 +296,14 @@ class Experts {
 
   template <std::size_t K>
   auto& expert() { return std::get<K>(experts_); }
+
+  // Parameters by name: "expert0.stage.param", ...
+  template <class F>
+  void for_each_part(F&& f) {
+    [&]<std::size_t... K>(std::index_sequence<K...>) {
+      (f(std::string_view{"expert" + std::to_string(K)}, std::get<K>(experts_)), ...);
+    }(std::index_sequence_for<E...>{});
+  }
 
  private:
   detail::BranchRunner runner_;

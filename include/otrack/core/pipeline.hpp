@@ -18,11 +18,14 @@
 #include <exception>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <tuple>
 #include <type_traits>
 #include <utility>
+#include <vector>
 
 #include <otrack/core/concepts.hpp>
+#include <otrack/core/parameters.hpp>
 #include <otrack/core/prediction.hpp>
 
 namespace otrack {
@@ -196,6 +199,31 @@ class Pipeline {
   // Thread-safe: the run stops before its next frame.
   void request_stop() noexcept { stop_.request(); }
 
+  // Parameters by name (core/parameters.hpp), "stage.param": the table points into this
+  // pipeline, valid while it does not move.
+  std::vector<ParameterRef> parameters() {
+    std::vector<ParameterRef> out;
+    std::vector<std::string> taken;
+    std::apply([&](auto&... s) { (detail::collect_parameters(s, {}, taken, out), ...); }, stages_);
+    return out;
+  }
+  // Not while it runs: applies the value now. Throws ParameterError (unknown name, not a
+  // value of the parameter's type, out of range, refused by its stage).
+  void set_parameter(std::string_view name, std::string_view value) {
+    auto table = parameters();
+    otrack::set_parameter(table, name, value);
+  }
+  // Thread-safe, also while it runs: checked now (name, type, range; throws ParameterError)
+  // and applied before the next frame. A stage that refuses it then (parameters_changed()
+  // throws) keeps its value; refused_parameters() says why.
+  void post_parameter(std::string_view name, std::string_view value) {
+    auto table = parameters();
+    (void)parse_parameter(find_parameter(table, name), value);
+    mailbox_.post(std::string(name), std::string(value));
+  }
+  // The posted changes refused since the last call, one message each.
+  std::vector<std::string> refused_parameters() { return mailbox_.take_refused(); }
+
   // Runs MOTT's three phases: initialize every stage, process frames until the source is
   // exhausted or fails, a stop is requested or a limit passes, then finalize every stage
   // (also when a stage throws).
@@ -214,6 +242,7 @@ class Pipeline {
     for (;;) {
       const auto now = clock::now();
       if (stop_.requested()) { report.reason = StopReason::stop_requested; break; }
+      if (mailbox_.pending()) apply_posted();
       if (limits.max_frames != 0 && report.frames >= limits.max_frames) {
         report.reason = StopReason::frame_limit;
         break;
@@ -251,6 +280,7 @@ class Pipeline {
   // One frame through every stage but the source (for tests and benchmarks).
   template <class OnResult>
   void process(const frame_type& frame, OnResult&& on_result) {
+    if (mailbox_.pending()) apply_posted();
     step<1>(frame, on_result);
   }
 
@@ -260,6 +290,17 @@ class Pipeline {
   static constexpr std::size_t kCount = sizeof...(Stages);
   template <std::size_t I>
   using stage_t = std::tuple_element_t<I, std::tuple<Stages...>>;
+
+  void apply_posted() {
+    auto table = parameters();
+    for (const auto& [name, value] : mailbox_.take()) {
+      try {
+        otrack::set_parameter(table, name, value);
+      } catch (const ParameterError& e) {
+        mailbox_.refuse(e.what());
+      }
+    }
+  }
 
   template <class S>
   static void initialize_one(S& s) {
@@ -321,6 +362,7 @@ class Pipeline {
 
   std::tuple<Stages...> stages_;
   detail::StopFlag stop_;
+  detail::ParameterMailbox mailbox_;
 };
 
 template <class T>

@@ -20,9 +20,12 @@
 #include <Eigen/LU>
 
 #include <optional>
+#include <string_view>
+#include <tuple>
 
 #include <otrack/core/concepts.hpp>
 #include <otrack/core/config.hpp>
+#include <otrack/core/parameters.hpp>
 #include <otrack/core/prediction.hpp>
 #include <otrack/core/se3.hpp>
 
@@ -45,6 +48,19 @@ class Kalman {
   [[nodiscard]] const KalmanOptions& options() const { return options_; }
   KalmanOptions& options() { return options_; }
   [[nodiscard]] bool initialized() const { return initialized_; }
+
+  // Parameters by name (core/parameters.hpp): filter.max_gap_s, ...
+  static constexpr std::string_view stage_name = "filter";
+  static constexpr auto parameters() {
+    using K = Kalman;
+    return std::tuple{
+        param<K>("translation_accel_sigma", [](K& k) -> double& { return k.options_.translation_accel_sigma; },
+                 {1e-3, 1e7}, "white-noise acceleration of the tool (mm/s^2)"),
+        param<K>("rotation_accel_sigma", [](K& k) -> double& { return k.options_.rotation_accel_sigma; },
+                 {1e-6, 1e5}, "white-noise angular acceleration of the tool (rad/s^2)"),
+        param<K>("max_gap_s", [](K& k) -> double& { return k.options_.max_gap_s; }, {0.0, 60.0},
+                 "a longer gap between poses restarts the filter (s)")};
+  }
   void reset() { initialized_ = false; }
 
   ToolPose process(const ToolPose& in);

@@ -16,11 +16,15 @@
 #include <cmath>
 #include <cstdint>
 #include <numbers>
+#include <stdexcept>
+#include <string_view>
+#include <tuple>
 #include <utility>
 #include <vector>
 
 #include <otrack/core/concepts.hpp>
 #include <otrack/core/observations.hpp>
+#include <otrack/core/parameters.hpp>
 
 namespace otrack {
 
@@ -52,6 +56,26 @@ class Blobs {
 
   [[nodiscard]] const BlobLimits& limits() const { return limits_; }
   BlobLimits& limits() { return limits_; }
+
+  // Parameters by name (core/parameters.hpp): blobs.min_area, ...
+  static constexpr std::string_view stage_name = "blobs";
+  static constexpr auto parameters() {
+    using B = Blobs;
+    return std::tuple{
+        param<B>("min_area", [](B& b) -> double& { return b.limits_.min_area; }, {0.0, 1e12}, "smallest blob (pixels)"),
+        param<B>("max_area", [](B& b) -> double& { return b.limits_.max_area; }, {0.0, 1e12}, "largest blob (pixels)"),
+        param<B>("min_roundness", [](B& b) -> double& { return b.limits_.min_roundness; }, {0.0, 1.0},
+                 "minor / major axis of the moment ellipse, at least (1: a disc)"),
+        param<B>("min_fill", [](B& b) -> double& { return b.limits_.min_fill; }, {0.0, 1.0},
+                 "area / area of the moment ellipse, at least (1: a filled ellipse)"),
+        param<B>("max_kurtosis", [](B& b) -> double& { return b.limits_.max_kurtosis; }, {0.0, 1e9},
+                 "kurtosis of the blob, at most (4/3: an ellipse; 1.4: a square)"),
+        param<B>("decimation", [](B& b) -> int& { return b.limits_.decimation; }, {1, 64},
+                 "fused with its thresholder: coarse grid step (1: classify every pixel)")};
+  }
+  void parameters_changed() const {
+    if (limits_.min_area > limits_.max_area) throw std::invalid_argument("min_area is above max_area");
+  }
 
   // From a written mask (non-zero = classified).
   BlobObservations process(const MaskFrame& mask) {

@@ -13,6 +13,8 @@
 // cannot crowd out the spheres of the others (what is left out is counted in `dropped`).
 
 #include <cstddef>
+#include <string>
+#include <string_view>
 #include <type_traits>
 #include <vector>
 
@@ -37,6 +39,14 @@ class ColorBlobs {
   BlobLimits& limits() { return blobs_.limits(); }
   // The thresholds, one per colour, in SphereColors order.
   [[nodiscard]] const std::vector<HsvThreshold>& thresholds() const { return thresholds_; }
+
+  // Parameters by name: blobs.*, and threshold.* (one colour) or color0.threshold.*, ...
+  template <class F>
+  void for_each_part(F&& f) {
+    f(std::string_view{}, blobs_);
+    for (std::size_t k = 0; k < thresholds_.size(); ++k)
+      f(std::string_view{labelled_ ? "color" + std::to_string(k) : std::string()}, thresholds_[k]);
+  }
 
   BlobObservations process(const BgrFrame& frame) {
     if (!labelled_) return blobs_.process_fused(frame, thresholds_.front());

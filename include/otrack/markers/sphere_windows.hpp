@@ -18,6 +18,8 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <string_view>
+#include <tuple>
 #include <vector>
 
 #include <Eigen/Core>
@@ -26,6 +28,7 @@
 #include <otrack/core/camera.hpp>
 #include <otrack/core/concepts.hpp>
 #include <otrack/core/observations.hpp>
+#include <otrack/core/parameters.hpp>
 #include <otrack/core/prediction.hpp>
 #include <otrack/core/se3.hpp>
 #include <otrack/core/tool.hpp>
@@ -100,6 +103,21 @@ class SphereWindows {
   [[nodiscard]] std::size_t expected() const { return expected_; }
   [[nodiscard]] const SphereWindowOptions& options() const { return options_; }
 
+  // Parameters by name (core/parameters.hpp): windows.enabled, ...
+  static constexpr std::string_view stage_name = "windows";
+  static constexpr auto parameters() {
+    using W = SphereWindows;
+    return std::tuple{
+        param<W>("enabled", [](W& w) -> bool& { return w.options_.enabled; }, {0, 1},
+                 "search windows while the tool is tracked (false: every frame whole)"),
+        param<W>("sigmas", [](W& w) -> double& { return w.options_.sigmas; }, {0.0, 100.0},
+                 "predicted standard deviations of a sphere's centre, each side"),
+        param<W>("margin_px", [](W& w) -> double& { return w.options_.margin_px; }, {0.0, 1000.0},
+                 "beyond the predicted disc and its uncertainty (px)"),
+        param<W>("max_share", [](W& w) -> double& { return w.options_.max_share; }, {0.0, 1.0},
+                 "windows covering more of the frame than this: search it whole")};
+  }
+
  private:
   std::vector<Eigen::Vector3d> points_;
   double radius_ = 0.0;
@@ -144,6 +162,13 @@ class WindowedBlobs {
   [[nodiscard]] const BlobLimits& limits() const { return blobs_.limits(); }
   BlobLimits& limits() { return blobs_.limits(); }
   [[nodiscard]] const SphereWindows& windows() const { return windows_; }
+
+  // Parameters by name: the blobs' and the windows' (blobs.*, windows.*).
+  template <class F>
+  void for_each_part(F&& f) {
+    f(std::string_view{}, blobs_);
+    f(std::string_view{}, windows_);
+  }
   // Frames searched in windows only, and frames searched whole (no prediction, a window
   // missed, or windows off).
   [[nodiscard]] std::uint64_t window_frames() const { return window_frames_; }

@@ -32,12 +32,15 @@
 #include <span>
 #include <stdexcept>
 #include <string>
+#include <string_view>
+#include <tuple>
 #include <utility>
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
 #include <otrack/core/observations.hpp>
+#include <otrack/core/parameters.hpp>
 #include <otrack/core/pose.hpp>
 #include <otrack/core/static_vector.hpp>
 #include <otrack/core/tool.hpp>
@@ -207,6 +210,19 @@ class RigSpheres {
 
   [[nodiscard]] const RigGeometry& rig() const { return rig_; }
   [[nodiscard]] const RigSpheresOptions& options() const { return options_; }
+
+  // Parameters by name (core/parameters.hpp): rig.outlier_sigmas, ...
+  static constexpr std::string_view stage_name = "rig";
+  static constexpr auto parameters() {
+    using R = RigSpheres;
+    return std::tuple{
+        param<R>("prior_sigma_px", [](R& r) -> double& { return r.options_.prior_sigma_px; }, {1e-3, 100.0},
+                 "centroid noise assumed before it is learned (px)"),
+        param<R>("outlier_sigmas", [](R& r) -> double& { return r.options_.outlier_sigmas; }, {1.0, 100.0},
+                 "a view this many sigmas off the triangulated sphere is dropped"),
+        param<R>("min_view_error_px", [](R& r) -> double& { return r.options_.min_view_error_px; }, {0.0, 100.0},
+                 "a view's error below this is never an outlier (px)")};
+  }
   [[nodiscard]] const RigBundleReport& last_bundle() const { return report_; }
   // The blob noise (px per axis) the covariances use now: fixed, or as estimated so far.
   [[nodiscard]] double sigma_px() const { return sigma_px_; }

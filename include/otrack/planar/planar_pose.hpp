@@ -27,6 +27,8 @@
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <string_view>
+#include <tuple>
 #include <vector>
 
 #include <Eigen/Cholesky>
@@ -38,6 +40,7 @@
 #include <otrack/core/camera.hpp>
 #include <otrack/core/concepts.hpp>
 #include <otrack/core/config.hpp>
+#include <otrack/core/parameters.hpp>
 #include <otrack/core/se3.hpp>
 #include <otrack/core/tool.hpp>
 #include <otrack/filter/kalman.hpp>
@@ -66,6 +69,34 @@ class PlanarPose {
 
   [[nodiscard]] const PlanarPoseOptions& options() const { return options_; }
   PlanarPoseOptions& options() { return options_; }
+
+  // Parameters by name (core/parameters.hpp): pose.max_rms_px, ...
+  static constexpr std::string_view stage_name = "pose";
+  static constexpr auto parameters() {
+    using P = PlanarPose;
+    return std::tuple{
+        param<P>("max_rms_px", [](P& p) -> double& { return p.options_.max_rms_px; }, {0.0, 100.0},
+                 "accepted RMS reprojection error of the corners (px)"),
+        param<P>("ambiguity_ratio", [](P& p) -> double& { return p.options_.ambiguity_ratio; }, {1.0, 100.0},
+                 "wrong / right RMS needed when no prediction decides"),
+        param<P>("same_tip_mm", [](P& p) -> double& { return p.options_.same_tip_mm; }, {0.0, 1000.0},
+                 "candidates this close at the tip are the same answer (mm)"),
+        param<P>("prediction_max_deg", [](P& p) -> double& { return p.options_.prediction_max_deg; }, {0.0, 180.0},
+                 "a candidate farther than this from the prediction is not near it (degrees)"),
+        param<P>("prediction_gap", [](P& p) -> double& { return p.options_.prediction_gap; }, {1.0, 100.0},
+                 "the far candidate must be this many times farther from the prediction"),
+        param<P>("pixel_sigma", [](P& p) -> double& { return p.options_.pixel_sigma; }, {1e-3, 100.0},
+                 "corner noise: floor of the covariance and of the ambiguity test (px)"),
+        param<P>("min_depth_mm", [](P& p) -> double& { return p.options_.min_depth_mm; }, {1.0, 1e5},
+                 "nearest distance of the tool origin accepted (mm)"),
+        param<P>("max_depth_mm", [](P& p) -> double& { return p.options_.max_depth_mm; }, {1.0, 1e5},
+                 "farthest distance of the tool origin accepted (mm)"),
+        param<P>("iterations", [](P& p) -> int& { return p.options_.iterations; }, {1, 1000},
+                 "Levenberg-Marquardt steps per candidate")};
+  }
+  void parameters_changed() const {
+    if (options_.min_depth_mm >= options_.max_depth_mm) throw std::invalid_argument("min_depth_mm is not below max_depth_mm");
+  }
 
   // The candidates of the last frame (for tests and diagnostics).
   struct Candidate {

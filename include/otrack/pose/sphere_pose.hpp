@@ -24,6 +24,8 @@
 #include <limits>
 #include <stdexcept>
 #include <string>
+#include <string_view>
+#include <tuple>
 
 #include <Eigen/Core>
 
@@ -31,6 +33,7 @@
 #include <otrack/core/concepts.hpp>
 #include <otrack/core/config.hpp>
 #include <otrack/core/observations.hpp>
+#include <otrack/core/parameters.hpp>
 #include <otrack/core/tool.hpp>
 #include <otrack/pose/sphere_image.hpp>
 
@@ -64,6 +67,44 @@ class SpherePose {
   [[nodiscard]] const SpherePoseOptions& options() const { return options_; }
   SpherePoseOptions& options() { return options_; }
   [[nodiscard]] std::size_t sphere_count() const { return n_; }
+
+  // Parameters by name (core/parameters.hpp): pose.max_rms_px, ...
+  static constexpr std::string_view stage_name = "pose";
+  static constexpr auto parameters() {
+    using P = SpherePose;
+    return std::tuple{
+        param<P>("min_depth_mm", [](P& p) -> double& { return p.options_.min_depth_mm; }, {1.0, 1e5},
+                 "nearest distance of the spheres accepted (mm)"),
+        param<P>("max_depth_mm", [](P& p) -> double& { return p.options_.max_depth_mm; }, {1.0, 1e5},
+                 "farthest distance of the spheres accepted (mm)"),
+        param<P>("min_roundness", [](P& p) -> double& { return p.options_.min_roundness; }, {0.0, 1.0},
+                 "a blob taken for a sphere: minor / major axis, at least (blobs.* is what is extracted)"),
+        param<P>("min_fill", [](P& p) -> double& { return p.options_.min_fill; }, {0.0, 1.0},
+                 "a blob taken for a sphere: area / area of its moment ellipse, at least"),
+        param<P>("max_kurtosis", [](P& p) -> double& { return p.options_.max_kurtosis; }, {0.0, 1e9},
+                 "a blob taken for a sphere: kurtosis, at most (an ellipse: 4/3, a square 1.4)"),
+        param<P>("size_tolerance", [](P& p) -> double& { return p.options_.size_tolerance; }, {0.0, 10.0},
+                 "blob radius against the sphere's predicted image radius (relative)"),
+        param<P>("distance_tolerance", [](P& p) -> double& { return p.options_.distance_tolerance; }, {0.0, 10.0},
+                 "pairwise distances estimated from blob sizes (relative)"),
+        param<P>("distance_tolerance_mm", [](P& p) -> double& { return p.options_.distance_tolerance_mm; },
+                 {0.0, 1000.0}, "pairwise distances estimated from blob sizes (mm, added)"),
+        param<P>("max_rms_px", [](P& p) -> double& { return p.options_.max_rms_px; }, {0.0, 100.0},
+                 "accepted RMS reprojection error (px)"),
+        param<P>("max_residual_px", [](P& p) -> double& { return p.options_.max_residual_px; }, {0.0, 100.0},
+                 "accepted reprojection error of any one sphere (px)"),
+        param<P>("ambiguity_ratio", [](P& p) -> double& { return p.options_.ambiguity_ratio; }, {1.0, 100.0},
+                 "a runner-up within this RMS ratio makes the pose ambiguous (lost)"),
+        param<P>("pixel_sigma", [](P& p) -> double& { return p.options_.pixel_sigma; }, {1e-3, 100.0},
+                 "centroid noise assumed for the pose covariance (px)"),
+        param<P>("max_candidates", [](P& p) -> std::size_t& { return p.options_.max_candidates; }, {3, 64},
+                 "blobs considered per frame, at most"),
+        param<P>("max_assignments", [](P& p) -> std::size_t& { return p.options_.max_assignments; }, {1, 100000},
+                 "sphere assignments refined per frame, at most")};
+  }
+  void parameters_changed() const {
+    if (options_.min_depth_mm >= options_.max_depth_mm) throw std::invalid_argument("min_depth_mm is not below max_depth_mm");
+  }
 
   ToolPose process(const BlobObservations& obs);
 

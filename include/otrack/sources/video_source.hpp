@@ -39,6 +39,8 @@ class VideoSource {
   // `input`: a video file cv::VideoCapture opens, a pattern like "frames/frame_%05d.png",
   // or a folder whose images are read in name order. `fps` <= 0: the video's own rate
   // (30 for images). Throws std::runtime_error naming the input when it cannot be opened.
+  // No input: no frames (a pipeline built only to list or check its parameters).
+  VideoSource() = default;
   explicit VideoSource(std::filesystem::path input, double fps = 0.0, int camera_id = 0)
       : input_(std::move(input)), fps_(fps), camera_id_(camera_id) {
     namespace fs = std::filesystem;

@@ -3,10 +3,13 @@
 
 #include <stdexcept>
 #include <string>
+#include <string_view>
+#include <tuple>
 
 #include <opencv2/imgproc.hpp>
 
 #include <otrack/core/concepts.hpp>
+#include <otrack/core/parameters.hpp>
 #include <otrack/core/tool.hpp>
 #include <otrack/threshold/color_table.hpp>
 
@@ -16,12 +19,27 @@ class HsvThreshold {
  public:
   // A range whose low hue is above its high hue wraps around 180 (reds: 170..10).
   // Builds the classifier table (about 100 ms, once; copies share it).
-  explicit HsvThreshold(HsvRange range) : range_(range) {
+  explicit HsvThreshold(HsvRange range) : range_(range) { parameters_changed(); }
+
+  [[nodiscard]] const HsvRange& range() const { return range_; }
+
+  // Parameters by name (core/parameters.hpp): threshold.h_min ... threshold.v_max.
+  static constexpr std::string_view stage_name = "threshold";
+  static constexpr auto parameters() {
+    using T = HsvThreshold;
+    return std::tuple{
+        param<T>("h_min", [](T& t) -> int& { return t.range_.low[0]; }, {0, 179}, "lowest hue (above h_max: wraps around 180)"),
+        param<T>("h_max", [](T& t) -> int& { return t.range_.high[0]; }, {0, 179}, "highest hue"),
+        param<T>("s_min", [](T& t) -> int& { return t.range_.low[1]; }, {0, 255}, "lowest saturation"),
+        param<T>("s_max", [](T& t) -> int& { return t.range_.high[1]; }, {0, 255}, "highest saturation"),
+        param<T>("v_min", [](T& t) -> int& { return t.range_.low[2]; }, {0, 255}, "lowest value (brightness)"),
+        param<T>("v_max", [](T& t) -> int& { return t.range_.high[2]; }, {0, 255}, "highest value (brightness)")};
+  }
+  // A new range: checked, and the classifier table built again (about 100 ms).
+  void parameters_changed() {
     validate();
     table_ = detail::ColorTable::build([this](const cv::Mat& bgr, cv::Mat& mask) { reference_mask(bgr, mask); });
   }
-
-  [[nodiscard]] const HsvRange& range() const { return range_; }
 
   // One BGR pixel: does it fall in the range?
   [[nodiscard]] bool classify(const std::uint8_t* bgr) const { return table_(bgr); }
