@@ -37,3 +37,8 @@ target_link_libraries(bench_rig PRIVATE otrack::compiled otrack_warnings benchma
 # Box tracking with experts: a detector alone, with KLT, with KLT and flow; the learned detector.
 add_executable(bench_box bench_box.cpp)
 target_link_libraries(bench_box PRIVATE otrack::compiled otrack_warnings benchmark::benchmark)
+
+# The runtime layer (pipelines by name, parameters by name) against the same pipeline used
+# directly.
+add_executable(bench_runtime bench_runtime.cpp)
+target_link_libraries(bench_runtime PRIVATE otrack::compiled otrack_warnings benchmark::benchmark)

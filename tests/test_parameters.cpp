@@ -8,12 +8,15 @@
 #include <optional>
 #include <string>
 #include <thread>
+#include <type_traits>
+#include <variant>
 #include <vector>
 
 #include <opencv2/core.hpp>
 
 #include <otrack/core/branches.hpp>
 #include <otrack/core/pipeline.hpp>
+#include <otrack/core/pipeline_menu.hpp>
 #include <otrack/io/parameter_yaml.hpp>
 #include <otrack/io/tool_yaml.hpp>
 #include <otrack/methods/sphere_method.hpp>
@@ -59,6 +62,10 @@ class Scale {
   int factor_ = 2;
   double offset_ = 0.0;
   bool enabled_ = true;
+};
+
+struct Negate {
+  double process(double v) const { return -v; }
 };
 
 std::vector<std::string> names(const std::vector<otrack::ParameterRef>& table) {
@@ -222,4 +229,46 @@ TEST_CASE("a parameter file sets nested and dotted names, and says where a value
   CHECK(file_error("- 1\n- 2\n").find("expected a map") != std::string::npos);
   CHECK(file_error("scale: {factor: 3\n").find("cannot parse YAML") != std::string::npos);
   CHECK(otrack::read_parameter_file(tmp.write("empty.yaml", "")).empty());
+}
+
+// ---- pipelines chosen by name (core/pipeline_menu.hpp) ------------------------------------
+
+TEST_CASE("a pipeline menu makes the pipeline a name picks, as that type, and names the choices otherwise") {
+  struct Setup {
+    int frames = 5;
+  };
+  const auto menu = otrack::pipeline_menu(
+      otrack::named("scaled", [](const Setup& s) { return otrack::make_pipeline(Frames{.n = s.frames}, Scale{}); }),
+      otrack::named("negated", [](const Setup& s) { return otrack::make_pipeline(Frames{.n = s.frames}, Scale{}, Negate{}); }),
+      otrack::named("plain", [](const Setup& s) { return otrack::make_pipeline(Frames{.n = s.frames}); }));
+  CHECK(menu.list() == "scaled, negated, plain");
+  CHECK(menu.contains("negated"));
+  CHECK_FALSE(menu.contains("Scaled"));
+
+  auto tracker = menu.make("scaled", Setup{.frames = 4});
+  REQUIRE(tracker.index() == 0);
+  std::vector<double> out;
+  // The one dispatch: around the run, not in it.
+  const auto report = std::visit(
+      [&](auto& p) {
+        if constexpr (requires { p.set_parameter("scale.factor", "3"); }) p.set_parameter("scale.factor", "3");
+        return p.run([&](const auto& v) {
+          if constexpr (std::is_same_v<std::remove_cvref_t<decltype(v)>, double>) out.push_back(v);
+        });
+      },
+      tracker);
+  CHECK(report.frames == 4);
+  CHECK(out == std::vector<double>{0.0, 3.0, 6.0, 9.0});
+  CHECK(menu.make("plain", Setup{}).index() == 2);
+
+  CHECK(refusal([&] {
+          try {
+            (void)menu.make("scaled-twice", Setup{});
+          } catch (const std::invalid_argument& e) {
+            throw otrack::ParameterError(e.what());
+          }
+        }) == "no pipeline named 'scaled-twice' (there are: scaled, negated, plain)");
+  CHECK_THROWS_WITH(otrack::pipeline_menu(otrack::named("a", [](const Setup&) { return otrack::make_pipeline(Frames{}); }),
+                                          otrack::named("a", [](const Setup&) { return otrack::make_pipeline(Frames{}); })),
+                    "otrack::PipelineMenu: two pipelines named 'a'");
 }
