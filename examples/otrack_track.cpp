@@ -345,8 +345,8 @@ int main(int argc, char** argv) {
   app.add_option("--max-frames", max_frames, "stop after this many frames (0: all)");
   std::string pipeline;
   app.add_option("--pipeline", pipeline,
-                 "one camera: the pipeline to run, by name (spheres, spheres-whole-frame, aruco, apriltag; default: the "
-                 "tool's, spheres or a planar detector)");
+                 "one camera: the pipeline to run, by name (spheres, spheres-whole-frame, aruco, apriltag; default: "
+                 "the --params file's `pipeline:`, else the tool's: spheres or a planar detector)");
   std::string detector = "auto";
   app.add_option("--detector", detector,
                  "planar markers: aruco (OpenCV), apriltag (libapriltag), or auto (apriltag for AprilTag families)")
@@ -440,6 +440,11 @@ int main(int argc, char** argv) {
                      tool_path.c_str());
         return 2;
       }
+      if (!pipeline.empty()) {
+        std::fprintf(stderr, "otrack-track: --pipeline %s: a rig runs the rig sphere method (its parameters are "
+                     "branchN.* and rig.*: --list-params)\n", pipeline.c_str());
+        return 2;
+      }
       otrack::RigSphereMethodOptions options;
       if (range.set()) options.range = {range.min_mm, range.max_mm};
       options.threads.threads = threads;
@@ -455,6 +460,7 @@ int main(int argc, char** argv) {
     // The tool's own method unless --pipeline names one: spheres, or for planar markers
     // OpenCV's ArUco detector or libapriltag (--detector, and the default where
     // otrack::planar_detector_for says so).
+    if (pipeline.empty() && !parameters.file.empty()) pipeline = otrack::pipeline_named_in(parameters.file);
     if (pipeline.empty()) {
       if (tool.kind == otrack::MarkerKind::spheres) {
         pipeline = no_windows ? "spheres-whole-frame" : "spheres";

@@ -229,6 +229,12 @@ TEST_CASE("a parameter file sets nested and dotted names, and says where a value
   CHECK(file_error("- 1\n- 2\n").find("expected a map") != std::string::npos);
   CHECK(file_error("scale: {factor: 3\n").find("cannot parse YAML") != std::string::npos);
   CHECK(otrack::read_parameter_file(tmp.write("empty.yaml", "")).empty());
+  // A file may name the pipeline to run; it is not a parameter.
+  const auto with_pipeline = tmp.write("named.yaml", "pipeline: spheres-whole-frame\nscale.factor: 4\n");
+  CHECK(otrack::pipeline_named_in(with_pipeline) == "spheres-whole-frame");
+  otrack::apply_parameter_file(p, with_pipeline);
+  CHECK(otrack::current_value(p.parameters()[0]) == "4");
+  CHECK(otrack::pipeline_named_in(tmp.write("unnamed.yaml", "scale.factor: 4\n")).empty());
 }
 
 // ---- pipelines chosen by name (core/pipeline_menu.hpp) ------------------------------------

@@ -35,6 +35,12 @@ printf 'pose:\n  max_rms_px: 0\nwindows.enabled: false\n' > "$work/params.yaml"
   fail "--params and --set run"
 [ "$(tracked "$work/both.csv")" -eq 12 ] || fail "--set should override --params"
 
+# A parameter file may pick the pipeline.
+printf 'pipeline: spheres-whole-frame\npose.max_rms_px: 1\n' > "$work/named.yaml"
+out=$("$track" "${args[@]}" --params "$work/named.yaml") || fail "a file naming its pipeline"
+grep -q 'spheres-whole-frame: 12 frames' <<<"$out" || fail "the file's pipeline was not run: $out"
+printf 'pipeline: no-such\n' > "$work/unknown.yaml"
+
 # Refusals: exit 2, the parameter and what it takes named, no output written.
 refuse() {  # EXPECTED-MESSAGE ARGS...
   local expect=$1
@@ -51,5 +57,6 @@ refuse "unknown parameter 'pose.max_rms'" --set pose.max_rms=1
 refuse "--set pose.max_rms_px: expected stage.param=value" --set pose.max_rms_px
 refuse "refused by its stage: min_depth_mm is not below max_depth_mm" --set pose.min_depth_mm=5000
 printf 'filter:\n  max_gap_s: 0.5\n  gain: 2\n' > "$work/bad.yaml"
+refuse "--pipeline no-such: expected one of spheres, spheres-whole-frame, aruco" --params "$work/unknown.yaml"
 refuse "bad.yaml:3: key 'filter.gain': unknown parameter 'filter.gain'" --params "$work/bad.yaml"
 echo "passed"

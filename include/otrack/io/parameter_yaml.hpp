@@ -6,6 +6,7 @@
 //     max_rms_px: 1.5
 //   filter.max_gap_s: 0.5
 //   branch1.threshold: {v_min: 90}
+//   pipeline: spheres-whole-frame     # optional: which pipeline of a menu to run
 //
 // Every leaf is a scalar. A value a pipeline refuses (unknown name, wrong type, out of
 // range) is a FileError naming the file, the line and the parameter.
@@ -41,6 +42,10 @@ inline void flatten_parameters(const YAML::Node& node, const std::string& prefix
       flatten_parameters(kv.second, key, file, out);
     }
   } else if (node.IsScalar()) {
+    if (prefix == "pipeline") {  // top level: the pipeline's name, not a parameter
+      out.push_back({prefix, node.Scalar(), line});
+      return;
+    }
     if (prefix.find('.') == std::string::npos)
       throw FileError(file, prefix, line, "expected stage.param (a map of a stage's parameters, or a dotted name)");
     out.push_back({prefix, node.Scalar(), line});
@@ -63,11 +68,19 @@ inline std::vector<ParameterSetting> read_parameter_file(const std::filesystem::
   return out;
 }
 
+// The pipeline a parameter file names (`pipeline: name`), or empty. Throws FileError.
+inline std::string pipeline_named_in(const std::filesystem::path& path) {
+  for (const ParameterSetting& s : read_parameter_file(path))
+    if (s.name == "pipeline") return s.value;
+  return {};
+}
+
 // Reads a parameter file and sets each value on `pipeline` (anything with
 // set_parameter(name, value), such as otrack::Pipeline). Throws FileError.
 template <class P>
 void apply_parameter_file(P& pipeline, const std::filesystem::path& path) {
   for (const ParameterSetting& s : read_parameter_file(path)) {
+    if (s.name == "pipeline") continue;  // chosen before the pipeline was made
     try {
       pipeline.set_parameter(s.name, s.value);
     } catch (const ParameterError& e) {
