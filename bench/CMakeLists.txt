@@ -42,3 +42,16 @@ target_link_libraries(bench_box PRIVATE otrack::compiled otrack_warnings benchma
 # directly.
 add_executable(bench_runtime bench_runtime.cpp)
 target_link_libraries(bench_runtime PRIVATE otrack::compiled otrack_warnings benchmark::benchmark)
+
+# The worked example of otrack/bench/pipeline_benchmark.hpp: a user's own combinations.
+add_executable(bench_my_pipeline bench_my_pipeline.cpp)
+target_link_libraries(bench_my_pipeline PRIVATE otrack::compiled otrack_warnings benchmark::benchmark)
+
+# The benchmark helper's worked example, briefly: every row reported, the baseline at 1, each
+# stage named (otrack/bench/pipeline_benchmark.hpp).
+if(OTRACK_BUILD_TESTS)
+  add_test(NAME "bench_my_pipeline: rows, ratios to the baseline and per-stage times in one run"
+           COMMAND bench_my_pipeline --benchmark_min_time=0.02)
+  set_tests_properties("bench_my_pipeline: rows, ratios to the baseline and per-stage times in one run" PROPERTIES
+    PASS_REGULAR_EXPRESSION "sphere_tracker +[0-9.]+ +1\\.000 +[0-9.]+ % +\\(baseline\\).*my counting stage +[0-9.]+ +[0-9.]+ .*per stage.*blobs\\+windows +[0-9.]+.*pose +[0-9.]+")
+endif()

@@ -221,3 +221,4 @@ if(TARGET otrack_igtl)
     message(STATUS "otrack: openigtlink-examples not installed: test_igtl runs without OpenIGTLink's example programs")
   endif()
 endif()
+

@@ -1,7 +1,7 @@
 #pragma once
-// Per-stage latency: Timed<Stage> wraps a stage, forwards what it has (next, process,
-// process_fused, consume, classify, initialize, finalize) and records how long each call
-// took. It is a plain value type like the stage it wraps: no virtual call, and no heap per
+// Per-stage latency: Timed<Stage> wraps a stage, forwards what it has (next, process and
+// process_fused with and without feedback, consume, classify, predict, initialize,
+// finalize, its parameters) and records how long each call took. It is a plain value type like the stage it wraps: no virtual call, and no heap per
 // frame while the calls fit the reserved table (expected_calls).
 //
 //   auto tracker = otrack::make_pipeline(otrack::timed("source", source),
@@ -16,8 +16,10 @@
 #include <chrono>
 #include <cstddef>
 #include <cstdint>
+#include <optional>
 #include <span>
 #include <string>
+#include <string_view>
 #include <tuple>
 #include <type_traits>
 #include <utility>
@@ -25,6 +27,7 @@
 
 #include <otrack/core/concepts.hpp>
 #include <otrack/core/pipeline.hpp>
+#include <otrack/core/prediction.hpp>
 #include <otrack/metrics/statistics.hpp>
 
 namespace otrack {
@@ -62,6 +65,34 @@ class Timed {
   decltype(auto) process_fused(const In& in, Threshold& threshold) {
     const Stopwatch watch(*this);
     return stage_.process_fused(in, threshold);
+  }
+
+  // With feedback (search windows): timed the same way; the predictor it reads is not.
+  template <class In, class P>
+    requires(Predictor<P> && requires(S& s, const In& in, const P& p) { s.process(in, p); })
+  decltype(auto) process(const In& in, const P& predictor) {
+    const Stopwatch watch(*this);
+    return stage_.process(in, predictor);
+  }
+
+  template <class In, class Threshold, class P>
+    requires FusesWithFeedback<S, Threshold, In, P>
+  decltype(auto) process_fused(const In& in, Threshold& threshold, const P& predictor) {
+    const Stopwatch watch(*this);
+    return stage_.process_fused(in, threshold, predictor);
+  }
+
+  // A Predictor stays one (a timed Kalman still feeds the stages before it); not timed.
+  [[nodiscard]] std::optional<PosePrediction> predict(double t) const
+    requires Predictor<S>
+  {
+    return stage_.predict(t);
+  }
+
+  // Parameters by name: the wrapped stage's, under its own name.
+  template <class F>
+  void for_each_part(F&& f) {
+    f(std::string_view{}, stage_);
   }
 
   // A sink (a stage with process() is timed there; the pipeline calls that one).
