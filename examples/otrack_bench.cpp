@@ -2,7 +2,8 @@
 //
 //   otrack-bench                                   # the 'spheres' scene, fused / unfused / mott
 //   otrack-bench --scene occluded --methods fused,mott --out bench-out
-//   otrack-bench --camera cam.yaml --tool tool.yaml --input session.mp4
+//   otrack-bench --camera cam.yaml --tool tool.yaml --input session.mp4 [--truth gt.tum]
+//   otrack-bench --scene aruco                     # a planar tool: aruco (and apriltag)
 //
 // Each method runs over the whole input in turn (one at a time: CPU and memory are the
 // process's). It prints a table — FPS, latency median and p95, CPU %, peak RSS and, where
@@ -18,8 +19,16 @@
 //                      solvePnPRansac | cv::KalmanFilter, virtual modules (bench/mott_baseline.hpp)
 //   fused+overlay      fused, with the overlay drawing every frame (in memory)
 //   fused+overlay-off  fused, with the overlay's taps and a disabled overlay in the pipeline
+//   aruco              planar markers: otrack::aruco_tracker (OpenCV's ArUco detector)
+//   aruco-whole-frame  the same, every frame searched whole (no search windows)
+//   apriltag           planar markers: otrack::apriltag_tracker (libapriltag), where built in
+//
+// The default methods follow from the tool: fused, unfused, mott for spheres; aruco,
+// aruco-whole-frame (and apriltag, for AprilTag families) for planar markers. A recording is scored against
+// --truth (TUM, line i the pose of frame i) as a scene is against its own truth.
 //
 // The core is run_bench(), which the tests call; main() only parses the command line.
+#include <algorithm>
 #include <cstdint>
 #include <cstdio>
 #include <exception>
@@ -36,10 +45,14 @@
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core/utils/logger.hpp>
 
+#include <otrack/aruco.hpp>
 #include <otrack/metrics.hpp>
 #include <otrack/otrack.hpp>
 #include <otrack/synth.hpp>
 #include <otrack/viz.hpp>
+#ifdef OTRACK_HAS_APRILTAG
+#include <otrack/apriltag.hpp>
+#endif
 
 #include "mott_baseline.hpp"
 
@@ -49,7 +62,8 @@ struct Config {
   std::string scene = "spheres";                 // a scene preset, when no --input
   std::string camera, tool, input;               // a recording instead
   double fps = 0.0;                              // of an image sequence (0: the video's, or 30)
-  std::vector<std::string> methods = {"fused", "unfused", "mott"};
+  std::vector<std::string> methods;              // empty: the tool's (default_methods)
+  std::string truth;                             // a recording's ground truth (TUM), optional
   std::uint64_t frames = 0;                      // per method (0: the whole input)
   double seconds = 0.0;                          // per method (0: no limit)
   std::filesystem::path out = "otrack-bench-output";
@@ -58,8 +72,30 @@ struct Config {
   bool quiet = false;                            // no progress at all
 };
 
-inline std::vector<std::string> method_names() {
+inline std::vector<std::string> sphere_method_names() {
   return {"fused", "unfused", "mott", "fused+overlay", "fused+overlay-off"};
+}
+inline std::vector<std::string> planar_method_names() {
+#ifdef OTRACK_HAS_APRILTAG
+  return {"aruco", "aruco-whole-frame", "apriltag"};
+#else
+  return {"aruco", "aruco-whole-frame"};
+#endif
+}
+inline std::vector<std::string> method_names() {
+  std::vector<std::string> all = sphere_method_names();
+  for (std::string& m : planar_method_names()) all.push_back(std::move(m));
+  return all;
+}
+// What is compared when --methods is not given.
+inline std::vector<std::string> default_methods(const otrack::Tool& tool) {
+  if (tool.kind == otrack::MarkerKind::spheres) return {"fused", "unfused", "mott"};
+  std::vector<std::string> planar = {"aruco", "aruco-whole-frame"};
+#ifdef OTRACK_HAS_APRILTAG
+  // libapriltag decodes AprilTag families only.
+  if (otrack::planar_detector_for(tool) == otrack::PlanarDetector::apriltag) planar.push_back("apriltag");
+#endif
+  return planar;
 }
 
 // A sink between threshold and blobs keeps them apart: the mask is written (unfused).
@@ -142,6 +178,10 @@ inline Input load_input(const Config& c) {
     in.tool = otrack::load_tool(c.tool);
     in.label = "recording " + c.input;
     in.total = c.frames;
+    if (!c.truth.empty()) {
+      in.truths = otrack::truths_from_tum(otrack::read_tum(c.truth), in.tool.tip);
+      in.label += ", scored against " + c.truth;
+    }
   } else {
     otrack::SceneConfig scene = otrack::scene_preset(c.scene);
     if (c.frames != 0 && c.frames < scene.frame_count) scene.frame_count = c.frames;
@@ -153,8 +193,7 @@ inline Input load_input(const Config& c) {
                std::to_string(in.camera.height()) + ", " + std::to_string(scene.frame_count) + " frames)";
     in.scene = std::move(scene);
   }
-  if (in.tool.kind != otrack::MarkerKind::spheres)
-    throw std::invalid_argument("the compared methods track sphere tools; '" + in.tool.name + "' has ArUco markers");
+  if (!c.truth.empty() && c.input.empty()) throw std::invalid_argument("--truth scores a recording (--input); a scene has its own");
   return in;
 }
 
@@ -197,6 +236,18 @@ otrack::MethodRun run_method(const std::string& method, const Input& in, MakeSou
         });
     return run;
   }
+  if (method == "aruco" || method == "aruco-whole-frame") {
+    ArucoMethodOptions o;
+    o.extract.search_windows = method == "aruco";
+    return measure_method(method, method == "aruco" ? "ArucoExtract (search windows) | PlanarPose | Kalman"
+                                                    : "ArucoExtract (every frame whole) | PlanarPose | Kalman",
+                          time_each_stage(aruco_tracker(make_source(), camera, tool, o)), truths, options);
+  }
+#ifdef OTRACK_HAS_APRILTAG
+  if (method == "apriltag")
+    return measure_method(method, "AprilTagExtract (libapriltag) | PlanarPose | Kalman",
+                          time_each_stage(apriltag_tracker(make_source(), camera, tool)), truths, options);
+#endif
   throw std::invalid_argument("unknown method '" + method + "'");
 }
 
@@ -205,7 +256,9 @@ otrack::MethodRun run_method(const std::string& method, const Input& in, MakeSou
 inline int run_bench(const Config& config, std::ostream& out, std::ostream& err,
                      otrack::ComparisonReport* report_out = nullptr) {
   try {
-    for (const std::string& m : config.methods) {
+    const Input in = load_input(config);
+    const std::vector<std::string> methods = config.methods.empty() ? default_methods(in.tool) : config.methods;
+    for (const std::string& m : methods) {
       bool known = false;
       for (const std::string& n : method_names()) known = known || n == m;
       if (!known) {
@@ -214,8 +267,16 @@ inline int run_bench(const Config& config, std::ostream& out, std::ostream& err,
         err << "otrack-bench: unknown method '" << m << "'; valid: " << names << '\n';
         return 2;
       }
+      const auto& fitting = in.tool.kind == otrack::MarkerKind::spheres ? sphere_method_names() : planar_method_names();
+      if (std::find(fitting.begin(), fitting.end(), m) == fitting.end()) {
+        std::string names;
+        for (const std::string& n : fitting) names += (names.empty() ? "" : ", ") + n;
+        err << "otrack-bench: method '" << m << "' does not track '" << in.tool.name << "' ("
+            << (in.tool.kind == otrack::MarkerKind::spheres ? "spheres" : "planar markers") << "); its methods: " << names
+            << '\n';
+        return 2;
+      }
     }
-    const Input in = load_input(config);
     otrack::ComparisonReport report;
     report.input = in.label;
     report.frames = in.total;
@@ -223,7 +284,7 @@ inline int run_bench(const Config& config, std::ostream& out, std::ostream& err,
 
     otrack::OverlayFeed feed;
     cv::Mat overlay_image;
-    for (const std::string& method : config.methods) {
+    for (const std::string& method : methods) {
       otrack::Progress progress(out, method, in.total, config.terminal);
       otrack::MeasureOptions options;
       options.limits = {.max_frames = config.frames, .max_seconds = config.seconds};
@@ -283,9 +344,12 @@ int main(int argc, char** argv) {
   app.add_option("--tool", c.tool, "tool file of a recording (YAML)")->check(CLI::ExistingFile);
   app.add_option("--input", c.input, "a recording instead of a scene: video, frames/frame_%05d.png or a folder");
   app.add_option("--fps", c.fps, "frame rate of an image sequence");
-  app.add_option("--methods", c.methods, "methods to compare: fused, unfused, mott, fused+overlay, fused+overlay-off")
-      ->delimiter(',')
-      ->capture_default_str();
+  app.add_option("--methods", c.methods,
+                 "methods to compare: spheres fused, unfused, mott, fused+overlay, fused+overlay-off; planar markers "
+                 "aruco, aruco-whole-frame, apriltag (default: fused,unfused,mott or aruco,aruco-whole-frame,apriltag)")
+      ->delimiter(',');
+  app.add_option("--truth", c.truth, "a recording's ground truth, TUM (line i: frame i), to score it against")
+      ->check(CLI::ExistingFile);
   app.add_option("--frames", c.frames, "frames per method (0: the whole input)");
   app.add_option("--seconds", c.seconds, "seconds per method at most (0: no limit)");
   app.add_option("--out", out, "folder for bench.json and the plots")->capture_default_str();

@@ -26,6 +26,7 @@
 #include <vector>
 
 #include <otrack/core/concepts.hpp>
+#include <otrack/core/parameters.hpp>
 #include <otrack/core/pipeline.hpp>
 #include <otrack/core/prediction.hpp>
 #include <otrack/metrics/statistics.hpp>
@@ -178,6 +179,49 @@ std::vector<StageTiming> stage_timings(Pipeline<Stages...>& pipeline) {
       },
       pipeline.stages());
   return out;
+}
+
+namespace detail {
+
+// A stage's name in the report: "source", its parameter name, its parts' ("blobs+windows"),
+// or its place.
+template <class S>
+std::string stage_label(S& stage, std::size_t index) {
+  if (index == 0) return "source";
+  if constexpr (HasParameters<S>) {
+    return std::string(S::stage_name);
+  } else if constexpr (HasParts<S>) {
+    std::string parts;
+    stage.for_each_part([&](std::string_view, auto& part) {
+      if constexpr (HasParameters<std::remove_cvref_t<decltype(part)>>)
+        parts += (parts.empty() ? "" : "+") + std::string(std::remove_cvref_t<decltype(part)>::stage_name);
+    });
+    if (!parts.empty()) return parts;
+  }
+  return "stage " + std::to_string(index);
+}
+
+template <class... S, std::size_t... I>
+auto time_each_stage(Pipeline<S...>&& pipeline, std::index_sequence<I...>) {
+  return std::apply(
+      [](S&... stages) {
+        const auto wrap = [](std::size_t index, auto& stage) {
+          using T = std::remove_cvref_t<decltype(stage)>;
+          if constexpr (is_timed<T>::value) return std::move(stage);  // timed already
+          else return timed(stage_label(stage, index), std::move(stage));
+        };
+        return make_pipeline(wrap(I, stages)...);
+      },
+      pipeline.stages());
+}
+
+}  // namespace detail
+
+// The same pipeline with each stage wrapped in otrack::Timed (named by its parameter
+// prefix, "source", or "stage N"); fusion and feedback are kept.
+template <class... S>
+auto time_each_stage(Pipeline<S...>&& pipeline) {
+  return detail::time_each_stage(std::move(pipeline), std::index_sequence_for<S...>{});
 }
 
 }  // namespace otrack
