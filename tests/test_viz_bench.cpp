@@ -84,7 +84,7 @@ TEST_CASE("otrack-bench: an unknown method is an error naming the valid ones", "
   CHECK(err.str().find("mott") != std::string::npos);
 }
 
-TEST_CASE("otrack-bench: a planar tool's methods by default, scored; a sphere method refused for it", "[viz][bench]") {
+TEST_CASE("otrack-bench: a planar tool's methods by default, scored, and a sphere method refused for it", "[viz][bench]") {
   const fs::path dir = fs::temp_directory_path() / "otrack_test_viz_bench_planar";
   fs::remove_all(dir);
   otrack_bench::Config c;

@@ -248,8 +248,8 @@ class VideoSource {
   }
 
   std::filesystem::path input_;
-  double fps_;
-  int camera_id_;
+  double fps_ = 30.0;
+  int camera_id_ = 0;
   cv::VideoCapture capture_;
   struct Numbered {
     std::uint64_t number;  // in a numbered pattern; a folder's files: 0, 1, 2 ...
