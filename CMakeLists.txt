@@ -34,7 +34,8 @@ target_link_libraries(otrack INTERFACE Eigen3::Eigen yaml-cpp TBB::tbb
   opencv_aruco)
 
 # otrack::compiled: the same library with its heaviest non-template parts (SE(3) helpers,
-# camera and tool files, the pose stages, the ArUco extractor, the Kalman filter) compiled
+# camera and tool files, the pose stages, the ArUco extractor, the Kalman filter, the
+# synthetic renderer) compiled
 # once into a static library, as {fmt} offers it (core/config.hpp). Link it instead of
 # otrack::otrack for faster builds; the per-frame code is the same. otrack's tests, programs
 # and benchmarks link it; the consumer test and the compile-failure tests use the headers.

@@ -9,7 +9,7 @@ function(otrack_add_example name source)
 endfunction()
 
 otrack_add_example(otrack-evaluate otrack_evaluate.cpp)
-otrack_add_example(otrack-track otrack_track.cpp)
+otrack_add_example(otrack-track otrack_track.cpp opencv_highgui)
 if(TARGET otrack::apriltag)
   target_link_libraries(otrack-track PRIVATE otrack::apriltag)
   target_compile_definitions(otrack-track PRIVATE OTRACK_HAS_APRILTAG)

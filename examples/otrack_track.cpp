@@ -44,6 +44,7 @@
 #include <otrack/aruco.hpp>
 #include <otrack/multiview.hpp>
 #include <otrack/otrack.hpp>
+#include <otrack/viz/tuning_window.hpp>
 #ifdef OTRACK_HAS_APRILTAG
 #include <otrack/apriltag.hpp>
 #endif
@@ -65,6 +66,9 @@ struct Range {
 // What a source said about its input, after the run.
 void report_source(const otrack::VideoSource& source) {
   if (source.ended_early()) std::printf("warning  %s\n", source.last_problem().c_str());
+  if (source.live())
+    std::printf("camera   timestamps from %s\n", source.granted().driver_timestamps ? "the driver (on the steady clock)"
+                                                                                   : "the steady clock at arrival");
 }
 template <std::size_t N>
 void report_source(const otrack::RigSource<otrack::VideoSource, N>& rig) {
@@ -156,9 +160,18 @@ int set_parameters(Tracker& tracker, const Parameters& parameters) {
   return -1;
 }
 
+// The image the current pose is of (the tuning window shows it): the first camera's.
+inline const cv::Mat& frame_image(const otrack::VideoSource& source) { return source.last_image(); }
+template <std::size_t N>
+const cv::Mat& frame_image(const otrack::RigSource<otrack::VideoSource, N>& rig) {
+  return rig.camera(0).last_image();
+}
+
 // What the command line asked to be written or streamed.
 struct Outputs {
   Parameters parameters;
+  std::optional<otrack::CameraModel> tune;  // --tune: the tuning window, for this camera
+  std::string record;                       // --record: a folder for what the source reads
   std::string tum, csv;
   bool rig = false;  // the CSV's rig columns
 #ifdef OTRACK_HAS_IGTL
@@ -171,17 +184,29 @@ template <class Method>
 int track(Method method, const otrack::Tool& tool, const char* name, const Outputs& outputs, std::uint64_t max_frames) {
   // Before any output is opened: a refused parameter overwrites no earlier results.
   if (const int status = set_parameters(method, outputs.parameters); status >= 0) return status;
+  if (!outputs.record.empty()) {
+    if constexpr (requires { std::get<0>(method.stages()).record_to(outputs.record); })
+      std::get<0>(method.stages()).record_to(outputs.record);
+  }
   using otrack_examples::MaybeSink;
   MaybeSink<otrack::TumWriter> tum_sink;
   MaybeSink<otrack::CsvLog> csv_sink;
   if (!outputs.tum.empty()) tum_sink.sink.emplace(outputs.tum);
   if (!outputs.csv.empty())
     csv_sink.sink.emplace(outputs.csv, outputs.rig ? otrack::CsvColumns::rig : otrack::CsvColumns::single_camera);
+  MaybeSink<otrack::TuningWindow> tune_sink;
+  if (outputs.tune) tune_sink.sink.emplace(*outputs.tune);
+  // The window's trackbars post to the tracker, which does not move after this.
+  const auto attach_tuning = [](auto& tracker) {
+    if (auto& window = tracker.template stage<MaybeSink<otrack::TuningWindow>>().sink)
+      window->attach(tracker, [&tracker]() -> const cv::Mat& { return frame_image(std::get<0>(tracker.stages())); });
+  };
 #ifdef OTRACK_HAS_IGTL
   MaybeSink<otrack::IgtlSink> igtl_sink;
   if (outputs.igtl) igtl_sink.sink.emplace(tool.name, *outputs.igtl);
   auto tracker = std::move(method) | std::move(csv_sink) | std::move(tum_sink) | std::move(igtl_sink) |
-                 otrack_examples::RunSummary{};
+                 std::move(tune_sink) | otrack_examples::RunSummary{};
+  attach_tuning(tracker);
   const int status = run(tracker, tool, name, max_frames);
   if (const auto& igtl = tracker.template stage<MaybeSink<otrack::IgtlSink>>().sink) {
     const auto st = igtl->stats();
@@ -193,7 +218,9 @@ int track(Method method, const otrack::Tool& tool, const char* name, const Outpu
   }
   return status;
 #else
-  auto tracker = std::move(method) | std::move(csv_sink) | std::move(tum_sink) | otrack_examples::RunSummary{};
+  auto tracker = std::move(method) | std::move(csv_sink) | std::move(tum_sink) | std::move(tune_sink) |
+                 otrack_examples::RunSummary{};
+  attach_tuning(tracker);
   return run(tracker, tool, name, max_frames);
 #endif
 }
@@ -253,18 +280,43 @@ std::vector<otrack::CameraModel> load_rig(const std::vector<std::string>& paths,
   return cameras;
 }
 
+// Where the frames come from: a recording, or a live camera (and where to record it).
+struct Input {
+  std::string path;    // a recording; empty with no device: no frames (--list-params)
+  std::string device;  // a live camera: index, /dev/videoN or a GStreamer pipeline
+  otrack::CameraRequest request;
+  double fps = 0.0;
+};
+
 // What every one-camera pipeline is made from.
 struct MonoSetup {
   const otrack::CameraModel& camera;
   const otrack::Tool& tool;
   Range range;
-  std::string input;  // empty: no frames (--list-params)
-  double fps = 0.0;
+  Input input;
 
   [[nodiscard]] otrack::VideoSource source() const {
-    otrack::VideoSource s = input.empty() ? otrack::VideoSource{} : otrack::VideoSource(input, fps);
+    otrack::VideoSource s = !input.device.empty() ? otrack::VideoSource::camera(input.device, input.request)
+                            : input.path.empty()  ? otrack::VideoSource{}
+                                                  : otrack::VideoSource(input.path, input.fps);
+    if (s.live()) {
+      const otrack::CameraGrant& g = s.granted();
+      std::printf("camera   %s: requested %s, granted %dx%d @ %.3g fps (%s)\n", input.device.c_str(),
+                  requested(input.request).c_str(), g.width, g.height, g.fps, g.backend.c_str());
+      if (g.width > 0 && (g.width != camera.width() || g.height != camera.height()))
+        throw std::runtime_error("camera '" + input.device + "' gives " + std::to_string(g.width) + "x" +
+                                 std::to_string(g.height) + " frames, the camera file is for " +
+                                 std::to_string(camera.width()) + "x" + std::to_string(camera.height()) +
+                                 ": --request that size, or calibrate at this one");
+    }
     s.expect_size(camera.width(), camera.height());  // a frame of another size would be tracked with the wrong K
     return s;
+  }
+  static std::string requested(const otrack::CameraRequest& r) {
+    if (r.width <= 0 && r.fps <= 0.0) return "the driver's default";
+    std::string out = r.width > 0 ? std::to_string(r.width) + "x" + std::to_string(r.height) : std::string("any size");
+    if (r.fps > 0.0) out += " @ " + std::to_string(static_cast<int>(r.fps)) + " fps";
+    return out;
   }
   template <class Options>
   [[nodiscard]] Options options() const {
@@ -337,6 +389,14 @@ int main(int argc, char** argv) {
   app.add_option("--input", inputs,
                  "video file, image pattern (frames/frame_%05d.png) or folder; a rig: one per --camera, in order "
                  "(required but with --list-params)");
+  std::string device, request_text, record;
+  app.add_option("--device", device,
+                 "a live camera instead of --input: an index (0), a V4L2 device (/dev/video0) or a GStreamer pipeline "
+                 "ending in appsink ('videotestsrc ! videoconvert ! appsink')");
+  app.add_option("--request", request_text, "a live camera: the size and rate to ask for, WxH or WxH@FPS (1280x720@30)");
+  app.add_option("--record", record,
+                 "write every frame read (PNG) and its timestamp into this folder: --input FOLDER/frame_%05d.png "
+                 "replays the session exactly");
   app.add_option("--threads", threads, "a rig: threads for the per-camera work (0: one per core, 1: none in parallel)")
       ->check(CLI::Range(0, 64));
   app.add_option("--fps", fps, "frame rate of an image sequence (default: the video's, or 30)");
@@ -372,6 +432,10 @@ int main(int argc, char** argv) {
                  "device names are <name>ToTracker and <name>TipToTracker, at most 20 characters");
   app.add_flag("--igtl-status", igtl_status,
                "while the tool is lost, send a STATUS message (else nothing, as PLUS's 'send valid transforms only')");
+  bool tune = false;
+  app.add_flag("--tune", tune,
+               "one camera: a tuning window (the frame, the pose, a trackbar for each parameter: a moved one applies "
+               "from the next frame); needs a display");
   Parameters parameters;
   app.add_option("--params", parameters.file, "set the method's parameters from a YAML file (stage.param: value)")
       ->check(CLI::ExistingFile);
@@ -417,9 +481,34 @@ int main(int argc, char** argv) {
   // says once, naming the file.
   cv::utils::logging::setLogLevel(cv::utils::logging::LOG_LEVEL_ERROR);
 
-  if (inputs.empty() && !parameters.list) {
-    std::fprintf(stderr, "otrack-track: --input is required\n");
+  if (inputs.empty() && device.empty() && !parameters.list) {
+    std::fprintf(stderr, "otrack-track: --input (or --device) is required\n");
     return 2;
+  }
+  if (!device.empty() && (!inputs.empty() || camera_paths.size() > 1)) {
+    std::fprintf(stderr, "otrack-track: --device: one live camera, instead of --input (a rig reads recordings)\n");
+    return 2;
+  }
+  if (tune && camera_paths.size() > 1) {
+    std::fprintf(stderr, "otrack-track: --tune: one camera (a rig's parameters: --list-params, --set)\n");
+    return 2;
+  }
+  if (!record.empty() && camera_paths.size() > 1) {
+    std::fprintf(stderr, "otrack-track: --record: one camera's frames (a rig's recordings are recordings already)\n");
+    return 2;
+  }
+  otrack::CameraRequest request;
+  if (!request_text.empty()) {
+    int w = 0, h = 0, f = 0, used = 0, used_fps = 0;
+    const int n = std::sscanf(request_text.c_str(), "%dx%d%n@%d%n", &w, &h, &used, &f, &used_fps);
+    const bool whole = (n == 2 && used == static_cast<int>(request_text.size())) ||
+                       (n == 3 && used_fps == static_cast<int>(request_text.size()) && f > 0);
+    if (!whole || w <= 0 || h <= 0) {
+      std::fprintf(stderr, "otrack-track: --request %s: expected WxH or WxH@FPS, like 1280x720@30\n",
+                   request_text.c_str());
+      return 2;
+    }
+    request = {w, h, static_cast<double>(f)};
   }
   if (!inputs.empty() && camera_paths.size() != inputs.size()) {
     std::fprintf(stderr, "otrack-track: %zu --camera and %zu --input: give one --input per --camera, in the same order\n",
@@ -477,7 +566,11 @@ int main(int argc, char** argv) {
                                           : ("expected one of " + menu.list()).c_str());
       return 2;
     }
-    auto method = menu.make(pipeline, MonoSetup{camera, tool, range, inputs.empty() ? std::string() : inputs[0], fps});
+    // Listing the parameters opens no camera.
+    Input input{inputs.empty() ? std::string() : inputs[0], parameters.list ? std::string() : device, request, fps};
+    if (tune) outputs.tune = camera;
+    outputs.record = record;
+    auto method = menu.make(pipeline, MonoSetup{camera, tool, range, input});
     otrack_examples::install_stop_on_signal();
     return std::visit([&](auto& m) { return track(std::move(m), tool, pipeline.c_str(), outputs, max_frames); }, method);
   } catch (const std::exception& e) {

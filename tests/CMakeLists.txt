@@ -40,7 +40,7 @@ endfunction()
 
 otrack_add_test(test_image)
 otrack_add_test(test_pipeline)
-otrack_add_test(test_parameters)
+otrack_add_test(test_parameters opencv_highgui)
 otrack_add_test(test_branches)
 otrack_add_test(test_camera)
 otrack_add_test(test_allocations)
@@ -130,6 +130,12 @@ if(TARGET otrack-track AND TARGET otrack-make-scene)
   add_test(NAME "otrack-track: parameters by name (--list-params, --set, --params) and their refusals"
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/track_params.sh $<TARGET_FILE:otrack-make-scene>
                    $<TARGET_FILE:otrack-track> ${CMAKE_CURRENT_BINARY_DIR}/track_params)
+  add_test(NAME "otrack-track: a live camera (GStreamer's videotestsrc), recorded and replayed, and its faults"
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/track_live.sh $<TARGET_FILE:otrack-make-scene>
+                   $<TARGET_FILE:otrack-track> ${CMAKE_CURRENT_BINARY_DIR}/track_live)
+  add_test(NAME "otrack-track --tune: the tuning window under Xvfb, with a screenshot"
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/track_tune.sh $<TARGET_FILE:otrack-make-scene>
+                   $<TARGET_FILE:otrack-track> ${CMAKE_CURRENT_BINARY_DIR}/track_tune)
   add_test(NAME "otrack-track: a truncated frame and a full disk"
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/track_faults.sh $<TARGET_FILE:otrack-make-scene>
                    $<TARGET_FILE:otrack-track> ${CMAKE_CURRENT_BINARY_DIR}/track_faults)

@@ -21,6 +21,7 @@
 #include <otrack/io/tool_yaml.hpp>
 #include <otrack/methods/sphere_method.hpp>
 #include <otrack/sources/memory_source.hpp>
+#include <otrack/viz/tuning_window.hpp>
 
 #include "test_support.hpp"
 
@@ -277,4 +278,34 @@ TEST_CASE("a pipeline menu makes the pipeline a name picks, as that type, and na
   CHECK_THROWS_WITH(otrack::pipeline_menu(otrack::named("a", [](const Setup&) { return otrack::make_pipeline(Frames{}); }),
                                           otrack::named("a", [](const Setup&) { return otrack::make_pipeline(Frames{}); })),
                     "otrack::PipelineMenu: two pipelines named 'a'");
+}
+
+// ---- the tuning window (viz/tuning_window.hpp), headless ------------------------------------
+
+TEST_CASE("the tuning window has a trackbar per parameter, and a moved one applies from the next frame") {
+  auto p = otrack::make_pipeline(Frames{.n = 6}, Scale{}) | otrack::TuningWindow{otrack::CameraModel(4, 4, 4, 4, 2, 2)};
+  auto& window = p.stage<otrack::TuningWindow>();
+  window.attach(p, [] () -> const cv::Mat& { static const cv::Mat none; return none; });
+  REQUIRE(window.trackbars() == std::vector<std::string>{"scale.factor", "scale.offset", "scale.enabled"});
+  // An int of a narrow range: one position per value; a double: steps over its range; a bool: 0 or 1.
+  CHECK(window.value_at(0, 0) == "1");
+  CHECK(window.value_at(0, 99) == "100");
+  CHECK(window.value_at(1, 0) == "-1");
+  CHECK(window.value_at(1, 500) == "0");
+  CHECK(window.value_at(2, 1) == "true");
+  std::vector<double> out;
+  p.run([&](double v) {
+    out.push_back(v);
+    if (out.size() == 2) window.move_trackbar(0, 9);  // factor 10, as a user drags it
+  });
+  REQUIRE(out.size() == 6);
+  CHECK(out[1] == 2.0);
+  CHECK(out[2] == 20.0);
+  CHECK(window.message() == "scale.factor = 10");
+  window.move_trackbar(0, 12);  // 13: the stage refuses it when applied
+  p.run([](double) {});
+  CHECK(p.stage<Scale>().changes >= 2);
+  const auto refused = p.refused_parameters();
+  REQUIRE(refused.size() == 1);
+  CHECK(refused[0] == "scale.factor = 13: refused by its stage: 13 is unlucky");
 }

@@ -21,3 +21,4 @@
 #include <otrack/io/tool_yaml.hpp>
 #include <otrack/planar/planar_pose.hpp>
 #include <otrack/pose/sphere_pose.hpp>
+#include <otrack/synth/synthetic_source.hpp>

@@ -13,4 +13,5 @@
 #include <otrack/viz/overlay_draw.hpp>
 #include <otrack/viz/overlay_feed.hpp>
 #include <otrack/viz/progress.hpp>
+#include <otrack/viz/tuning_window.hpp>
 #include <otrack/viz/write_png.hpp>

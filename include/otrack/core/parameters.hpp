@@ -103,6 +103,20 @@ constexpr std::string_view param_type_name() {
   else return "double";
 }
 
+// An integer's declared range, within what its type holds (a value beyond would not convert).
+template <class T>
+constexpr ParamRange range_within_type(ParamRange r) {
+  if constexpr (std::is_integral_v<T> && !std::is_same_v<T, bool>) {
+    // Wider than a double holds exactly (64 bits): 2^53, which every such type holds.
+    constexpr bool wide = std::numeric_limits<T>::digits >= 53;
+    constexpr double hi = wide ? 9007199254740992.0 : static_cast<double>(std::numeric_limits<T>::max());
+    constexpr double lo = std::is_signed_v<T> ? (wide ? -hi : static_cast<double>(std::numeric_limits<T>::lowest())) : 0.0;
+    r.min = std::max(r.min, lo);
+    r.max = std::min(r.max, hi);
+  }
+  return r;
+}
+
 inline std::string join_name(std::string_view prefix, std::string_view name) {
   return prefix.empty() ? std::string(name) : std::string(prefix) + "." + std::string(name);
 }
@@ -127,7 +141,8 @@ void collect_parameters(S& stage, std::string_view prefix, std::vector<std::stri
         [&](const auto&... p) {
           (out.push_back(ParameterRef{
                join_name(stage_prefix, p.name),
-               param_type_name<std::remove_reference_t<decltype(p.field(stage))>>(), p.range, p.description,
+               param_type_name<std::remove_reference_t<decltype(p.field(stage))>>(),
+               range_within_type<std::remove_reference_t<decltype(p.field(stage))>>(p.range), p.description,
                [&stage, f = p.field] { return static_cast<double>(f(stage)); },
                [&stage, f = p.field](double v) {
                  using T = std::remove_reference_t<decltype(f(stage))>;
@@ -140,10 +155,9 @@ void collect_parameters(S& stage, std::string_view prefix, std::vector<std::stri
         S::parameters());
   }
   if constexpr (HasParts<S>) {
-    std::vector<std::string> inner;  // names at the parts' level
     stage.for_each_part([&](std::string_view part_prefix, auto& part) {
-      if (part_prefix.empty()) {
-        collect_parameters(part, prefix, inner, out);
+      if (part_prefix.empty()) {  // the part's names stand at this level: one list of names taken
+        collect_parameters(part, prefix, taken, out);
       } else {
         std::vector<std::string> own;
         collect_parameters(part, join_name(prefix, part_prefix), own, out);
@@ -175,8 +189,11 @@ std::vector<ParameterRef> parameters_of(S& stage, std::string_view prefix = {}) 
 // "[0, 10]", "true or false".
 inline std::string describe_range(const ParameterRef& p) {
   if (p.type == "bool") return "true or false";
-  return "[" + detail::format_parameter(p.type, p.range.min) + ", " + detail::format_parameter(p.type, p.range.max) +
-         "]";
+  // Appended piece by piece: GCC 12 at -O3 sees a false -Wrestrict in "[" + std::string.
+  std::string out("[");
+  out.append(detail::format_parameter(p.type, p.range.min)).append(", ");
+  out.append(detail::format_parameter(p.type, p.range.max)).append("]");
+  return out;
 }
 
 inline std::string current_value(const ParameterRef& p) { return detail::format_parameter(p.type, p.get()); }

@@ -207,8 +207,12 @@ auto time_each_stage(Pipeline<S...>&& pipeline, std::index_sequence<I...>) {
       [](S&... stages) {
         const auto wrap = [](std::size_t index, auto& stage) {
           using T = std::remove_cvref_t<decltype(stage)>;
-          if constexpr (is_timed<T>::value) return std::move(stage);  // timed already
-          else return timed(stage_label(stage, index), std::move(stage));
+          if constexpr (is_timed<T>::value) {
+            return std::move(stage);  // timed already
+          } else {
+            std::string label = stage_label(stage, index);  // before the stage is moved from
+            return timed(std::move(label), std::move(stage));
+          }
         };
         return make_pipeline(wrap(I, stages)...);
       },

@@ -1,5 +1,8 @@
 #pragma once
-// Frames from a recording: a video file, a printf pattern of images, or a folder of images.
+// Frames through OpenCV: a recording (a video file, a printf pattern of images, a folder of
+// images) or a live camera (VideoSource::camera: a device index, a V4L2 device or a
+// GStreamer pipeline), optionally recorded as it is read (record_to) so that the session
+// can be replayed exactly.
 //
 // A frame that cannot be read is not the end of the recording: it is handed out as a bad
 // frame (Stamp::bad_frame, an empty image) in its place in time, so that every stage passes
@@ -14,10 +17,12 @@
 #include <algorithm>
 #include <cerrno>
 #include <charconv>
+#include <chrono>
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
 #include <map>
 #include <optional>
 #include <stdexcept>
@@ -27,10 +32,26 @@
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/videoio.hpp>
+#include <opencv2/videoio/registry.hpp>
 
 #include <otrack/core/concepts.hpp>
 
 namespace otrack {
+
+// What a live camera is asked for; 0: the driver's choice.
+struct CameraRequest {
+  int width = 0, height = 0;
+  double fps = 0.0;
+};
+
+// What it gave: the size and rate it reports after opening, its OpenCV backend, and
+// whether its frames carry the driver's timestamps (known after the first frames).
+struct CameraGrant {
+  int width = 0, height = 0;
+  double fps = 0.0;
+  std::string backend;
+  bool driver_timestamps = false;
+};
 
 class VideoSource {
  public:
@@ -60,6 +81,7 @@ class VideoSource {
     if (input_.filename().string().find('%') != std::string::npos) {
       expand_pattern();
       if (fps_ <= 0.0) fps_ = 30.0;
+      read_recorded_times(input_.has_parent_path() ? input_.parent_path() : std::filesystem::path("."));
       return;
     }
     if (!fs::exists(input_)) throw std::runtime_error("otrack::VideoSource: '" + input_.string() + "' does not exist");
@@ -73,6 +95,63 @@ class VideoSource {
     announced_ = count > 0.0 ? static_cast<std::uint64_t>(count) : 0;
   }
 
+  // A live camera through cv::VideoCapture: `device` is an index ("0"), a V4L2 device
+  // ("/dev/video0") or a GStreamer pipeline ending in appsink ("videotestsrc ! videoconvert !
+  // appsink"). `request` is asked for, granted() says what was given. Timestamps are seconds
+  // on the steady clock since the camera was opened, taken from the driver's own stamps where
+  // it gives them (shifted once onto that clock), else when a frame arrives. Unlike a
+  // recording, a camera that stops delivering has failed: next() throws, naming it (a
+  // pipeline's run then ends as source_failed, with what was tracked kept). Throws
+  // std::runtime_error naming the device when it cannot be opened.
+  static VideoSource camera(const std::string& device, CameraRequest request = {}, int camera_id = 0) {
+    VideoSource s;
+    s.input_ = device;
+    s.camera_id_ = camera_id;
+    s.live_ = true;
+    const bool index = !device.empty() && device.find_first_not_of("0123456789") == std::string::npos;
+    const bool gstreamer = device.find('!') != std::string::npos;
+    bool opened = false;
+    if (index) opened = s.capture_.open(std::stoi(device), cv::CAP_ANY);
+    else if (gstreamer) opened = s.capture_.open(device, cv::CAP_GSTREAMER);
+    else opened = std::filesystem::exists(device) && s.capture_.open(device, cv::CAP_V4L2);
+    if (!opened || !s.capture_.isOpened())
+      throw std::runtime_error("otrack::VideoSource: cannot open camera '" + device + "' (" +
+                               (index || !gstreamer ? (std::filesystem::exists(device) || index
+                                                           ? "no such camera, or it is busy"
+                                                           : "no such device")
+                                                    : "GStreamer could not build or start the pipeline; it must end in appsink") +
+                               ")");
+    if (request.width > 0) s.capture_.set(cv::CAP_PROP_FRAME_WIDTH, request.width);
+    if (request.height > 0) s.capture_.set(cv::CAP_PROP_FRAME_HEIGHT, request.height);
+    if (request.fps > 0.0) s.capture_.set(cv::CAP_PROP_FPS, request.fps);
+    s.grant_.width = static_cast<int>(s.capture_.get(cv::CAP_PROP_FRAME_WIDTH));
+    s.grant_.height = static_cast<int>(s.capture_.get(cv::CAP_PROP_FRAME_HEIGHT));
+    s.grant_.fps = s.capture_.get(cv::CAP_PROP_FPS);
+    s.grant_.backend = s.capture_.getBackendName();
+    s.fps_ = s.grant_.fps > 0.0 ? s.grant_.fps : 30.0;
+    s.opened_at_ = std::chrono::steady_clock::now();
+    return s;
+  }
+
+  // Writes every frame handed out into `dir` (frame_00000.png, ...: PNG, lossless) with its
+  // timestamp (timestamps.csv), so that VideoSource{dir / "frame_%05d.png"} replays the
+  // session exactly: the same pixels at the same times, a bad frame as a missing number.
+  // Throws std::runtime_error when the folder cannot be written.
+  VideoSource& record_to(const std::filesystem::path& dir) {
+    std::error_code ec;
+    std::filesystem::create_directories(dir, ec);
+    record_dir_ = dir;
+    record_times_.open(dir / "timestamps.csv", std::ios::trunc);
+    if (!record_times_) throw std::runtime_error("otrack::VideoSource: cannot write a recording into '" + dir.string() + "'");
+    record_times_ << "frame,timestamp\n";
+    return *this;
+  }
+
+  // The image of the last frame handed out (empty for a bad one), valid until the next.
+  [[nodiscard]] const cv::Mat& last_image() const { return image_; }
+  [[nodiscard]] bool live() const { return live_; }
+  [[nodiscard]] const CameraGrant& granted() const { return grant_; }
+
   // Frames of another size are bad frames (e.g. the camera file's image size). Without
   // this, the first good frame sets the size.
   VideoSource& expect_size(int width, int height) {
@@ -82,6 +161,30 @@ class VideoSource {
   }
 
   std::optional<BgrFrame> next() {
+    auto frame = read_next();
+    if (frame && record_times_.is_open()) record(*frame);
+    return frame;
+  }
+
+  [[nodiscard]] double fps() const { return fps_; }
+  // Frames handed out as bad, and what was wrong with the last one.
+  [[nodiscard]] std::uint64_t bad_frames() const { return bad_frames_; }
+  [[nodiscard]] const std::string& last_problem() const { return last_problem_; }
+  // A video that stopped before the frame count in its header.
+  [[nodiscard]] bool ended_early() const { return ended_early_; }
+
+ private:
+  std::optional<BgrFrame> read_next() {
+    if (live_) {
+      if (!capture_.read(image_))
+        throw std::runtime_error("otrack::VideoSource: camera '" + input_.string() + "' stopped delivering frames after " +
+                                 std::to_string(sequence_) + " (unplugged, or its stream ended)");
+      if (const std::string problem = check_image(); !problem.empty()) {
+        report(input_.string() + " frame " + std::to_string(sequence_), problem);
+        return stamped(true);
+      }
+      return stamped(false);
+    }
     if (video()) {
       if (!capture_.read(image_)) {
         // More than 1 % short: not the rounding of a container that only estimates its count.
@@ -95,13 +198,23 @@ class VideoSource {
         return std::nullopt;
       }
     } else {
-      if (index_ >= files_.size()) return std::nullopt;
+      if (index_ >= files_.size()) {
+        // A recording whose last frames were bad: timestamps.csv has their rows, no file.
+        if (recorded_end_ && expected_ <= *recorded_end_) {
+          number_ = expected_;
+          report(input_.string() + " number " + std::to_string(expected_++), "missing from the recorded sequence");
+          return stamped(true);
+        }
+        return std::nullopt;
+      }
       if (count_gaps_ && files_[index_].number > expected_) {  // a number missing: a bad frame in its place
+        number_ = expected_;
         report(input_.string() + " number " + std::to_string(expected_++), "missing from the numbered sequence");
         return stamped(true);
       }
       const Numbered& file = files_[index_++];
       expected_ = file.number + 1;
+      number_ = file.number;
       if (const std::string problem = load(file.path); !problem.empty()) {
         report(file.path.string(), problem);
         return stamped(true);
@@ -115,24 +228,80 @@ class VideoSource {
     return stamped(false);
   }
 
-  [[nodiscard]] double fps() const { return fps_; }
-  // Frames handed out as bad, and what was wrong with the last one.
-  [[nodiscard]] std::uint64_t bad_frames() const { return bad_frames_; }
-  [[nodiscard]] const std::string& last_problem() const { return last_problem_; }
-  // A video that stopped before the frame count in its header.
-  [[nodiscard]] bool ended_early() const { return ended_early_; }
-
- private:
   [[nodiscard]] bool video() const { return capture_.isOpened(); }
 
   BgrFrame stamped(bool bad) {
     if (bad) image_.release();
     BgrFrame frame{ImageView<Bgr8>::from(image_), {}};
-    frame.stamp.timestamp = static_cast<double>(sequence_) / fps_;
+    frame.stamp.timestamp = live_ ? live_time() : recorded_time();
     frame.stamp.sequence = sequence_++;
     frame.stamp.camera_id = camera_id_;
     frame.stamp.bad_frame = bad;
     return frame;
+  }
+
+  // A recording's time: the one timestamps.csv gives the frame's number, else its place / fps.
+  double recorded_time() const {
+    if (const auto it = recorded_times_.find(number_); it != recorded_times_.end()) return it->second;
+    return static_cast<double>(sequence_) / fps_;
+  }
+
+  // A camera's time (see camera()): the driver's stamp while it gives increasing ones.
+  double live_time() {
+    const double now = std::chrono::duration<double>(std::chrono::steady_clock::now() - opened_at_).count();
+    const double driver_s = 1e-3 * capture_.get(cv::CAP_PROP_POS_MSEC);
+    if (sequence_ == 0 && driver_s >= 0.0) {
+      driver_offset_ = now - driver_s;
+      grant_.driver_timestamps = true;
+    } else if (grant_.driver_timestamps && !(driver_s > last_driver_s_)) {
+      grant_.driver_timestamps = false;  // not increasing: not a clock to keep
+    }
+    last_driver_s_ = driver_s;
+    // Never backwards (a driver that stops stamping hands over to the arrival time).
+    last_live_s_ = std::max(last_live_s_, grant_.driver_timestamps ? driver_s + driver_offset_ : now);
+    return last_live_s_;
+  }
+
+  void record(const BgrFrame& frame) {
+    if (!frame.stamp.bad_frame) {  // a bad frame stays a gap: replayed as a missing number
+      char name[32];
+      std::snprintf(name, sizeof name, "frame_%05llu.png", static_cast<unsigned long long>(frame.stamp.sequence));
+      if (!cv::imwrite((record_dir_ / name).string(), frame.image.mat(), {cv::IMWRITE_PNG_COMPRESSION, 1}))
+        throw std::runtime_error("otrack::VideoSource: cannot write " + (record_dir_ / name).string());
+    }
+    char t[40];
+    const auto r = std::to_chars(t, t + sizeof t, frame.stamp.timestamp);  // shortest exact text
+    record_times_ << frame.stamp.sequence << ',' << std::string_view(t, static_cast<std::size_t>(r.ptr - t)) << '\n';
+    if (!record_times_) throw std::runtime_error("otrack::VideoSource: cannot write " + (record_dir_ / "timestamps.csv").string());
+  }
+
+  // timestamps.csv beside a numbered pattern (a recording made by record_to): number -> time.
+  void read_recorded_times(const std::filesystem::path& dir) {
+    std::ifstream in(dir / "timestamps.csv");
+    if (!in) return;
+    std::string line;
+    int line_no = 0;
+    while (std::getline(in, line)) {
+      ++line_no;
+      if (line_no == 1 && line.rfind("frame", 0) == 0) continue;
+      const auto comma = line.find(',');
+      std::uint64_t n = 0;
+      double t = 0.0;
+      const char* end = line.data() + line.size();
+      if (comma == std::string::npos ||
+          std::from_chars(line.data(), line.data() + comma, n).ptr != line.data() + comma ||
+          std::from_chars(line.data() + comma + 1, end, t).ptr != end)
+        throw std::runtime_error("otrack::VideoSource: " + (dir / "timestamps.csv").string() + ":" +
+                                 std::to_string(line_no) + ": expected frame,timestamp");
+      recorded_times_[n] = t;
+    }
+    // The recording's first and last frames are its rows', whether their images exist or not
+    // (a bad frame left none): those missing are bad frames in their places.
+    if (!recorded_times_.empty() && !files_.empty()) {
+      expected_ = std::min(expected_, recorded_times_.begin()->first);
+      recorded_end_ = recorded_times_.rbegin()->first;
+      count_gaps_ = true;
+    }
   }
 
   // Reads and decodes one image file into image_ (its bytes into a buffer kept from frame
@@ -267,6 +436,17 @@ class VideoSource {
   std::uint64_t bad_frames_ = 0, messages_ = 0;
   bool ended_early_ = false;
   std::string last_problem_;
+  std::uint64_t number_ = 0;                         // a pattern's number of the frame being read
+  std::map<std::uint64_t, double> recorded_times_;  // a replayed pattern's timestamps.csv
+  std::optional<std::uint64_t> recorded_end_;        // its last row's number
+  // A live camera:
+  bool live_ = false;
+  CameraGrant grant_;
+  std::chrono::steady_clock::time_point opened_at_{};
+  double driver_offset_ = 0.0, last_driver_s_ = -1.0, last_live_s_ = 0.0;
+  // Recording what is read:
+  std::filesystem::path record_dir_;
+  std::ofstream record_times_;
 };
 static_assert(Source<VideoSource>);
 static_assert(!std::is_polymorphic_v<VideoSource>);
