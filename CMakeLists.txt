@@ -105,6 +105,8 @@ if(OTRACK_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
 endif()
-if(OTRACK_BUILD_BENCH)
+# The benchmark programs; without them (scripts/test), still the benchmark helper's example,
+# which a test runs.
+if(OTRACK_BUILD_BENCH OR OTRACK_BUILD_TESTS)
   add_subdirectory(bench)
 endif()
