@@ -34,6 +34,7 @@
 #include <stdexcept>
 #include <string>
 #include <string_view>
+#include <tuple>
 #include <type_traits>
 #include <vector>
 
@@ -51,6 +52,7 @@
 #include <otrack/core/camera.hpp>
 #include <otrack/core/concepts.hpp>
 #include <otrack/core/frame.hpp>
+#include <otrack/core/parameters.hpp>
 #include <otrack/core/prediction.hpp>
 #include <otrack/core/tool.hpp>
 
@@ -111,6 +113,32 @@ class AprilTagExtract {
   }
 
   [[nodiscard]] const AprilTagExtractOptions& options() const { return options_; }
+
+  // Parameters by name (core/parameters.hpp): markers.search_windows, ...
+  static constexpr std::string_view stage_name = "markers";
+  static constexpr auto parameters() {
+    using A = AprilTagExtract;
+    return std::tuple{
+        param<A>("search_windows", [](A& a) -> bool& { return a.options_.search_windows; }, {0, 1},
+                 "while tracked, search a window around the predicted markers (false: every frame whole)"),
+        param<A>("min_marker_share", [](A& a) -> double& { return a.options_.min_marker_share; }, {0.001, 1.0},
+                 "smallest marker expected, share of the frame's larger side (sets the full frame's shrink)"),
+        param<A>("marker_px", [](A& a) -> double& { return a.options_.marker_px; }, {4.0, 1000.0},
+                 "a side that small a marker still has in the shrunk frame (px)"),
+        param<A>("quad_sigma", [](A& a) -> float& { return a.options_.quad_sigma; }, {0.0, 10.0},
+                 "Gaussian blur before the quad search (noisy images; 0: none)"),
+        param<A>("decode_sharpening", [](A& a) -> double& { return a.options_.decode_sharpening; }, {0.0, 10.0},
+                 "libapriltag's sharpening of the decoded bits"),
+        param<A>("min_decision_margin", [](A& a) -> float& { return a.options_.min_decision_margin; }, {0.0, 255.0},
+                 "weakest decoding kept"),
+        param<A>("edge_refinement", [](A& a) -> bool& { return a.options_.edge_refinement; }, {0, 1},
+                 "fit the corners to the markers' edges after libapriltag")};
+  }
+  // The detector's copies of what changed.
+  void parameters_changed() {
+    detector_->quad_sigma = options_.quad_sigma;
+    detector_->decode_sharpening = options_.decode_sharpening;
+  }
   [[nodiscard]] std::size_t window_frames() const { return window_frames_; }
   [[nodiscard]] std::size_t full_frames() const { return full_frames_; }
   [[nodiscard]] const cv::Rect& last_window() const { return window_.rect(); }
