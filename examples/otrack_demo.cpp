@@ -107,7 +107,7 @@ void speed(int repeats) {
               camera.height(), ours.size());
   std::printf("  otrack fused pipeline     %.3f ms\n", a);
   std::printf("  MOTT-style OpenCV modules %.3f ms\n", b);
-  std::printf("  otrack is %.1fx faster (for the full figures: build/bench/bench_spheres)\n", b / a);
+  std::printf("  otrack is %.1fx faster (for the full figures: scripts/build, then build/bench/bench_spheres)\n", b / a);
 }
 
 }  // namespace
