@@ -11,12 +11,12 @@
 
 #include <cstdint>
 #include <cstdio>
-#include <ctime>
 #include <variant>
 #include <vector>
 
 #include <opencv2/core/utility.hpp>
 
+#include <otrack/bench/pipeline_benchmark.hpp>
 #include <otrack/core/pipeline_menu.hpp>
 
 #include "sphere_frames.hpp"
@@ -45,13 +45,6 @@ const auto& menu() {
   return m;
 }
 
-// CPU time of this thread (the pipeline runs in it: cv::setNumThreads(1)).
-double thread_cpu_s() {
-  timespec ts{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
-}
-
 // Per frame, each side of an A/B row, summed over its iterations.
 struct AB {
   double a_s = 0.0, b_s = 0.0;
@@ -62,10 +55,10 @@ AB named_ab, posted_ab;
 
 template <class Tracker>
 double timed_run(benchmark::State& state, Tracker& tracker, std::uint64_t& tracked) {
-  const double t0 = thread_cpu_s();
+  const double t0 = otrack::thread_cpu_seconds();
   const auto report = tracker.run([&](const otrack::ToolPose& p) { tracked += p.tracked() ? 1 : 0; },
                                   {.max_frames = kFramesPerRun});
-  const double t = thread_cpu_s() - t0;
+  const double t = otrack::thread_cpu_seconds() - t0;
   if (report.frames != kFramesPerRun) state.SkipWithError("a run took fewer frames than asked");
   return t;
 }

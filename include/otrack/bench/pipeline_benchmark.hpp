@@ -70,13 +70,14 @@ struct PipelineBenchOptions {
   bool baseline = false;  // the row the others' ratios are taken against (the first such row)
 };
 
-namespace detail {
-
+// CPU time of the calling thread, seconds (what a row spends, whatever else the host runs).
 inline double thread_cpu_seconds() {
   timespec ts{};
   clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
   return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
 }
+
+namespace detail {
 
 struct BenchRowRun {
   std::int64_t iterations = 0;
@@ -112,7 +113,7 @@ benchmark::internal::Benchmark* benchmark_pipeline(std::string name, const Bench
            using Output = typename decltype(pipeline)::output_type;
            std::uint64_t tracked = 0, frames_run = 0;
            auto& source = pipeline.template stage<0>();
-           const double t0 = detail::thread_cpu_seconds();
+           const double t0 = thread_cpu_seconds();
            for (auto _ : state) {
              auto frame = source.next();
              pipeline.process(*frame, [&](const Output& out) {
@@ -121,7 +122,7 @@ benchmark::internal::Benchmark* benchmark_pipeline(std::string name, const Bench
              });
              ++frames_run;
            }
-           const double cpu_s = detail::thread_cpu_seconds() - t0;
+           const double cpu_s = thread_cpu_seconds() - t0;
            detail::BenchRowRun run;
            run.iterations = state.iterations();
            run.cpu_ms_per_frame = frames_run > 0 ? 1e3 * cpu_s / static_cast<double>(frames_run) : 0.0;
