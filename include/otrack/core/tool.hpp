@@ -71,6 +71,9 @@ struct Tool {
   SphereMarkers spheres;             // when kind == spheres
   std::vector<ArucoMarker> aruco;    // when kind == aruco (one or more markers)
   Eigen::Vector3d tip = Eigen::Vector3d::Zero();  // tool frame, mm
+  // Where an inertial sensor sits on the tool (filter/imu_filter.hpp): its axes and origin
+  // in the tool frame. Identity: at the tool origin, axes aligned (the file's default).
+  Eigen::Isometry3d T_tool_imu = Eigen::Isometry3d::Identity();
 };
 
 }  // namespace otrack

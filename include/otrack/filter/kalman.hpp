@@ -35,6 +35,10 @@ struct KalmanOptions {
   double translation_accel_sigma = 500.0;  // mm/s^2, white-noise acceleration (a hand-held tool)
   double rotation_accel_sigma = 5.0;       // rad/s^2
   double max_gap_s = 0.25;                 // a longer gap between poses restarts the filter
+  // false: the filter still follows the tool (its prediction places the search windows) but
+  // passes each measured pose on unchanged, for a later filter that wants them raw (an IMU
+  // filter, filter/imu_fusion.hpp: smoothed poses are not independent measurements).
+  bool smooth = true;
 };
 
 class Kalman {
@@ -59,7 +63,9 @@ class Kalman {
         param<K>("rotation_accel_sigma", [](K& k) -> double& { return k.options_.rotation_accel_sigma; },
                  {1e-6, 1e5}, "white-noise angular acceleration of the tool (rad/s^2)"),
         param<K>("max_gap_s", [](K& k) -> double& { return k.options_.max_gap_s; }, {0.0, 60.0},
-                 "a longer gap between poses restarts the filter (s)")};
+                 "a longer gap between poses restarts the filter (s)"),
+        param<K>("smooth", [](K& k) -> bool& { return k.options_.smooth; }, {0, 1},
+                 "false: pass measured poses on unchanged (the filter still predicts the search windows)")};
   }
   void reset() { initialized_ = false; }
 

@@ -122,10 +122,12 @@ inline SceneConfig spheres_scene() {
 }  // namespace detail
 
 inline std::vector<std::string_view> scene_preset_names() {
-  return {"spheres", "aruco", "occluded", "multi_camera", "jhu_rig", "jhu_colors"};
+  return {"spheres", "aruco", "occluded", "multi_camera", "jhu_rig", "jhu_colors", "imu"};
 }
 
-// A named scene: "spheres", "aruco", "occluded", "multi_camera", "jhu_rig" or "jhu_colors".
+// A named scene: "spheres", "aruco", "occluded", "multi_camera", "jhu_rig", "jhu_colors" or
+// "imu" (the sphere pointer moving fast, up to about 0.5 m/s, before a 720p camera, with a
+// 200 Hz IMU on it).
 inline SceneConfig scene_preset(std::string_view name) {
   if (name == "spheres") return detail::spheres_scene();
   if (name == "aruco") {
@@ -186,6 +188,16 @@ inline SceneConfig scene_preset(std::string_view name) {
     // The JHU rig and hands with the JHU kind of tool: a square of four colours.
     SceneConfig s = scene_preset("jhu_rig");
     s.tools = {color_square_tool()};
+    return s;
+  }
+  if (name == "imu") {
+    SceneConfig s = detail::spheres_scene();
+    s.rig = {detail::preset_camera_720p()};
+    s.frame_count = 150;
+    s.still.clear();  // a stop from full speed in no time would be an infinite acceleration
+    s.distractors = {2, 1, 1, true};
+    s.motion.time_scale = 3.5;
+    s.imu.rate_hz = 200.0;
     return s;
   }
   std::string names;

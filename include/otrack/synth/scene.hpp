@@ -95,6 +95,21 @@ struct Distractors {
   bool avoid_tool_path = true;  // keep them off the image area the markers sweep
 };
 
+// A simulated inertial sensor on tool 0 (synth/imu_simulation.hpp): gyro and accelerometer
+// with white noise and a slowly walking bias, in the IMU's axes (the tool's T_tool_imu).
+// The default noise is a good consumer MEMS part's (BMI088 class).
+struct SceneImu {
+  double rate_hz = 0.0;                   // 0: no IMU; 100 to 1000 Hz
+  double gyro_noise_density = 2.0e-4;     // rad/s/sqrt(Hz)
+  double accel_noise_density = 2.0e-3;    // m/s^2/sqrt(Hz)
+  double gyro_bias_walk = 2.0e-5;         // rad/s^2/sqrt(Hz)
+  double accel_bias_walk = 2.0e-4;        // m/s^3/sqrt(Hz)
+  Eigen::Vector3d gyro_bias{0.004, -0.003, 0.005};  // rad/s at the start
+  Eigen::Vector3d accel_bias{0.06, -0.04, 0.08};    // m/s^2 at the start
+  // Gravity in the rig frame, m/s^2: a camera pitched 30 deg down (image y is down).
+  Eigen::Vector3d gravity_rig{0.0, 9.80665 * 0.8660254037844386, 9.80665 * 0.5};
+};
+
 struct SceneConfig {
   std::vector<CameraModel> rig;  // rig[c].T_camera_rig(): identity for a single camera
   std::vector<Tool> tools;       // at most 4, at most 32 markers each
@@ -112,6 +127,7 @@ struct SceneConfig {
   Background background;
   Distractors distractors;
   double aruco_quiet_zone = 1.0;  // white rim around an ArUco marker, in marker cells
+  SceneImu imu;                   // on tool 0; off unless imu.rate_hz > 0
 
   [[nodiscard]] double timestamp(std::uint64_t frame) const { return static_cast<double>(frame) / fps; }
   // Tool k's motion in the rig frame.
@@ -498,6 +514,8 @@ inline void SceneConfig::validate() const {
     if (rig[c].width() < 2 || rig[c].height() < 2) fail("camera " + std::to_string(c) + " has no image size");
   if (tools.size() > detail::kMaxSceneTools) fail("at most 4 tools, got " + std::to_string(tools.size()));
   if (!(fps > 0.0)) fail("fps must be positive");
+  if (imu.rate_hz != 0.0 && !(imu.rate_hz >= 10.0 && imu.rate_hz <= 10000.0))
+    fail("imu.rate_hz must be 0 (no IMU) or 10..10000, got " + std::to_string(imu.rate_hz));
   if (motion_blur.enabled && (motion_blur.samples < 1 || motion_blur.samples > 8))
     fail("motion_blur.samples must be 1..8");
   std::size_t planes = occluders.size();

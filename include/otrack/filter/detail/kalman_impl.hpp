@@ -28,6 +28,7 @@ OTRACK_INLINE ToolPose Kalman::process(const ToolPose& in) {
   update(in);
   last_time_ = in.stamp.timestamp;
   ++updates_;
+  if (!options_.smooth) return in;
 
   ToolPose out = in;
   out.T_camera_tool.linear() = R_;

@@ -330,7 +330,7 @@ inline std::string read_kind(const Reader& r, const YAML::Node& m, const std::st
 inline Tool read_tool(const Reader& r, const YAML::Node& root) {
   if (!root.IsDefined() || root.IsNull()) throw FileError(r.file(), "the tool file is empty");
   r.expect_map(root, "");
-  r.only_keys(root, "", {"name", "markers", "tip"});
+  r.only_keys(root, "", {"name", "markers", "tip", "T_tool_imu"});
   Tool tool;
   // No name: the file's stem ("pointer.yaml" -> "pointer").
   if (const YAML::Node name = r.optional(root, "", "name", "(the tool is then named after its file)");
@@ -370,6 +370,10 @@ inline Tool read_tool(const Reader& r, const YAML::Node& root) {
   // No tip: the tool origin (a reference body has no tip to speak of).
   if (const YAML::Node tip = r.optional(root, "", "tip", "for a tip at the tool origin"); tip.IsDefined())
     tool.tip = r.vec3(tip, "tip");
+  // No IMU pose: an inertial sensor, if any, sits at the tool origin with the tool's axes.
+  if (const YAML::Node imu = r.optional(root, "", "T_tool_imu", "(an IMU then sits at the tool origin, axes aligned)");
+      imu.IsDefined())
+    tool.T_tool_imu = read_pose(r, imu, "T_tool_imu");
   return tool;
 }
 
@@ -455,6 +459,12 @@ OTRACK_INLINE std::string format_tool(const Tool& tool) {
   }
   out << YAML::Key << "tip" << YAML::Value;
   vec(tool.tip);
+  if (!tool.T_tool_imu.isApprox(Eigen::Isometry3d::Identity(), 0.0)) {
+    const Eigen::Quaterniond q(tool.T_tool_imu.linear());
+    const Eigen::Vector3d t = tool.T_tool_imu.translation();
+    out << YAML::Key << "T_tool_imu" << YAML::Value << YAML::Flow << YAML::BeginSeq << t.x() << t.y() << t.z() << q.x()
+        << q.y() << q.z() << q.w() << YAML::EndSeq;
+  }
   out << YAML::EndMap;
   return std::string(out.c_str()) + "\n";
 }

@@ -1,0 +1,322 @@
+#pragma once
+// Camera poses and an inertial sensor fused: an error-state Kalman filter that predicts the
+// tool's pose at every IMU sample and corrects it at every camera pose, so that poses come
+// out at the IMU's rate (100-1000 Hz) while the camera gives 30.
+//
+// State, in the camera frame (the camera is the world: it does not move): the IMU's
+// position p and velocity v, its orientation R = R_camera_imu, the gyro and accelerometer
+// biases, and gravity g as a full vector (its direction follows from how the camera is
+// mounted, which nobody tells us; its length is known and starts it). The error of R is a
+// small rotation on the left, in camera axes, as everywhere in otrack (core/se3.hpp).
+//
+//   gyro  w_m = w + b_g + noise          accel a_m = R^T (a - g) + b_a + noise
+//   R' = R Exp((w_m - b_g) dt)           v' = v + (R (a_m - b_a) + g) dt
+//
+// Between two samples the readings change linearly (trapezoidal integration); past the last
+// one (a camera pose between samples) the last reading holds. A camera pose that arrives late
+// (a frame's processing takes longer than an IMU period, as it does when both run live on
+// their own threads, core/component.hpp) is applied at its own time: the filter goes back
+// to the state it had then and replays the samples since, for up to history_s.
+//
+// Honest output: before the first camera pose, and once the camera has been silent for
+// longer than max_coast_s, a pose is lost (with the camera's last reason), not dead
+// reckoned into the blue. The biases and gravity survive a loss: they belong to the sensor.
+
+#include <algorithm>
+#include <cmath>
+#include <deque>
+
+#include <Eigen/Cholesky>
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <Eigen/LU>
+
+#include <otrack/core/parameters.hpp>
+#include <otrack/core/pose.hpp>
+#include <otrack/core/se3.hpp>
+#include <otrack/sources/imu_csv.hpp>
+
+namespace otrack {
+
+struct ImuFilterOptions {
+  double gyro_noise_density = 2.0e-4;   // rad/s/sqrt(Hz): the data sheet's rate noise density
+  double accel_noise_density = 2.0e-3;  // m/s^2/sqrt(Hz)
+  double gyro_bias_walk = 2.0e-5;       // rad/s^2/sqrt(Hz)
+  double accel_bias_walk = 2.0e-4;      // m/s^3/sqrt(Hz)
+  double gyro_bias_sigma = 0.02;        // rad/s: how far the gyro bias may be from zero at start
+  double accel_bias_sigma = 0.2;        // m/s^2
+  double gravity_sigma = 1.5;           // m/s^2 per axis: the first guess at gravity's direction
+  double velocity_sigma = 1000.0;       // mm/s: the tool's speed when first seen
+  double gravity = 9.80665;             // m/s^2: local gravity's magnitude
+  double max_coast_s = 0.1;             // IMU alone for at most this long after a camera pose
+  double history_s = 0.5;               // how late a camera pose may arrive and still count
+};
+
+class ImuFilter {
+ public:
+  static constexpr int N = 18;  // p, v, theta, b_g, b_a, g
+  using MatN = Eigen::Matrix<double, N, N>;
+
+  ImuFilter() = default;
+  // T_tool_imu: where the IMU sits on the tool (Tool::T_tool_imu); tip_tool: the tool's tip.
+  explicit ImuFilter(ImuFilterOptions options, const Eigen::Isometry3d& T_tool_imu = Eigen::Isometry3d::Identity(),
+                     const Eigen::Vector3d& tip_tool = Eigen::Vector3d::Zero())
+      : options_(options), T_tool_imu_(T_tool_imu), T_imu_tool_(T_tool_imu.inverse()), tip_tool_(tip_tool) {}
+
+  static constexpr std::string_view stage_name = "imu";
+  static constexpr auto parameters() {
+    using F = ImuFilter;
+    return std::tuple{
+        param<F>("gyro_noise_density", [](F& f) -> double& { return f.options_.gyro_noise_density; }, {1e-7, 1.0},
+                 "gyro white noise (rad/s/sqrt(Hz))"),
+        param<F>("accel_noise_density", [](F& f) -> double& { return f.options_.accel_noise_density; }, {1e-6, 10.0},
+                 "accelerometer white noise (m/s^2/sqrt(Hz))"),
+        param<F>("gyro_bias_walk", [](F& f) -> double& { return f.options_.gyro_bias_walk; }, {0.0, 1.0},
+                 "gyro bias random walk (rad/s^2/sqrt(Hz))"),
+        param<F>("accel_bias_walk", [](F& f) -> double& { return f.options_.accel_bias_walk; }, {0.0, 10.0},
+                 "accelerometer bias random walk (m/s^3/sqrt(Hz))"),
+        param<F>("max_coast_s", [](F& f) -> double& { return f.options_.max_coast_s; }, {0.0, 5.0},
+                 "poses from the IMU alone for at most this long after the last camera pose (s)")};
+  }
+
+  [[nodiscard]] const ImuFilterOptions& options() const { return options_; }
+  ImuFilterOptions& options() { return options_; }
+
+  // One IMU sample (in time order): the pose at its time, or lost (see above).
+  ToolPose add_imu(const ImuSample& sample) {
+    if (!history_.empty() && sample.timestamp <= history_.back().sample.timestamp) return output(now_, sample.timestamp);
+    step(now_, sample);
+    history_.push_back({now_, sample});
+    while (history_.size() > 2 && history_.back().sample.timestamp - history_[1].sample.timestamp > options_.history_s)
+      history_.pop_front();
+    return output(now_, sample.timestamp);
+  }
+
+  // A camera pose: corrects the state at its time and returns the fused pose then. A lost
+  // pose changes nothing and passes through (with the IMU's pose if it may still coast).
+  ToolPose add_pose(const ToolPose& camera) {
+    const double t = camera.stamp.timestamp;
+    if (!camera.tracked()) {
+      last_reason_ = camera.lost_reason;
+      if (now_.initialized && t >= now_.t && t - now_.last_camera <= options_.max_coast_s) {
+        State s = now_;
+        propagate(s, t);
+        ToolPose out = output(s, t);
+        out.stamp = camera.stamp;
+        return out;
+      }
+      return camera;
+    }
+    // No IMU sample yet, or none for a while (the sensor stopped): the camera's pose as it is.
+    if (!now_.has_reading || t - now_.sample_t > options_.max_coast_s) return camera;
+    // Where in the history the pose belongs: the last state at or before its time.
+    std::size_t from = history_.size();
+    if (t < now_.t) {
+      while (from > 0 && history_[from - 1].state.t > t) --from;
+      if (from == 0) return camera;  // older than the history: too late to count
+      now_ = history_[from - 1].state;
+    }
+    propagate(now_, t);
+    if (!now_.initialized || t - now_.last_camera > options_.max_coast_s)
+      start(now_, camera);
+    else
+      correct(now_, camera);
+    ToolPose out = output(now_, t);
+    out.stamp = camera.stamp;
+    // Replay what came after it, on the corrected state.
+    for (std::size_t i = from; i < history_.size(); ++i) {
+      step(now_, history_[i].sample);
+      history_[i].state = now_;
+    }
+    return out;
+  }
+
+  [[nodiscard]] bool initialized() const { return now_.initialized; }
+  [[nodiscard]] double time() const { return now_.t; }
+  // The last IMU sample's and the last camera pose's time (s; very negative: none yet).
+  [[nodiscard]] double last_sample_time() const { return now_.sample_t; }
+  [[nodiscard]] double last_camera_time() const { return now_.last_camera; }
+  [[nodiscard]] Eigen::Vector3d gyro_bias() const { return now_.bg; }                // rad/s
+  [[nodiscard]] Eigen::Vector3d accel_bias() const { return now_.ba / 1000.0; }      // m/s^2
+  [[nodiscard]] Eigen::Vector3d gravity_camera() const { return now_.g / 1000.0; }   // m/s^2
+  [[nodiscard]] Eigen::Vector3d velocity() const { return now_.v; }                  // mm/s, the IMU's
+  [[nodiscard]] const MatN& covariance() const { return now_.P; }
+
+ private:
+  struct State {
+    double t = 0.0;
+    bool initialized = false;
+    bool has_reading = false;
+    double last_camera = -1e300;
+    double sample_t = -1e300;  // the held reading's time
+    Eigen::Vector3d p = Eigen::Vector3d::Zero(), v = Eigen::Vector3d::Zero();
+    Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
+    Eigen::Vector3d bg = Eigen::Vector3d::Zero(), ba = Eigen::Vector3d::Zero(), g = Eigen::Vector3d::Zero();
+    Eigen::Vector3d w_m = Eigen::Vector3d::Zero(), a_m = Eigen::Vector3d::Zero();  // the held reading (mm/s^2)
+    int markers = 0;
+    double rms_px = 0.0;
+    MatN P = MatN::Identity();
+  };
+  struct Entry {
+    State state;  // after the sample
+    ImuSample sample;
+  };
+
+  // To the sample's time, the readings taken as changing linearly from the held one to the
+  // sample's (trapezoidal: a held reading would lag the motion by half a period, a bias far
+  // above the sensor's noise at 0.5 m/s), then hold the sample's.
+  void step(State& s, const ImuSample& sample) const {
+    if (s.has_reading) propagate(s, sample.timestamp, sample.gyro, sample.accel * 1000.0);
+    s.t = sample.timestamp;
+    s.sample_t = sample.timestamp;
+    s.w_m = sample.gyro;
+    s.a_m = sample.accel * 1000.0;
+    s.has_reading = true;
+  }
+
+  // To time t on the held reading (a camera pose between two samples).
+  void propagate(State& s, double t) const { propagate(s, t, s.w_m, s.a_m); }
+
+  // To time t, the readings going from the held ones to (w1, a1) (mm/s^2).
+  void propagate(State& s, double t, const Eigen::Vector3d& w1, const Eigen::Vector3d& a1) const {
+    const double dt = t - s.t;
+    if (!(dt > 0.0)) return;
+    s.t = t;
+    if (!s.initialized) return;
+    const Eigen::Vector3d w = 0.5 * (s.w_m + w1) - s.bg;
+    const Eigen::Vector3d f0 = s.a_m - s.ba, f1 = a1 - s.ba;
+    const Eigen::Matrix3d R0 = s.R;
+    const Eigen::Matrix3d R1 = R0 * so3_exp(w * dt);
+    const Eigen::Vector3d acc0 = R0 * f0 + s.g, acc1 = R1 * f1 + s.g;
+    s.p += s.v * dt + (acc0 / 3.0 + acc1 / 6.0) * dt * dt;
+    s.v += 0.5 * (acc0 + acc1) * dt;
+    s.R = R1;
+
+    // The error's first-order dynamics over the step, at the mean specific force.
+    const Eigen::Vector3d Ra = 0.5 * (R0 * f0 + R1 * f1);
+    const Eigen::Matrix3d Rm = 0.5 * (R0 + R1);
+    MatN F = MatN::Identity();
+    const Eigen::Matrix3d I = Eigen::Matrix3d::Identity();
+    const Eigen::Matrix3d Sa = skew(Ra);
+    F.block<3, 3>(0, 3) = I * dt;
+    F.block<3, 3>(0, 6) = -0.5 * Sa * dt * dt;
+    F.block<3, 3>(0, 12) = -0.5 * Rm * dt * dt;
+    F.block<3, 3>(0, 15) = 0.5 * I * dt * dt;
+    F.block<3, 3>(3, 6) = -Sa * dt;
+    F.block<3, 3>(3, 12) = -Rm * dt;
+    F.block<3, 3>(3, 15) = I * dt;
+    F.block<3, 3>(6, 9) = -Rm * dt;
+    const double sa = options_.accel_noise_density * 1000.0, sg = options_.gyro_noise_density;
+    const double wa = options_.accel_bias_walk * 1000.0, wg = options_.gyro_bias_walk;
+    s.P = F * s.P * F.transpose();
+    s.P.block<3, 3>(3, 3).diagonal().array() += sa * sa * dt;
+    s.P.block<3, 3>(0, 0).diagonal().array() += sa * sa * dt * dt * dt / 3.0;
+    s.P.block<3, 3>(6, 6).diagonal().array() += sg * sg * dt;
+    s.P.block<3, 3>(9, 9).diagonal().array() += wg * wg * dt;
+    s.P.block<3, 3>(12, 12).diagonal().array() += wa * wa * dt;
+  }
+
+  // The camera's pose of the tool as the IMU's pose, with its covariance carried over.
+  void camera_to_imu(const ToolPose& camera, Eigen::Isometry3d& T_camera_imu, Eigen::Matrix<double, 6, 6>& cov) const {
+    T_camera_imu = camera.T_camera_tool * T_tool_imu_;
+    Eigen::Matrix<double, 6, 6> J = Eigen::Matrix<double, 6, 6>::Identity();
+    J.block<3, 3>(0, 3) = -skew(camera.T_camera_tool.linear() * T_tool_imu_.translation());
+    cov = J * camera.covariance * J.transpose();
+  }
+
+  void start(State& s, const ToolPose& camera) const {
+    Eigen::Isometry3d T;
+    Eigen::Matrix<double, 6, 6> cov;
+    camera_to_imu(camera, T, cov);
+    const bool first = !s.initialized && s.g.isZero();
+    s.p = T.translation();
+    s.R = T.linear();
+    s.v.setZero();
+    MatN P = MatN::Zero();
+    P.block<3, 3>(0, 0) = cov.block<3, 3>(0, 0);
+    P.block<3, 3>(0, 6) = cov.block<3, 3>(0, 3);
+    P.block<3, 3>(6, 0) = cov.block<3, 3>(3, 0);
+    P.block<3, 3>(6, 6) = cov.block<3, 3>(3, 3);
+    P.block<3, 3>(3, 3).diagonal().setConstant(options_.velocity_sigma * options_.velocity_sigma);
+    if (first) {
+      // Gravity from the reading as if the tool were still: -R a_m, at gravity's length.
+      const Eigen::Vector3d up = s.R * s.a_m;
+      s.g = up.norm() > 1e-9 ? Eigen::Vector3d(-up.normalized() * options_.gravity * 1000.0) : Eigen::Vector3d::Zero();
+      const double bg = options_.gyro_bias_sigma, ba = options_.accel_bias_sigma * 1000.0;
+      const double gs = options_.gravity_sigma * 1000.0;
+      P.block<3, 3>(9, 9).diagonal().setConstant(bg * bg);
+      P.block<3, 3>(12, 12).diagonal().setConstant(ba * ba);
+      P.block<3, 3>(15, 15).diagonal().setConstant(gs * gs);
+    } else {
+      // The sensor's biases and gravity are what they were.
+      P.block<9, 9>(9, 9) = s.P.block<9, 9>(9, 9);
+    }
+    s.P = P;
+    s.initialized = true;
+    s.last_camera = camera.stamp.timestamp;
+    s.markers = camera.markers_used;
+    s.rms_px = camera.rms_reprojection_px;
+  }
+
+  void correct(State& s, const ToolPose& camera) const {
+    Eigen::Isometry3d T;
+    Eigen::Matrix<double, 6, 6> Rm;
+    camera_to_imu(camera, T, Rm);
+    Eigen::Matrix<double, 6, 1> r;
+    r.head<3>() = T.translation() - s.p;
+    r.tail<3>() = so3_log(T.linear() * s.R.transpose());
+    // H picks p (0..2) and theta (6..8).
+    Eigen::Matrix<double, 6, N> PHt_T;  // (P H^T)^T = H P
+    PHt_T.topRows<3>() = s.P.middleRows<3>(0);
+    PHt_T.bottomRows<3>() = s.P.middleRows<3>(6);
+    Eigen::Matrix<double, 6, 6> S;
+    S.leftCols<3>() = PHt_T.middleCols<3>(0);
+    S.rightCols<3>() = PHt_T.middleCols<3>(6);
+    S += Rm;
+    const Eigen::Matrix<double, N, 6> K = PHt_T.transpose() * S.inverse();
+    const Eigen::Matrix<double, N, 1> dx = K * r;
+    s.p += dx.segment<3>(0);
+    s.v += dx.segment<3>(3);
+    s.R = nearest_rotation(so3_exp(dx.segment<3>(6)) * s.R);
+    s.bg += dx.segment<3>(9);
+    s.ba += dx.segment<3>(12);
+    s.g += dx.segment<3>(15);
+    // Joseph form: stays symmetric and positive whatever the rounding.
+    MatN IKH = MatN::Identity();
+    IKH.middleCols<3>(0) -= K.leftCols<3>();
+    IKH.middleCols<3>(6) -= K.rightCols<3>();
+    s.P = IKH * s.P * IKH.transpose() + K * Rm * K.transpose();
+    s.last_camera = camera.stamp.timestamp;
+    s.markers = camera.markers_used;
+    s.rms_px = camera.rms_reprojection_px;
+  }
+
+  [[nodiscard]] ToolPose output(const State& s, double t) const {
+    Stamp stamp;
+    stamp.timestamp = t;
+    if (!s.initialized) return ToolPose::lost(stamp, LostReason::no_markers);
+    if (t - s.last_camera > options_.max_coast_s) return ToolPose::lost(stamp, last_reason_);
+    Eigen::Isometry3d T_camera_imu = Eigen::Isometry3d::Identity();
+    T_camera_imu.linear() = s.R;
+    T_camera_imu.translation() = s.p;
+    const Eigen::Isometry3d T_camera_tool = T_camera_imu * T_imu_tool_;
+    PoseCovariance cov;
+    cov.block<3, 3>(0, 0) = s.P.block<3, 3>(0, 0);
+    cov.block<3, 3>(0, 3) = s.P.block<3, 3>(0, 6);
+    cov.block<3, 3>(3, 0) = s.P.block<3, 3>(6, 0);
+    cov.block<3, 3>(3, 3) = s.P.block<3, 3>(6, 6);
+    Eigen::Matrix<double, 6, 6> J = Eigen::Matrix<double, 6, 6>::Identity();
+    J.block<3, 3>(0, 3) = -skew(s.R * T_imu_tool_.translation());
+    return ToolPose::tracked_pose(stamp, T_camera_tool, tip_tool_, s.markers, s.rms_px, J * cov * J.transpose());
+  }
+
+  ImuFilterOptions options_{};
+  Eigen::Isometry3d T_tool_imu_ = Eigen::Isometry3d::Identity();
+  Eigen::Isometry3d T_imu_tool_ = Eigen::Isometry3d::Identity();
+  Eigen::Vector3d tip_tool_ = Eigen::Vector3d::Zero();
+  State now_;
+  std::deque<Entry> history_;
+  LostReason last_reason_ = LostReason::no_markers;
+};
+
+}  // namespace otrack
