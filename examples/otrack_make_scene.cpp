@@ -5,6 +5,7 @@
 //   otrack-track --camera scene/camera.yaml --tool scene/tool.yaml
 //                --input scene/frames/frame_%05d.png --tum scene/estimate.tum
 //   otrack-make-scene --preset aruco --dictionary DICT_APRILTAG_36h11 --marker-id 3 --out tag/
+//   otrack-make-scene --preset imu --out imu/     (also imu.csv: a 200 Hz IMU on the tool)
 //   otrack-make-scene --preset jhu_rig --calibration-views 24 --out rig/
 //     (also writes rig/calibration/camera_<c>/board_<NNN>.png: ChArUco views for otrack-calibrate)
 #include <cstdint>
@@ -39,6 +40,9 @@ int main(int argc, char** argv) {
   std::string background;
   app.add_option("--background", background, "a photograph behind the scene (resized to the frame), e.g. to train a detector over")
       ->check(CLI::ExistingFile);
+  std::optional<double> imu_rate;
+  app.add_option("--imu-rate", imu_rate, "a simulated IMU on the tool at this rate, Hz (0: none; default: the preset's, "
+                                          "200 for 'imu'): writes imu.csv and groundtruth_imu.tum");
   std::optional<std::uint64_t> seed;
   app.add_option("--seed", seed, "the scene's seed (its motion and noise; default: the preset's)");
   otrack::BoardViewsOptions board_views;
@@ -64,6 +68,8 @@ int main(int argc, char** argv) {
     }
     if (!background.empty()) scene.background.image_path = background;
     if (seed) scene.seed = *seed;
+    if (imu_rate) scene.imu.rate_hz = *imu_rate;
+    scene.validate();
     otrack::write_scene(scene, out, options);
     std::printf("otrack-make-scene: '%s' written to %s (%zu camera(s), %zu tool(s), %llu frames at %.0f fps)\n",
                 preset.c_str(), out.c_str(), scene.rig.size(), scene.tools.size(),

@@ -23,8 +23,12 @@
 //
 //   otrack-track --camera camera.yaml --tool tool.yaml --list-params
 //   otrack-track ... --input session.mp4 --set pose.max_rms_px=1.5 --set windows.enabled=false
+//
+// An IMU on the tool (docs/runtime.md): --imu imu.csv fuses its samples with the camera's
+// poses (otrack::ImuFusion) and writes a pose per sample into --tum: 200 Hz from a 30 Hz camera.
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <optional>
@@ -61,6 +65,41 @@ namespace {
 struct Range {
   double min_mm = 0.0, max_mm = 0.0;
   [[nodiscard]] bool set() const { return max_mm > 0.0; }
+};
+
+// --imu: the IMU filter after the method (filter/imu_fusion.hpp), its poses at the IMU's
+// rate into the --tum file. One type with or without it, so that otrack-track compiles each
+// method once; without it, poses pass through untouched.
+struct MaybeImu {
+  using Fusion = otrack::ImuFusion<otrack::ImuReplay, otrack_examples::MaybeSink<otrack::TumWriter>>;
+  std::optional<Fusion> fusion;
+
+  otrack::ToolPose process(const otrack::ToolPose& pose) { return fusion ? fusion->process(pose) : pose; }
+  template <class F>
+  void for_each_part(F&& f) {
+    if (fusion) f(std::string_view{}, *fusion);
+  }
+  void finalize() noexcept {
+    if (fusion) fusion->finalize();
+  }
+  void close() {
+    if (fusion) fusion->close();
+  }
+  void report() const {
+    if (!fusion) return;
+    const otrack::ImuFilter& f = fusion->filter();
+    std::printf("imu      %llu samples, %llu poses at their times", static_cast<unsigned long long>(fusion->samples()),
+                static_cast<unsigned long long>(fusion->poses()));
+    if (f.initialized()) {
+      const Eigen::Vector3d bg = f.gyro_bias(), ba = f.accel_bias(), g = f.gravity_camera();
+      std::printf("; gyro bias %.4f %.4f %.4f rad/s, accel bias %.3f %.3f %.3f m/s^2, gravity %.3f %.3f %.3f m/s^2 "
+                  "(camera frame)", bg.x(), bg.y(), bg.z(), ba.x(), ba.y(), ba.z(), g.x(), g.y(), g.z());
+    }
+    std::printf("\n");
+    if (!std::isnan(fusion->imu_missing_since()))
+      std::printf("warning  the IMU's samples end at %.3f s: the frames after it have the camera's poses only\n",
+                  fusion->imu_missing_since());
+  }
 };
 
 // What a source said about its input, after the run.
@@ -173,7 +212,8 @@ struct Outputs {
   std::optional<otrack::CameraModel> tune;  // --tune: the tuning window, for this camera
   std::string record;                       // --record: a folder for what the source reads
   std::string tum, csv;
-  bool rig = false;  // the CSV's rig columns
+  std::vector<otrack::ImuSample> imu;  // --imu: its samples (the TUM file then has a pose per sample)
+  bool rig = false;                    // the CSV's rig columns
 #ifdef OTRACK_HAS_IGTL
   std::optional<otrack::IgtlOptions> igtl;
 #endif
@@ -182,16 +222,29 @@ struct Outputs {
 // The method's pipeline followed by the sinks the command line asked for.
 template <class Method>
 int track(Method method, const otrack::Tool& tool, const char* name, const Outputs& outputs, std::uint64_t max_frames) {
+  MaybeImu imu;
+  if (!outputs.imu.empty()) {
+    // The IMU filter wants the method's poses raw: smoothed ones are not independent.
+    method.set_parameter("filter.smooth", "false");
+    imu.fusion.emplace(otrack::ImuFilter({}, tool.T_tool_imu, tool.tip), otrack::ImuReplay{outputs.imu},
+                       otrack_examples::MaybeSink<otrack::TumWriter>{});
+  }
+  auto fused = std::move(method) | std::move(imu);
   // Before any output is opened: a refused parameter overwrites no earlier results.
-  if (const int status = set_parameters(method, outputs.parameters); status >= 0) return status;
+  if (const int status = set_parameters(fused, outputs.parameters); status >= 0) return status;
   if (!outputs.record.empty()) {
-    if constexpr (requires { std::get<0>(method.stages()).record_to(outputs.record); })
-      std::get<0>(method.stages()).record_to(outputs.record);
+    if constexpr (requires { std::get<0>(fused.stages()).record_to(outputs.record); })
+      std::get<0>(fused.stages()).record_to(outputs.record);
   }
   using otrack_examples::MaybeSink;
   MaybeSink<otrack::TumWriter> tum_sink;
   MaybeSink<otrack::CsvLog> csv_sink;
-  if (!outputs.tum.empty()) tum_sink.sink.emplace(outputs.tum);
+  if (!outputs.tum.empty()) {
+    if (auto& fusion = fused.template stage<MaybeImu>().fusion)
+      fusion->rate_sink().sink.emplace(outputs.tum);
+    else
+      tum_sink.sink.emplace(outputs.tum);
+  }
   if (!outputs.csv.empty())
     csv_sink.sink.emplace(outputs.csv, outputs.rig ? otrack::CsvColumns::rig : otrack::CsvColumns::single_camera);
   MaybeSink<otrack::TuningWindow> tune_sink;
@@ -204,10 +257,11 @@ int track(Method method, const otrack::Tool& tool, const char* name, const Outpu
 #ifdef OTRACK_HAS_IGTL
   MaybeSink<otrack::IgtlSink> igtl_sink;
   if (outputs.igtl) igtl_sink.sink.emplace(tool.name, *outputs.igtl);
-  auto tracker = std::move(method) | std::move(csv_sink) | std::move(tum_sink) | std::move(igtl_sink) |
-                 std::move(tune_sink) | otrack_examples::RunSummary{};
+  auto tracker = std::move(fused) | std::move(csv_sink) | std::move(tum_sink) |
+                 std::move(igtl_sink) | std::move(tune_sink) | otrack_examples::RunSummary{};
   attach_tuning(tracker);
   const int status = run(tracker, tool, name, max_frames);
+  tracker.template stage<MaybeImu>().report();
   if (const auto& igtl = tracker.template stage<MaybeSink<otrack::IgtlSink>>().sink) {
     const auto st = igtl->stats();
     std::printf("igtl     %llu of %llu poses reached a receiver (%llu with none connected, %llu dropped: receivers "
@@ -218,10 +272,12 @@ int track(Method method, const otrack::Tool& tool, const char* name, const Outpu
   }
   return status;
 #else
-  auto tracker = std::move(method) | std::move(csv_sink) | std::move(tum_sink) | std::move(tune_sink) |
-                 otrack_examples::RunSummary{};
+  auto tracker = std::move(fused) | std::move(csv_sink) | std::move(tum_sink) |
+                 std::move(tune_sink) | otrack_examples::RunSummary{};
   attach_tuning(tracker);
-  return run(tracker, tool, name, max_frames);
+  const int status = run(tracker, tool, name, max_frames);
+  tracker.template stage<MaybeImu>().report();
+  return status;
 #endif
 }
 
@@ -400,7 +456,12 @@ int main(int argc, char** argv) {
   app.add_option("--threads", threads, "a rig: threads for the per-camera work (0: one per core, 1: none in parallel)")
       ->check(CLI::Range(0, 64));
   app.add_option("--fps", fps, "frame rate of an image sequence (default: the video's, or 30)");
-  app.add_option("--tum", tum, "write the trajectory (TUM: timestamp tx ty tz qx qy qz qw)");
+  app.add_option("--tum", tum, "write the trajectory (TUM: timestamp tx ty tz qx qy qz qw); with --imu, a pose per IMU sample");
+  std::string imu_path;
+  app.add_option("--imu", imu_path,
+                 "one camera: an IMU on the tool, imu.csv (timestamp,gx,gy,gz,ax,ay,az on the frames' clock, "
+                 "formats.md): poses at the IMU's rate, fused with the camera's (the tool file's T_tool_imu places it)")
+      ->check(CLI::ExistingFile);
   app.add_option("--csv", csv, "write the per-frame log (CSV)");
   app.add_option("--max-frames", max_frames, "stop after this many frames (0: all)");
   std::string pipeline;
@@ -492,6 +553,19 @@ int main(int argc, char** argv) {
   if (tune && camera_paths.size() > 1) {
     std::fprintf(stderr, "otrack-track: --tune: one camera (a rig's parameters: --list-params, --set)\n");
     return 2;
+  }
+  if (!imu_path.empty() && (camera_paths.size() > 1 || !device.empty())) {
+    std::fprintf(stderr, "otrack-track: --imu: one camera's recording (the samples' timestamps must be on its frames' "
+                 "clock, which a rig's fusion or a live camera's is not here)\n");
+    return 2;
+  }
+  if (!imu_path.empty()) {
+    try {
+      outputs.imu = otrack::read_imu_csv(imu_path);
+    } catch (const otrack::FileError& e) {
+      std::fprintf(stderr, "otrack-track: --imu: %s\n", e.what());
+      return 2;
+    }
   }
   if (!record.empty() && camera_paths.size() > 1) {
     std::fprintf(stderr, "otrack-track: --record: one camera's frames (a rig's recordings are recordings already)\n");

@@ -15,10 +15,12 @@
 #include <otrack/filter/imu_fusion.hpp>
 #include <otrack/filter/kalman.hpp>
 #include <otrack/io/tool_yaml.hpp>
+#include <otrack/methods/sphere_method.hpp>
 #include <otrack/sources/imu_csv.hpp>
 #include <otrack/synth/detail/random.hpp>
 #include <otrack/synth/imu_simulation.hpp>
 #include <otrack/synth/presets.hpp>
+#include <otrack/synth/synthetic_source.hpp>
 
 #include "test_support.hpp"
 
@@ -201,8 +203,15 @@ TEST_CASE("IMU filter: 200 Hz poses between 30 Hz frames within 2x the error at 
   const otrack::SceneConfig scene = imu_scene(200.0);
   otrack::ImuFilter filter;
   const Errors e = run_filter(scene, filter);
-  // Every sample but the one before the first frame gives a pose: the IMU's rate.
-  CHECK(e.imu_poses == e.samples - 1);
+  // Every sample from the third frame on gives a pose: the IMU's rate (before, the speed
+  // and gravity are not known well enough yet, and those samples say so: lost, uncertain).
+  const auto samples = otrack::simulate_imu(scene);
+  const auto after = [&](double t0) {
+    return static_cast<std::size_t>(
+        std::count_if(samples.begin(), samples.end(), [&](const otrack::ImuSample& s) { return s.timestamp > t0; }));
+  };
+  CHECK(e.imu_poses >= after(scene.timestamp(2)));
+  CHECK(e.imu_poses < after(scene.timestamp(1)));
   REQUIRE(e.at_frames.size() > 100);
   REQUIRE(e.between.size() > 600);
   const double at = Errors::rms(e.at_frames), between = Errors::rms(e.between), cv = Errors::rms(e.between_cv);
@@ -256,9 +265,17 @@ TEST_CASE("IMU fusion stage: poses at the IMU's rate to its sink, the camera's a
   fusion.finalize();
   CHECK(fusion.samples() == samples.size());
   // From the first frame to the last sample, a pose per sample; a lost one never.
-  CHECK(fusion.poses() == samples.size() - 1);
-  CHECK_FALSE(rate.front().tracked());  // the sample at the first frame's time comes before it
-  CHECK(std::all_of(rate.begin() + 1, rate.end(), [](const otrack::ToolPose& p) { return p.tracked(); }));
+  // No pose before the second frame (the speed is unknown: lost, uncertain).
+  const auto first = std::find_if(rate.begin(), rate.end(), [](const otrack::ToolPose& p) { return p.tracked(); });
+  REQUIRE(first != rate.end());
+  CHECK(first->stamp.timestamp > scene.timestamp(1));
+  CHECK(first->stamp.timestamp <= scene.timestamp(2) + 0.005);
+  // Within a few frames the filter knows enough for every sample.
+  const auto settled = std::find_if(rate.begin(), rate.end(), [&](const otrack::ToolPose& p) {
+    return p.stamp.timestamp > scene.timestamp(4);
+  });
+  CHECK(std::all_of(settled, rate.end(), [](const otrack::ToolPose& p) { return p.tracked(); }));
+  CHECK(fusion.poses() >= static_cast<std::size_t>(rate.end() - settled));
   // After the IMU stops, the frames are the camera's poses, and the stage says since when.
   CHECK(fusion.imu_missing_since() == Approx(samples.back().timestamp));
   CHECK(passed_through >= scene.frame_count / 2 - 4);
@@ -275,10 +292,60 @@ TEST_CASE("IMU filter: never a pose before the camera saw the tool, nor long aft
   (void)filter.add_pose(camera_pose(otrack::scene_pose_at(scene, trajectory, 0.0), 0.0, rng));
   std::size_t tracked = 0;
   for (std::size_t k = 1; k < 200; ++k) tracked += filter.add_imu(samples[k]).tracked() ? 1 : 0;
-  // 0.1 s of coasting (max_coast_s) after the one camera pose, then lost.
-  CHECK(tracked == 20);
+  // One camera pose gives no speed: no pose from the IMU (lost, uncertain) ...
+  CHECK(tracked == 0);
+  otrack::ImuFilter one;
+  (void)one.add_imu(samples[0]);
+  (void)one.add_pose(camera_pose(otrack::scene_pose_at(scene, trajectory, 0.0), 0.0, rng));
+  CHECK(one.add_imu(samples[1]).lost_reason == otrack::LostReason::uncertain);
+  // ... and with a second one, the IMU coasts until it is too uncertain or max_coast_s
+  // (0.1 s) has passed, then lost.
+  otrack::ImuFilter two;
+  (void)two.add_imu(samples[0]);
+  (void)two.add_pose(camera_pose(otrack::scene_pose_at(scene, trajectory, 0.0), 0.0, rng));
+  for (std::size_t k = 1; k <= 6; ++k) (void)two.add_imu(samples[k]);
+  (void)two.add_pose(camera_pose(otrack::scene_pose_at(scene, trajectory, 0.03), 0.03, rng));
+  tracked = 0;
+  for (std::size_t k = 7; k < 200; ++k) tracked += two.add_imu(samples[k]).tracked() ? 1 : 0;
+  CHECK(tracked >= 3);
+  CHECK(tracked <= 14);  // 0.035 .. 0.130 s at most
   otrack::Stamp stamp;
   stamp.timestamp = samples[199].timestamp;
-  CHECK_FALSE(filter.add_pose(otrack::ToolPose::lost(stamp, otrack::LostReason::too_few_markers)).tracked());
-  CHECK(filter.add_imu(samples[200]).lost_reason == otrack::LostReason::too_few_markers);
+  CHECK_FALSE(two.add_pose(otrack::ToolPose::lost(stamp, otrack::LostReason::too_few_markers)).tracked());
+  CHECK(two.add_imu(samples[200]).lost_reason == otrack::LostReason::too_few_markers);
+}
+
+TEST_CASE("the 'imu' scene rendered: the sphere method and the IMU, 200 Hz poses against the truth") {
+  const otrack::SceneConfig scene = imu_scene(200.0);
+  const otrack::Trajectory trajectory = scene.trajectory(0);
+  struct Collect {
+    std::vector<otrack::ToolPose>* out;
+    void consume(const otrack::ToolPose& p) { out->push_back(p); }
+  };
+  std::vector<otrack::ToolPose> rate, frames;
+  otrack::SphereMethodOptions options;
+  options.filter.smooth = false;  // raw poses into the IMU filter
+  auto tracker = otrack::sphere_tracker(otrack::SyntheticSource{scene}, scene.rig[0], scene.tools[0], options) |
+                 otrack::ImuFusion{otrack::ImuFilter{{}, scene.tools[0].T_tool_imu, scene.tools[0].tip},
+                                   otrack::ImuReplay{otrack::simulate_imu(scene)}, Collect{&rate}};
+  const otrack::RunReport report = tracker.run([&](const otrack::ToolPose& p) { frames.push_back(p); });
+  REQUIRE(report.frames == scene.frame_count);
+  // After a second's warm-up: the fused poses at the frames, the IMU's between them.
+  const auto error = [&](const otrack::ToolPose& p) {
+    return (p.T_camera_tool.translation() - otrack::scene_pose_at(scene, trajectory, p.stamp.timestamp).translation()).norm();
+  };
+  std::vector<double> at_frames, between;
+  for (const otrack::ToolPose& p : frames)
+    if (p.tracked() && p.stamp.timestamp >= 1.0) at_frames.push_back(error(p));
+  for (const otrack::ToolPose& p : rate) {
+    const double phase = std::fmod(p.stamp.timestamp * scene.fps + 1e-6, 1.0);
+    if (p.tracked() && p.stamp.timestamp >= 1.0 && phase > 2e-6) between.push_back(error(p));
+  }
+  REQUIRE(at_frames.size() == 120);
+  REQUIRE(between.size() > 700);
+  const double rms_at = Errors::rms(at_frames), rms_between = Errors::rms(between);
+  std::printf("'imu' scene, sphere method + IMU: %zu poses at 200 Hz from %llu frames; position RMS at the frames %.3f mm, "
+              "between them %.3f mm (%.2fx)\n",
+              rate.size(), static_cast<unsigned long long>(report.frames), rms_at, rms_between, rms_between / rms_at);
+  CHECK(rms_between <= 2.0 * rms_at);
 }

@@ -24,6 +24,7 @@ enum class LostReason : std::uint8_t {
   implausible_pose,      // behind the camera, out of the working range, ...
   ambiguous,             // two poses explain the image equally well
   bad_frame,             // the frame could not be read or is empty
+  uncertain,             // a filter's estimate, but too uncertain to pass for a pose (an IMU's, before it knows the speed)
 };
 
 constexpr std::string_view to_string(LostReason r) {
@@ -36,10 +37,11 @@ constexpr std::string_view to_string(LostReason r) {
     case LostReason::implausible_pose: return "implausible_pose";
     case LostReason::ambiguous: return "ambiguous";
     case LostReason::bad_frame: return "bad_frame";
+    case LostReason::uncertain: return "uncertain";
   }
   return "unknown";
 }
-inline constexpr int kLostReasonCount = 8;
+inline constexpr int kLostReasonCount = 9;
 
 // 6x6 covariance of the pose, tangent order (tx, ty, tz, rx, ry, rz): mm^2 and rad^2.
 // t is the position of the tool origin in the camera frame; r is a small rotation of the

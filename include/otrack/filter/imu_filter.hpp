@@ -20,7 +20,8 @@
 //
 // Honest output: before the first camera pose, and once the camera has been silent for
 // longer than max_coast_s, a pose is lost (with the camera's last reason), not dead
-// reckoned into the blue. The biases and gravity survive a loss: they belong to the sensor.
+// reckoned into the blue; so is one less certain than max_position_sigma_mm (between the
+// first two camera poses, when the speed is not known yet). The biases and gravity survive a loss: they belong to the sensor.
 
 #include <algorithm>
 #include <cmath>
@@ -49,6 +50,7 @@ struct ImuFilterOptions {
   double velocity_sigma = 1000.0;       // mm/s: the tool's speed when first seen
   double gravity = 9.80665;             // m/s^2: local gravity's magnitude
   double max_coast_s = 0.1;             // IMU alone for at most this long after a camera pose
+  double max_position_sigma_mm = 1.0;   // a less certain position is no pose (lost: uncertain)
   double history_s = 0.5;               // how late a camera pose may arrive and still count
 };
 
@@ -76,7 +78,9 @@ class ImuFilter {
         param<F>("accel_bias_walk", [](F& f) -> double& { return f.options_.accel_bias_walk; }, {0.0, 10.0},
                  "accelerometer bias random walk (m/s^3/sqrt(Hz))"),
         param<F>("max_coast_s", [](F& f) -> double& { return f.options_.max_coast_s; }, {0.0, 5.0},
-                 "poses from the IMU alone for at most this long after the last camera pose (s)")};
+                 "poses from the IMU alone for at most this long after the last camera pose (s)"),
+        param<F>("max_position_sigma_mm", [](F& f) -> double& { return f.options_.max_position_sigma_mm; },
+                 {1e-3, 1e4}, "a pose whose position is less certain than this is reported lost (mm, 1 sigma)")};
   }
 
   [[nodiscard]] const ImuFilterOptions& options() const { return options_; }
@@ -296,6 +300,9 @@ class ImuFilter {
     stamp.timestamp = t;
     if (!s.initialized) return ToolPose::lost(stamp, LostReason::no_markers);
     if (t - s.last_camera > options_.max_coast_s) return ToolPose::lost(stamp, last_reason_);
+    // Right after the first camera pose the speed is unknown: no pose until a second one.
+    const double sigma2 = options_.max_position_sigma_mm * options_.max_position_sigma_mm;
+    if (s.P.block<3, 3>(0, 0).diagonal().maxCoeff() > sigma2) return ToolPose::lost(stamp, LostReason::uncertain);
     Eigen::Isometry3d T_camera_imu = Eigen::Isometry3d::Identity();
     T_camera_imu.linear() = s.R;
     T_camera_imu.translation() = s.p;

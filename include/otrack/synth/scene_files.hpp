@@ -11,6 +11,8 @@
 //   visibility.csv         frame,timestamp,camera,tool,fully_visible,visible_mask,partly_visible_mask
 //   boxes.csv              image,x,y,w,h: tool 0's image box in camera 0 (core/tool_box.hpp),
 //                          frames where it is in view
+//   imu.csv                with an IMU (SceneConfig::imu): its samples (formats.md)
+//   groundtruth_imu.tum    then also T_camera_tool of tool 0 at every IMU sample's time
 
 #include <cstdio>
 #include <filesystem>
@@ -27,6 +29,7 @@
 #include <otrack/io/errors.hpp>
 #include <otrack/io/tool_yaml.hpp>
 #include <otrack/io/tum_writer.hpp>
+#include <otrack/synth/imu_simulation.hpp>
 #include <otrack/synth/scene.hpp>
 #include <otrack/synth/synthetic_source.hpp>
 
@@ -123,6 +126,21 @@ inline void write_scene(const SceneConfig& scene, const std::filesystem::path& d
   }
   if (!vis.flush()) throw FileError(dir / "visibility.csv", "write error");
   if (!boxes.flush()) throw FileError(dir / "boxes.csv", "write error");
+  if (scene.imu.rate_hz > 0.0) {
+    std::vector<ImuSample> samples = simulate_imu(scene);
+    const double last = scene.timestamp(frames > 0 ? frames - 1 : 0);
+    while (!samples.empty() && samples.back().timestamp > last + 1e-9) samples.pop_back();
+    write_imu_csv(dir / "imu.csv", samples);
+    TumWriter truth(dir / "groundtruth_imu.tum");
+    const Trajectory trajectory = scene.trajectory(0);
+    for (const ImuSample& sample : samples) {
+      Stamp stamp;
+      stamp.timestamp = sample.timestamp;
+      truth.consume(ToolPose::tracked_pose(stamp, scene_pose_at(scene, trajectory, sample.timestamp),
+                                           scene.tools[0].tip, 0));
+    }
+    truth.close();
+  }
 }
 
 struct VisibilityRow {
