@@ -65,6 +65,7 @@ otrack_add_test(test_fusion)
 otrack_add_test(test_box_tracking)
 otrack_add_test(test_synth)
 otrack_add_test(test_imu)
+otrack_add_test(test_components)
 otrack_add_test(test_synth_aruco)
 otrack_add_test(test_synth_alloc)
 otrack_add_test(test_calib_samples)
@@ -131,6 +132,11 @@ if(TARGET otrack-track AND TARGET otrack-make-scene)
   add_test(NAME "otrack-track: parameters by name (--list-params, --set, --params) and their refusals"
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/track_params.sh $<TARGET_FILE:otrack-make-scene>
                    $<TARGET_FILE:otrack-track> ${CMAKE_CURRENT_BINARY_DIR}/track_params)
+  if(TARGET otrack-evaluate)
+    add_test(NAME "otrack-track --imu: poses at the IMU's rate against the truth, its faults"
+             COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/track_imu.sh $<TARGET_FILE:otrack-make-scene>
+                     $<TARGET_FILE:otrack-track> $<TARGET_FILE:otrack-evaluate> ${CMAKE_CURRENT_BINARY_DIR}/track_imu)
+  endif()
   add_test(NAME "otrack-track: a live camera (GStreamer's videotestsrc), recorded and replayed, and its faults"
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/track_live.sh $<TARGET_FILE:otrack-make-scene>
                    $<TARGET_FILE:otrack-track> ${CMAKE_CURRENT_BINARY_DIR}/track_live)

@@ -135,6 +135,9 @@ class ImuFilter {
     return out;
   }
 
+  // The pose at the filter's present time (its last sample or camera pose), as add_imu gives it.
+  [[nodiscard]] ToolPose current() const { return output(now_, now_.t); }
+
   [[nodiscard]] bool initialized() const { return now_.initialized; }
   [[nodiscard]] double time() const { return now_.t; }
   // The last IMU sample's and the last camera pose's time (s; very negative: none yet).
@@ -170,6 +173,9 @@ class ImuFilter {
   // sample's (trapezoidal: a held reading would lag the motion by half a period, a bias far
   // above the sensor's noise at 0.5 m/s), then hold the sample's.
   void step(State& s, const ImuSample& sample) const {
+    // After a silence (a sensor restarted, a gap in a file) the motion in between is unknown:
+    // the pose starts again from the next camera pose (the biases and gravity are kept).
+    if (s.has_reading && sample.timestamp - s.sample_t > options_.max_coast_s) s.initialized = false;
     if (s.has_reading) propagate(s, sample.timestamp, sample.gyro, sample.accel * 1000.0);
     s.t = sample.timestamp;
     s.sample_t = sample.timestamp;

@@ -34,6 +34,7 @@
 #include <opencv2/videoio.hpp>
 #include <opencv2/videoio/registry.hpp>
 
+#include <otrack/core/clock.hpp>
 #include <otrack/core/concepts.hpp>
 
 namespace otrack {
@@ -98,8 +99,9 @@ class VideoSource {
   // A live camera through cv::VideoCapture: `device` is an index ("0"), a V4L2 device
   // ("/dev/video0") or a GStreamer pipeline ending in appsink ("videotestsrc ! videoconvert !
   // appsink"). `request` is asked for, granted() says what was given. Timestamps are seconds
-  // on the steady clock since the camera was opened, taken from the driver's own stamps where
-  // it gives them (shifted once onto that clock), else when a frame arrives. Unlike a
+  // on otrack's one clock (core/clock.hpp, which every live component shares), taken from
+  // the driver's own stamps where it gives them (shifted once onto that clock), else when a
+  // frame arrives. Unlike a
   // recording, a camera that stops delivering has failed: next() throws, naming it (a
   // pipeline's run then ends as source_failed, with what was tracked kept). Throws
   // std::runtime_error naming the device when it cannot be opened.
@@ -129,7 +131,6 @@ class VideoSource {
     s.grant_.fps = s.capture_.get(cv::CAP_PROP_FPS);
     s.grant_.backend = s.capture_.getBackendName();
     s.fps_ = s.grant_.fps > 0.0 ? s.grant_.fps : 30.0;
-    s.opened_at_ = std::chrono::steady_clock::now();
     return s;
   }
 
@@ -248,7 +249,7 @@ class VideoSource {
 
   // A camera's time (see camera()): the driver's stamp while it gives increasing ones.
   double live_time() {
-    const double now = std::chrono::duration<double>(std::chrono::steady_clock::now() - opened_at_).count();
+    const double now = clock_seconds();
     const double driver_s = 1e-3 * capture_.get(cv::CAP_PROP_POS_MSEC);
     if (sequence_ == 0 && driver_s >= 0.0) {
       driver_offset_ = now - driver_s;
@@ -442,7 +443,6 @@ class VideoSource {
   // A live camera:
   bool live_ = false;
   CameraGrant grant_;
-  std::chrono::steady_clock::time_point opened_at_{};
   double driver_offset_ = 0.0, last_driver_s_ = -1.0, last_live_s_ = 0.0;
   // Recording what is read:
   std::filesystem::path record_dir_;
