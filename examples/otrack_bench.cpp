@@ -5,14 +5,16 @@
 //   otrack-bench --camera cam.yaml --tool tool.yaml --input session.mp4 [--truth gt.tum]
 //   otrack-bench --scene aruco                     # a planar tool: aruco (and apriltag)
 //
-// Each method runs over the whole input in turn (one at a time: CPU and memory are the
-// process's). It prints a table — FPS, latency median and p95, CPU %, peak RSS and, where
+// The input is decoded (a scene rendered) once, into memory, and every method then replays
+// those same frames in turn (one at a time: CPU and memory are the process's), so that no
+// method pays for decoding and all see exactly the same pixels; the decoding's own time is
+// printed once. It prints a table — FPS, latency median and p95, CPU %, peak RSS and, where
 // the scene has ground truth, the accuracy — and the per-stage latencies; it writes the
 // figures as JSON (bench.json) and the plots (process_usage.png, tracking_error.png,
 // stage_latency.png) into the --out folder. Long runs show their progress: a bar on a
 // terminal, plain lines otherwise.
 //
-// The methods (the source is timed as "source" in each):
+// The methods (the replay of the decoded frames is timed as "source (decoded once)" in each):
 //   fused              HsvThreshold | Blobs (fused, decimated) | SpherePose | Kalman
 //   unfused            HsvThreshold | (mask written) | Blobs | SpherePose | Kalman
 //   mott               the MOTT-style baseline: cvtColor + inRange | findContours |
@@ -48,6 +50,7 @@
 #include <otrack/aruco.hpp>
 #include <otrack/metrics.hpp>
 #include <otrack/otrack.hpp>
+#include <otrack/sources/decoded_frames.hpp>
 #include <otrack/synth.hpp>
 #include <otrack/viz.hpp>
 #ifdef OTRACK_HAS_APRILTAG
@@ -64,7 +67,7 @@ struct Config {
   double fps = 0.0;                              // of an image sequence (0: the video's, or 30)
   std::vector<std::string> methods;              // empty: the tool's (default_methods)
   std::string truth;                             // a recording's ground truth (TUM), optional
-  std::uint64_t frames = 0;                      // per method (0: the whole input)
+  std::uint64_t frames = 0;                      // decoded, and given to each method (0: the whole input)
   double seconds = 0.0;                          // per method (0: no limit)
   std::filesystem::path out = "otrack-bench-output";
   bool plots = true;
@@ -197,12 +200,14 @@ inline Input load_input(const Config& c) {
   return in;
 }
 
-// Runs `method` with a source made by `make_source` (a scene's renderer or a recording).
-template <class MakeSource>
-otrack::MethodRun run_method(const std::string& method, const Input& in, MakeSource&& make_source,
-                             const otrack::MeasureOptions& options, otrack::OverlayFeed& feed,
-                             cv::Mat& overlay_image) {
+using Decoded = otrack::DecodedFrames<otrack::Bgr8>;
+
+// Runs `method` over the decoded frames.
+inline otrack::MethodRun run_method(const std::string& method, const Input& in, const Decoded& frames,
+                                    const otrack::MeasureOptions& options, otrack::OverlayFeed& feed,
+                                    cv::Mat& overlay_image) {
   using namespace otrack;
+  const auto make_source = [&] { return timed("source (decoded once)", frames.replay()); };
   const Tool& tool = in.tool;
   const CameraModel& camera = in.camera;
   const BlobLimits limits = sphere_blob_limits(tool, camera);
@@ -256,7 +261,7 @@ otrack::MethodRun run_method(const std::string& method, const Input& in, MakeSou
 inline int run_bench(const Config& config, std::ostream& out, std::ostream& err,
                      otrack::ComparisonReport* report_out = nullptr) {
   try {
-    const Input in = load_input(config);
+    Input in = load_input(config);
     const std::vector<std::string> methods = config.methods.empty() ? default_methods(in.tool) : config.methods;
     for (const std::string& m : methods) {
       bool known = false;
@@ -277,10 +282,29 @@ inline int run_bench(const Config& config, std::ostream& out, std::ostream& err,
         return 2;
       }
     }
+    // Decoded (rendered) once: every method replays the same frames.
+    const auto decode = [&](auto&& source) {
+      Decoded d = Decoded::read(source, {.max_frames = config.frames});
+      if (!d.problem().empty()) err << "otrack-bench: the input ended early: " << d.problem() << '\n';
+      return d;
+    };
+    const Decoded frames = in.scene ? decode(otrack::SyntheticSource{*in.scene})
+                                    : decode(otrack::VideoSource{config.input, config.fps});
+    if (frames.size() == 0) {
+      err << "otrack-bench: " << in.label << ": no frame could be read\n";
+      return 2;
+    }
     otrack::ComparisonReport report;
     report.input = in.label;
-    report.frames = in.total;
-    out << "otrack-bench: " << in.label << ", methods one after another\n";
+    report.frames = frames.size();
+    report.decode_seconds = frames.seconds();
+    report.decoded_mib = static_cast<double>(frames.bytes()) / (1024.0 * 1024.0);
+    in.total = frames.size();
+    char line[160];
+    std::snprintf(line, sizeof line, "%zu frames %s once in %.2f s (%.1f ms a frame), %.0f MiB kept", frames.size(),
+                  in.scene ? "rendered" : "decoded", frames.seconds(), 1e3 * frames.seconds() / static_cast<double>(frames.size()),
+                  report.decoded_mib);
+    out << "otrack-bench: " << in.label << "; " << line << "; the methods replay them one after another\n";
 
     otrack::OverlayFeed feed;
     cv::Mat overlay_image;
@@ -291,11 +315,7 @@ inline int run_bench(const Config& config, std::ostream& out, std::ostream& err,
       options.performance.expected_frames = in.total != 0 ? static_cast<std::size_t>(in.total) : 10'000;
       options.performance.sample_period_s = 0.1;
       if (!config.quiet) options.on_frame = [&](std::uint64_t done) { progress.update(done); };
-      otrack::MethodRun run =
-          in.scene ? run_method(method, in, [&] { return otrack::timed("source (render)", otrack::SyntheticSource{*in.scene}); },
-                                options, feed, overlay_image)
-                   : run_method(method, in, [&] { return otrack::timed("source (decode)", otrack::VideoSource{config.input, config.fps}); },
-                                options, feed, overlay_image);
+      otrack::MethodRun run = run_method(method, in, frames, options, feed, overlay_image);
       if (!config.quiet) progress.finish();
       report.methods.push_back(std::move(run));
     }
@@ -350,7 +370,7 @@ int main(int argc, char** argv) {
       ->delimiter(',');
   app.add_option("--truth", c.truth, "a recording's ground truth, TUM (line i: frame i), to score it against")
       ->check(CLI::ExistingFile);
-  app.add_option("--frames", c.frames, "frames per method (0: the whole input)");
+  app.add_option("--frames", c.frames, "frames to decode once and give to every method (0: the whole input, up to 8 GiB decoded)");
   app.add_option("--seconds", c.seconds, "seconds per method at most (0: no limit)");
   app.add_option("--out", out, "folder for bench.json and the plots")->capture_default_str();
   app.add_flag("--no-plots", [&](std::int64_t) { c.plots = false; }, "write no plots");

@@ -10,6 +10,7 @@
 
 #include <otrack/core/pipeline.hpp>
 #include <otrack/markers/blobs.hpp>
+#include <otrack/sources/decoded_frames.hpp>
 #include <otrack/sources/memory_source.hpp>
 #include <otrack/threshold/gray_threshold.hpp>
 #include <otrack/threshold/hsv_threshold.hpp>
@@ -338,4 +339,65 @@ TEST_CASE("feedback: a pipeline moved, or kept in a container, still feeds its o
   CHECK(moved.stage<Listener>().heard == std::vector<double>{-1.0, 0.0, 1.0});
   CHECK(pipelines[0].stage<Listener>().heard == std::vector<double>{-1.0, 0.0, 1.0});
   CHECK(pipelines[1].stage<Listener>().heard.empty());  // not run: nothing shared between them
+}
+
+namespace {
+
+// Frames 0..n-1 of value 10 * i; frame `bad` unreadable (a bad frame), and a throw at `fail`.
+struct NumberedSource {
+  int n = 0, bad = -1, fail = -1, i = 0;
+  cv::Mat buffer = cv::Mat(4, 6, CV_8UC3);  // reused, as real sources do
+  std::optional<otrack::BgrFrame> next() {
+    if (i == fail) throw std::runtime_error("camera unplugged");
+    if (i >= n) return std::nullopt;
+    otrack::BgrFrame f;
+    f.stamp.sequence = static_cast<std::uint64_t>(i);
+    f.stamp.timestamp = 0.5 * i;
+    if (i == bad) {
+      f.stamp.bad_frame = true;
+    } else {
+      buffer.setTo(cv::Scalar::all(10 * i));
+      f.image = otrack::ImageView<otrack::Bgr8>::from(buffer);
+    }
+    ++i;
+    return f;
+  }
+};
+
+}  // namespace
+
+TEST_CASE("DecodedFrames: read once, every replay the same frames and stamps, bad frames in their place") {
+  NumberedSource source{.n = 5, .bad = 2};
+  const auto frames = otrack::DecodedFrames<otrack::Bgr8>::read(source);
+  REQUIRE(frames.size() == 5);
+  CHECK(frames.bytes() == 4 * 4 * 6 * 3);  // the bad frame keeps no pixels
+  CHECK(frames.problem().empty());
+  for (int pass = 0; pass < 2; ++pass) {
+    auto replay = frames.replay();
+    for (int i = 0; i < 5; ++i) {
+      const auto f = replay.next();
+      REQUIRE(f);
+      CHECK(f->stamp.sequence == static_cast<std::uint64_t>(i));
+      CHECK(f->stamp.timestamp == 0.5 * i);
+      CHECK(f->stamp.bad_frame == (i == 2));
+      if (i != 2) CHECK(f->image.mat().at<cv::Vec3b>(3, 5)[1] == 10 * i);  // not the source's reused buffer
+      else CHECK(f->image.empty());
+    }
+    CHECK_FALSE(replay.next());
+  }
+
+  NumberedSource many{.n = 100};
+  CHECK(otrack::DecodedFrames<otrack::Bgr8>::read(many, {.max_frames = 7}).size() == 7);
+  NumberedSource big{.n = 100};
+  try {
+    (void)otrack::DecodedFrames<otrack::Bgr8>::read(big, {.max_bytes = 1000});
+    FAIL("kept more than the limit");
+  } catch (const std::runtime_error& e) {
+    CHECK(std::string(e.what()) == "otrack::DecodedFrames: 14 decoded frames take more than 0 MiB: compare fewer frames "
+                                   "(otrack-bench --frames), or raise the limit");
+  }
+  NumberedSource failing{.n = 10, .fail = 4};
+  const auto partial = otrack::DecodedFrames<otrack::Bgr8>::read(failing);
+  CHECK(partial.size() == 4);  // what was read before it failed
+  CHECK(partial.problem() == "camera unplugged");
 }

@@ -37,8 +37,12 @@ TEST_CASE("otrack-bench: JSON keys, table, plots and progress", "[viz][bench]") 
   std::ifstream f(dir / "bench.json");
   REQUIRE(f);
   const nlohmann::json j = nlohmann::json::parse(f);
-  for (const char* key : {"input", "frames", "cpu_cores", "methods", "plots"}) CHECK(j.contains(key));
+  for (const char* key : {"input", "frames", "cpu_cores", "methods", "plots", "decode_seconds", "decoded_mib"})
+    CHECK(j.contains(key));
   CHECK(j["frames"] == 6);
+  // Rendered once for all five methods: 6 frames of 1920x1080 BGR.
+  CHECK(j["decoded_mib"].get<double>() == Approx(6 * 1920 * 1080 * 3 / 1048576.0));
+  CHECK(out.str().find("6 frames rendered once in") != std::string::npos);
   REQUIRE(j["methods"].size() == 5);
   for (const auto& m : j["methods"]) {
     for (const char* key : {"name", "description", "frames", "tracked", "fps", "latency_ms", "cpu_percent",
@@ -50,7 +54,7 @@ TEST_CASE("otrack-bench: JSON keys, table, plots and progress", "[viz][bench]") 
     CHECK(m["accuracy"].is_object());  // the scene has ground truth
     CHECK(m["accuracy"].contains("tip_mm"));
     CHECK(m["stages"].size() >= 2);
-    CHECK(m["stages"][0]["name"] == "source (render)");
+    CHECK(m["stages"][0]["name"] == "source (decoded once)");
   }
   CHECK(j["methods"][0]["name"] == "fused");
   CHECK(j["methods"][2]["name"] == "mott");

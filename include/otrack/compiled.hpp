@@ -16,6 +16,7 @@
 
 #include <otrack/aruco/aruco_extract.hpp>
 #include <otrack/core/se3.hpp>
+#include <otrack/filter/imu_filter.hpp>
 #include <otrack/filter/kalman.hpp>
 #include <otrack/io/camera_yaml.hpp>
 #include <otrack/io/tool_yaml.hpp>

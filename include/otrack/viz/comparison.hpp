@@ -10,7 +10,8 @@
 //   nlohmann::json j = report;
 //
 // The methods run one after another, not at once: CPU and memory are the process's, so two
-// methods running together could not be told apart.
+// methods running together could not be told apart. Give them the same frames decoded once
+// (sources/decoded_frames.hpp), and none pays for decoding.
 
 #include <algorithm>
 #include <cmath>
@@ -55,6 +56,10 @@ struct ComparisonReport {
   std::uint64_t frames = 0;             // frames each method was given (0: all)
   std::vector<MethodRun> methods;
   std::vector<std::string> plots;       // the PNG files written (write_comparison_plots)
+  // When the input was decoded (a scene rendered) once for all methods
+  // (sources/decoded_frames.hpp): how long that took, and what it kept in memory.
+  double decode_seconds = 0.0;
+  double decoded_mib = 0.0;
 };
 
 // A stage that times parts of itself (a composite, such as a baseline that runs its own
@@ -213,7 +218,9 @@ inline void to_json(nlohmann::json& j, const MethodRun& m) {
 }
 
 inline void to_json(nlohmann::json& j, const ComparisonReport& r) {
-  j = {{"input", r.input}, {"frames", r.frames}, {"cpu_cores", cpu_cores()}, {"methods", r.methods}, {"plots", r.plots}};
+  j = {{"input", r.input},        {"frames", r.frames},           {"cpu_cores", cpu_cores()},
+       {"methods", r.methods},    {"plots", r.plots},             {"decode_seconds", r.decode_seconds},
+       {"decoded_mib", r.decoded_mib}};
 }
 
 }  // namespace otrack
