@@ -49,15 +49,18 @@ TEST_CASE("Latest: the newest value, once, whole, in order, across threads") {
   });
   std::uint64_t last = 2, taken = 0;
   bool whole = true, ordered = true;
-  while (!done || latest.take(p)) {
-    if (!latest.take(p)) continue;
-    whole = whole && p.a == p.b;
-    ordered = ordered && p.a > last;
-    last = p.a;
-    ++taken;
+  for (;;) {
+    const bool finished = done.load();  // before the take: all published by then is there to take
+    if (latest.take(p)) {
+      whole = whole && p.a == p.b;
+      ordered = ordered && p.a > last;
+      last = p.a;
+      ++taken;
+    } else if (finished) {
+      break;
+    }
   }
   writer.join();
-  if (latest.take(p)) last = p.a;
   CHECK(whole);
   CHECK(ordered);
   CHECK(last == kValues);  // the last value is never lost
