@@ -1,10 +1,16 @@
-// Uses the installed headers the way a robotics project would: a typed pipeline.
+// Uses the installed headers the way a robotics project would: a typed pipeline, from the
+// headers of the stages it uses (the umbrella otrack/otrack.hpp works as well, and costs a
+// header-only build 3x the compile time).
 #include <cstdio>
 #include <vector>
 
 #include <opencv2/imgproc.hpp>
 
-#include <otrack/otrack.hpp>
+#include <otrack/core/pipeline.hpp>
+#include <otrack/filter/kalman.hpp>
+#include <otrack/markers/blobs.hpp>
+#include <otrack/sources/memory_source.hpp>
+#include <otrack/threshold/hsv_threshold.hpp>
 
 int main() {
   cv::Mat image(120, 160, CV_8UC3, cv::Scalar(30, 30, 30));

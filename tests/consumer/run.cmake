@@ -11,6 +11,17 @@ function(run)
   message(STATUS "${out}")
 endfunction()
 run(${CMAKE_COMMAND} --install "${BUILD_DIR}" --prefix "${WORK_DIR}/prefix")
+# Every header of the source tree is installed (the consumer includes only a few of them).
+file(GLOB_RECURSE source_headers RELATIVE "${SOURCE_DIR}/../../include" "${SOURCE_DIR}/../../include/otrack/*.hpp")
+file(GLOB_RECURSE installed_headers RELATIVE "${WORK_DIR}/prefix/include" "${WORK_DIR}/prefix/include/otrack/*.hpp")
+list(SORT source_headers)
+list(SORT installed_headers)
+if(NOT source_headers STREQUAL installed_headers)
+  list(REMOVE_ITEM source_headers ${installed_headers})
+  message(FATAL_ERROR "headers not installed: ${source_headers}")
+endif()
+list(LENGTH installed_headers count)
+message(STATUS "${count} headers installed")
 run(${CMAKE_COMMAND} -S "${SOURCE_DIR}" -B "${WORK_DIR}/build" -DCMAKE_BUILD_TYPE=Release
     "-DCMAKE_PREFIX_PATH=${WORK_DIR}/prefix"
     "-DCMAKE_CXX_FLAGS=${CXX_FLAGS}" "-DCMAKE_EXE_LINKER_FLAGS=${LINKER_FLAGS}")
