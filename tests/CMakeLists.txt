@@ -193,12 +193,12 @@ if(TARGET otrack-calibrate)
                          PASS_REGULAR_EXPRESSION "rejected left02.jpg: outlier.*wrote ")
   endif()
 endif()
-# The overlay, the charts, the progress output and otrack-bench's core (run_bench).
+# The overlay, the charts, the progress output; otrack-bench as a user runs it.
 otrack_add_test(test_viz nlohmann_json::nlohmann_json opencv_highgui opencv_videoio)
-otrack_add_test(test_viz_bench nlohmann_json::nlohmann_json opencv_highgui opencv_videoio opencv_video)
-target_include_directories(test_viz_bench PRIVATE ${PROJECT_SOURCE_DIR}/bench ${PROJECT_SOURCE_DIR}/examples)
-target_compile_definitions(test_viz_bench PRIVATE OTRACK_BENCH_NO_MAIN)
-target_compile_options(test_viz_bench PRIVATE -Wno-old-style-cast -Wno-conversion -Wno-shadow)
+otrack_add_test(test_viz_bench nlohmann_json::nlohmann_json)
+target_compile_definitions(test_viz_bench PRIVATE OTRACK_BENCH="$<TARGET_FILE:otrack-bench>"
+                                                  OTRACK_MAKE_SCENE="$<TARGET_FILE:otrack-make-scene>")
+add_dependencies(test_viz_bench otrack-bench otrack-make-scene)
 otrack_add_test(test_planar_pose)
 if(TARGET otrack-marker)
   add_test(NAME "otrack-marker: writes a marker PNG"

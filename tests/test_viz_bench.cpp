@@ -1,10 +1,15 @@
-// otrack-bench's core, run_bench(), as the program runs it: a short run of the three
-// compared methods on the 'spheres' scene writes bench.json with the expected keys and the
-// plots, prints the table, and shows its progress as plain lines on a non-terminal; a planar
-// tool gets the planar methods, scored; a recording is scored against --truth.
+// otrack-bench as a user runs it (the built program, its output and bench.json): a short
+// run of the compared methods on the 'spheres' scene writes bench.json with the expected
+// keys and the plots, prints the table, and shows its progress as plain lines on a
+// non-terminal; a planar tool gets the planar methods, scored; a recording is scored
+// against --truth. (Driving the program, not including it, keeps this test's compile
+// small: the program's methods are compiled once, in otrack-bench.)
 
 #include <catch2/catch.hpp>
 
+#include <sys/wait.h>
+
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -13,36 +18,61 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 
-#include <otrack/synth/scene_files.hpp>
-
-#include "otrack_bench.cpp"
-
 namespace fs = std::filesystem;
+
+namespace {
+
+struct Run {
+  int status = -1;
+  std::string out, err;
+};
+
+std::string read_all(const fs::path& p) {
+  std::ifstream f(p);
+  std::stringstream s;
+  s << f.rdbuf();
+  return s.str();
+}
+
+// The program with `args`, its stdout and stderr kept (stdout is a file: no terminal).
+Run run(const char* program, const std::string& args, const fs::path& work) {
+  fs::create_directories(work);
+  const std::string cmd = std::string(program) + " " + args + " > '" + (work / "stdout.txt").string() + "' 2> '" +
+                          (work / "stderr.txt").string() + "'";
+  const int rc = std::system(cmd.c_str());
+  Run r;
+  r.status = WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+  r.out = read_all(work / "stdout.txt");
+  r.err = read_all(work / "stderr.txt");
+  return r;
+}
+Run bench(const std::string& args, const fs::path& work) { return run(OTRACK_BENCH, args, work); }
+
+nlohmann::json read_json(const fs::path& p) {
+  std::ifstream f(p);
+  REQUIRE(f);
+  return nlohmann::json::parse(f);
+}
+
+}  // namespace
 
 TEST_CASE("otrack-bench: JSON keys, table, plots and progress", "[viz][bench]") {
   const fs::path dir = fs::temp_directory_path() / "otrack_test_viz_bench";
   fs::remove_all(dir);
-  otrack_bench::Config c;
-  c.scene = "spheres";
-  c.frames = 6;
-  c.methods = {"fused", "unfused", "mott", "fused+overlay", "fused+overlay-off"};
-  c.out = dir;
-  c.terminal = false;
-  std::ostringstream out, err;
-  otrack::ComparisonReport report;
-  REQUIRE(otrack_bench::run_bench(c, out, err, &report) == 0);
-  INFO(out.str() << err.str());
-  CHECK(err.str().empty());
+  const Run r = bench("--scene spheres --frames 6 --methods fused,unfused,mott,fused+overlay,fused+overlay-off --out '" +
+                          dir.string() + "'",
+                      dir / "run");
+  INFO(r.out << r.err);
+  REQUIRE(r.status == 0);
+  CHECK(r.err.empty());
 
-  std::ifstream f(dir / "bench.json");
-  REQUIRE(f);
-  const nlohmann::json j = nlohmann::json::parse(f);
+  const nlohmann::json j = read_json(dir / "bench.json");
   for (const char* key : {"input", "frames", "cpu_cores", "methods", "plots", "decode_seconds", "decoded_mib"})
     CHECK(j.contains(key));
   CHECK(j["frames"] == 6);
   // Rendered once for all five methods: 6 frames of 1920x1080 BGR.
   CHECK(j["decoded_mib"].get<double>() == Approx(6 * 1920 * 1080 * 3 / 1048576.0));
-  CHECK(out.str().find("6 frames rendered once in") != std::string::npos);
+  CHECK(r.out.find("6 frames rendered once in") != std::string::npos);
   REQUIRE(j["methods"].size() == 5);
   for (const auto& m : j["methods"]) {
     for (const char* key : {"name", "description", "frames", "tracked", "fps", "latency_ms", "cpu_percent",
@@ -69,7 +99,7 @@ TEST_CASE("otrack-bench: JSON keys, table, plots and progress", "[viz][bench]") 
   CHECK(j["plots"].size() == 4);
 
   // Table and progress, as plain text.
-  const std::string s = out.str();
+  const std::string& s = r.out;
   CHECK(s.find("lat med ms") != std::string::npos);
   CHECK(s.find("tip med mm") != std::string::npos);
   CHECK(s.find("fused: 6/6 frames (100 %)\n") != std::string::npos);
@@ -79,78 +109,61 @@ TEST_CASE("otrack-bench: JSON keys, table, plots and progress", "[viz][bench]") 
 }
 
 TEST_CASE("otrack-bench: an unknown method is an error naming the valid ones", "[viz][bench]") {
-  otrack_bench::Config c;
-  c.methods = {"fused", "fastest"};
-  c.quiet = true;
-  std::ostringstream out, err;
-  CHECK(otrack_bench::run_bench(c, out, err) == 2);
-  CHECK(err.str().find("unknown method 'fastest'") != std::string::npos);
-  CHECK(err.str().find("mott") != std::string::npos);
+  const Run r = bench("--methods fused,fastest --quiet --no-plots", fs::temp_directory_path() / "otrack_test_viz_bench_unknown");
+  CHECK(r.status == 2);
+  CHECK(r.err.find("unknown method 'fastest'") != std::string::npos);
+  CHECK(r.err.find("mott") != std::string::npos);
 }
 
 TEST_CASE("otrack-bench: a planar tool's methods by default, scored, and a sphere method refused for it", "[viz][bench]") {
   const fs::path dir = fs::temp_directory_path() / "otrack_test_viz_bench_planar";
   fs::remove_all(dir);
-  otrack_bench::Config c;
-  c.scene = "aruco";
-  c.frames = 8;
-  c.out = dir;
-  c.plots = false;
-  c.quiet = true;
-  std::ostringstream out, err;
-  otrack::ComparisonReport report;
-  REQUIRE(otrack_bench::run_bench(c, out, err, &report) == 0);
-  INFO(out.str() << err.str());
-  REQUIRE(report.methods.size() >= 2);
-  CHECK(report.methods[0].name == "aruco");
-  CHECK(report.methods[1].name == "aruco-whole-frame");
-  for (const auto& m : report.methods) {
-    REQUIRE(m.accuracy.has_value());
-    CHECK(m.accuracy->detection_rate >= 0.99);
-    CHECK(m.accuracy->false_poses == 0);
-    CHECK(m.accuracy->tip_mm.median < 0.5);
+  const std::string common = "--scene aruco --frames 8 --no-plots --quiet --out '" + dir.string() + "'";
+  const Run r = bench(common, dir / "run");
+  INFO(r.out << r.err);
+  REQUIRE(r.status == 0);
+  const nlohmann::json j = read_json(dir / "bench.json");
+  REQUIRE(j["methods"].size() >= 2);
+  CHECK(j["methods"][0]["name"] == "aruco");
+  CHECK(j["methods"][1]["name"] == "aruco-whole-frame");
+  for (const auto& m : j["methods"]) {
+    REQUIRE(m["accuracy"].is_object());
+    CHECK(m["accuracy"]["detection_rate"].get<double>() >= 0.99);
+    CHECK(m["accuracy"]["false_poses"] == 0);
+    CHECK(m["accuracy"]["tip_mm"]["median"].get<double>() < 0.5);
   }
 
-  c.methods = {"aruco", "fused"};
-  std::ostringstream out2, err2;
-  CHECK(otrack_bench::run_bench(c, out2, err2) == 2);
-  CHECK(err2.str().find("method 'fused' does not track 'aruco_pointer' (planar markers)") != std::string::npos);
+  const Run refused = bench(common + " --methods aruco,fused", dir / "refused");
+  CHECK(refused.status == 2);
+  CHECK(refused.err.find("method 'fused' does not track 'aruco_pointer' (planar markers)") != std::string::npos);
   fs::remove_all(dir);
 }
 
 TEST_CASE("otrack-bench: a recording scored against its --truth as a scene is against its own", "[viz][bench]") {
   const fs::path dir = fs::temp_directory_path() / "otrack_test_viz_bench_truth";
   fs::remove_all(dir);
-  otrack::SceneConfig scene = otrack::scene_preset("spheres");
-  scene.frame_count = 8;
-  otrack::write_scene(scene, dir / "scene");
-  otrack_bench::Config c;
-  c.camera = (dir / "scene" / "camera.yaml").string();
-  c.tool = (dir / "scene" / "tool.yaml").string();
-  c.input = (dir / "scene" / "frames" / "frame_%05d.png").string();
-  c.truth = (dir / "scene" / "groundtruth.tum").string();
-  c.methods = {"fused"};
-  c.out = dir / "out";
-  c.plots = false;
-  c.quiet = true;
-  std::ostringstream out, err;
-  otrack::ComparisonReport report;
-  REQUIRE(otrack_bench::run_bench(c, out, err, &report) == 0);
-  INFO(out.str() << err.str());
-  REQUIRE(report.methods.size() == 1);
-  const auto& run = report.methods[0];
-  REQUIRE(run.accuracy.has_value());
-  CHECK(run.report.frames == 8);
-  CHECK(run.accuracy->detection_rate >= 0.99);
-  CHECK(run.accuracy->tip_mm.median < 0.3);
-  CHECK(out.str().find("scored against") != std::string::npos);
+  const fs::path scene = dir / "scene";
+  REQUIRE(run(OTRACK_MAKE_SCENE, "--preset spheres --frames 8 --out '" + scene.string() + "'", dir / "make").status == 0);
+  const std::string truth = "--truth '" + (scene / "groundtruth.tum").string() + "'";
+  const Run r = bench("--camera '" + (scene / "camera.yaml").string() + "' --tool '" + (scene / "tool.yaml").string() +
+                          "' --input '" + (scene / "frames" / "frame_%05d.png").string() + "' " + truth +
+                          " --methods fused --no-plots --quiet --out '" + (dir / "out").string() + "'",
+                      dir / "run");
+  INFO(r.out << r.err);
+  REQUIRE(r.status == 0);
+  const nlohmann::json j = read_json(dir / "out" / "bench.json");
+  REQUIRE(j["methods"].size() == 1);
+  const auto& m = j["methods"][0];
+  REQUIRE(m["accuracy"].is_object());
+  CHECK(m["frames"] == 8);
+  CHECK(m["accuracy"]["detection_rate"].get<double>() >= 0.99);
+  CHECK(m["accuracy"]["tip_mm"]["median"].get<double>() < 0.3);
+  CHECK(r.out.find("scored against") != std::string::npos);
+  CHECK(r.out.find("8 frames decoded once in") != std::string::npos);
 
   // A truth without a recording is refused.
-  otrack_bench::Config no_input;
-  no_input.truth = c.truth;
-  no_input.quiet = true;
-  std::ostringstream out2, err2;
-  CHECK(otrack_bench::run_bench(no_input, out2, err2) == 2);
-  CHECK(err2.str().find("--truth scores a recording") != std::string::npos);
+  const Run refused = bench(truth + " --quiet --no-plots", dir / "refused");
+  CHECK(refused.status == 2);
+  CHECK(refused.err.find("--truth scores a recording") != std::string::npos);
   fs::remove_all(dir);
 }
