@@ -308,4 +308,10 @@ TEST_CASE("the tuning window has a trackbar per parameter, and a moved one appli
   const auto refused = p.refused_parameters();
   REQUIRE(refused.size() == 1);
   CHECK(refused[0] == "scale.factor = 13: refused by its stage: 13 is unlucky");
+  // The refused value's trackbar goes back to the value the stage kept (the window does this
+  // when it sees the refusal; headless here, by hand).
+  CHECK(window.position(0) == 12);
+  window.resync();
+  CHECK(window.position(0) == 9);
+  CHECK(window.position(1) == 500);
 }

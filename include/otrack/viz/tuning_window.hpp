@@ -88,6 +88,7 @@ class TuningWindow {
     frame_ = std::move(frame);
     post_ = [&pipeline](const std::string& name, const std::string& value) { pipeline.post_parameter(name, value); };
     refused_ = [&pipeline] { return pipeline.refused_parameters(); };
+    table_ = [&pipeline] { return pipeline.parameters(); };
     sliders_.clear();
     for (const ParameterRef& p : pipeline.parameters()) {
       const double start = p.get();
@@ -105,7 +106,9 @@ class TuningWindow {
 
   void show(const ToolPose& pose) {
     if (!open()) return;
-    for (const std::string& why : refused_ ? refused_() : std::vector<std::string>{}) message_ = "refused: " + why;
+    const std::vector<std::string> refused = refused_ ? refused_() : std::vector<std::string>{};
+    for (const std::string& why : refused) message_ = "refused: " + why;
+    if (!refused.empty()) resync();  // a refused value's trackbar goes back to the value kept
     const cv::Mat& image = frame_ ? frame_() : empty_;
     if (image.empty()) {
       canvas_.create(360, 640, CV_8UC3);
@@ -156,6 +159,22 @@ class TuningWindow {
   }
   [[nodiscard]] const std::string& message() const { return message_; }
 
+  // Every trackbar to its parameter's current value (after a refusal: the value the stage
+  // kept). The window does this itself when a change is refused.
+  void resync() {
+    if (!table_) return;
+    const std::vector<ParameterRef> table = table_();
+    for (std::size_t i = 0; i < sliders_.size() && i < table.size(); ++i) {
+      Slider& s = sliders_[i];
+      const int position = s.scale.position(table[i].get());
+      if (position == s.position) continue;
+      s.position = position;  // first: setTrackbarPos calls back, and an equal position posts nothing
+      if (created_) cv::setTrackbarPos(s.name, options_.window, position);
+    }
+  }
+  // Where trackbar `index` stands (for tests).
+  [[nodiscard]] int position(std::size_t index) const { return sliders_.at(index).position; }
+
   // What a trackbar at `position` posts for parameter `index` (for tests).
   [[nodiscard]] std::string value_at(std::size_t index, int position) const {
     return detail::format_parameter(sliders_.at(index).type, sliders_.at(index).scale.value(position));
@@ -198,6 +217,7 @@ class TuningWindow {
   std::function<const cv::Mat&()> frame_;
   std::function<void(const std::string&, const std::string&)> post_;
   std::function<std::vector<std::string>()> refused_;
+  std::function<std::vector<ParameterRef>()> table_;
   std::vector<Slider> sliders_;
   std::string message_;
   cv::Mat canvas_, shown_, empty_;
