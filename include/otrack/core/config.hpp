@@ -5,7 +5,7 @@
 // that includes them compiles them in each of its files. Linking the CMake target
 // otrack::compiled instead (which defines OTRACK_COMPILED) takes the heaviest non-template
 // parts (SE(3) helpers, camera and tool files, the sphere and planar pose stages, the ArUco
-// extractor, the Kalman filter, the synthetic renderer) from
+// extractor, the Kalman and IMU filters, the synthetic renderer) from
 // a small static library built once, the way {fmt} and spdlog offer it: the headers then
 // declare those functions only, and a tracker's translation unit compiles in a fraction of
 // the time (docs/results.md, "Compile time"). Templates (pipelines, fused stages) stay in
