@@ -8,6 +8,8 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <map>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -242,6 +244,20 @@ otrack::SceneConfig photo_scene(const char* photo, std::uint64_t seed, bool hard
   return s;
 }
 
+// The learned detector with its detections computed once per frame and shared by the
+// trackers compared (detector alone, detector + KLT, the product): HOG's scan is a function of
+// the frame alone, and it is most of this test's time.
+struct SharedHogDetector {
+  std::shared_ptr<otrack::HogDetector> hog;
+  std::shared_ptr<std::map<std::uint64_t, std::vector<otrack::ScoredBox>>> seen =
+      std::make_shared<std::map<std::uint64_t, std::vector<otrack::ScoredBox>>>();
+  std::optional<otrack::BoxAnswer> detect(const otrack::BoxFrame& f) {
+    auto it = seen->find(f.frame.stamp.sequence);
+    if (it == seen->end()) it = seen->emplace(f.frame.stamp.sequence, hog->detect(f.grey)).first;
+    return otrack::HogBoxDetector::answer(it->second, f, hog->model().min_score);
+  }
+};
+
 std::vector<otrack::HogTrainingImage> training_images(const otrack::SceneConfig& scene, int every) {
   std::vector<otrack::HogTrainingImage> images;
   otrack::SyntheticSource source{scene};
@@ -269,7 +285,7 @@ TEST_CASE("learned detector (HOG + linear SVM): trained over two photographs, ov
 
   const otrack::SceneConfig scene = photo_scene("aero1.jpg", 23, true);
   const std::vector<cv::Mat> frames = render(scene);
-  const Comparison c = compare("HOG", otrack::HogBoxDetector{model}, frames, scene);
+  const Comparison c = compare("HOG", SharedHogDetector{std::make_shared<otrack::HogDetector>(model)}, frames, scene);
   CHECK(c.detector.summary.iou_rate > 0.8);
   // Not the tracking issue's "beats detector + KLT": with this detector the product stays
   // within a few frames of the baseline (docs/tracking.md says why); this keeps it there.

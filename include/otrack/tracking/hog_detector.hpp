@@ -99,8 +99,12 @@ class HogBoxDetector {
  public:
   explicit HogBoxDetector(HogModel model, HogDetectOptions options = {}) : detector_(std::move(model), options) {}
 
-  std::optional<BoxAnswer> detect(const BoxFrame& f) {
-    const std::vector<ScoredBox> found = detector_.detect(f.grey);  // best first
+  std::optional<BoxAnswer> detect(const BoxFrame& f) { return answer(detector_.detect(f.grey), f, detector_.model().min_score); }
+
+  // The answer from a frame's detections (best first): the best, or while a track is gated
+  // the best that overlaps its last box, with a score from the SVM margin. (Apart from
+  // detect(), so that detections computed once can answer several trackers.)
+  static std::optional<BoxAnswer> answer(const std::vector<ScoredBox>& found, const BoxFrame& f, double min_score) {
     if (found.empty()) return std::nullopt;
     const ScoredBox* pick = &found.front();
     if (f.last && f.gated)
@@ -109,7 +113,7 @@ class HogBoxDetector {
           pick = &b;
           break;
         }
-    return pote_answer(pick->box, 1.0 / (1.0 + std::exp(-4.0 * (pick->score - detector_.model().min_score))));
+    return pote_answer(pick->box, 1.0 / (1.0 + std::exp(-4.0 * (pick->score - min_score))));
   }
 
   HogDetector& detector() { return detector_; }
