@@ -25,7 +25,9 @@
 
 #include <algorithm>
 #include <cmath>
-#include <deque>
+#include <cstddef>
+#include <utility>
+#include <vector>
 
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
@@ -39,6 +41,42 @@
 #include <otrack/sources/imu_csv.hpp>
 
 namespace otrack {
+
+namespace detail {
+
+// The filter's history, oldest first: a ring that grows only until it holds history_s of
+// samples, so that a sample in steady state allocates nothing (a std::deque of these
+// 2.8 KB entries would allocate one node per sample).
+template <class T>
+class HistoryRing {
+ public:
+  [[nodiscard]] bool empty() const { return count_ == 0; }
+  [[nodiscard]] std::size_t size() const { return count_; }
+  T& operator[](std::size_t i) { return slots_[(head_ + i) % slots_.size()]; }
+  const T& operator[](std::size_t i) const { return slots_[(head_ + i) % slots_.size()]; }
+  T& back() { return (*this)[count_ - 1]; }
+  void pop_front() {
+    head_ = (head_ + 1) % slots_.size();
+    --count_;
+  }
+  void push_back(T value) {
+    if (count_ == slots_.size()) {  // full: twice the room, oldest first again
+      std::vector<T> grown;
+      grown.reserve(slots_.empty() ? 64 : 2 * slots_.size());
+      for (std::size_t i = 0; i < count_; ++i) grown.push_back(std::move((*this)[i]));
+      grown.resize(grown.capacity());
+      slots_ = std::move(grown);
+      head_ = 0;
+    }
+    (*this)[count_++] = std::move(value);
+  }
+
+ private:
+  std::vector<T> slots_;
+  std::size_t head_ = 0, count_ = 0;
+};
+
+}  // namespace detail
 
 struct ImuFilterOptions {
   double gyro_noise_density = 2.0e-4;   // rad/s/sqrt(Hz): the data sheet's rate noise density
@@ -153,7 +191,7 @@ class ImuFilter {
   Eigen::Isometry3d T_imu_tool_ = Eigen::Isometry3d::Identity();
   Eigen::Vector3d tip_tool_ = Eigen::Vector3d::Zero();
   State now_;
-  std::deque<Entry> history_;
+  detail::HistoryRing<Entry> history_;
   LostReason last_reason_ = LostReason::no_markers;
 };
 
