@@ -80,6 +80,47 @@ else()
   set(OTRACK_HAS_IGTL OFF)
 endif()
 
+# ROS 1 (otrack/ros/: a tracking node, rosbag as source and sink) where Debian's ROS 1 is
+# installed: otrack::ros. ROS 1's messages do not compile as C++20, so otrack::ros is C++17
+# and does not carry otrack's own headers; its programs meet otrack's C++20 trackers through
+# otrack/ros/tracker_bridge.hpp. Found by hand: Debian's rosbag and image_transport configs
+# go through ROS 2's ament (pluginlib), which needs Python modules of its own.
+find_package(roscpp QUIET)
+find_path(OTRACK_ROSBAG_INCLUDE_DIR rosbag/bag.h)
+find_path(OTRACK_PLUGINLIB_INCLUDE_DIR pluginlib/class_loader.hpp PATH_SUFFIXES pluginlib)
+find_path(OTRACK_CLASS_LOADER_INCLUDE_DIR class_loader/class_loader.hpp PATH_SUFFIXES class_loader)
+find_path(OTRACK_RCPPUTILS_INCLUDE_DIR rcpputils/shared_library.hpp PATH_SUFFIXES rcpputils)
+find_path(OTRACK_RCUTILS_INCLUDE_DIR rcutils/types.h PATH_SUFFIXES rcutils)
+find_path(OTRACK_AMENT_INDEX_INCLUDE_DIR ament_index_cpp/get_package_prefix.hpp PATH_SUFFIXES ament_index_cpp)
+find_path(OTRACK_DIAGNOSTIC_MSGS_INCLUDE_DIR diagnostic_msgs/DiagnosticArray.h)
+find_path(OTRACK_TF2_MSGS_INCLUDE_DIR tf2_msgs/TFMessage.h)
+set(otrack_ros_libraries)
+foreach(lib rosbag_storage image_transport cv_bridge console_bridge)
+  find_library(OTRACK_ROS_${lib}_LIBRARY ${lib})
+  list(APPEND otrack_ros_libraries ${OTRACK_ROS_${lib}_LIBRARY})
+endforeach()
+set(OTRACK_HAS_ROS OFF)
+if(roscpp_FOUND AND OTRACK_ROSBAG_INCLUDE_DIR AND OTRACK_PLUGINLIB_INCLUDE_DIR AND OTRACK_CLASS_LOADER_INCLUDE_DIR
+   AND OTRACK_RCPPUTILS_INCLUDE_DIR AND OTRACK_RCUTILS_INCLUDE_DIR AND OTRACK_AMENT_INDEX_INCLUDE_DIR
+   AND OTRACK_DIAGNOSTIC_MSGS_INCLUDE_DIR AND OTRACK_TF2_MSGS_INCLUDE_DIR AND OTRACK_ROS_rosbag_storage_LIBRARY
+   AND OTRACK_ROS_image_transport_LIBRARY AND OTRACK_ROS_cv_bridge_LIBRARY AND OTRACK_ROS_console_bridge_LIBRARY)
+  add_library(otrack_ros INTERFACE)
+  add_library(otrack::ros ALIAS otrack_ros)
+  set_target_properties(otrack_ros PROPERTIES EXPORT_NAME ros)
+  target_compile_features(otrack_ros INTERFACE cxx_std_17)
+  target_include_directories(otrack_ros INTERFACE
+    $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+    $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+  target_include_directories(otrack_ros SYSTEM INTERFACE ${roscpp_INCLUDE_DIRS} ${OTRACK_ROSBAG_INCLUDE_DIR}
+    ${OTRACK_PLUGINLIB_INCLUDE_DIR} ${OTRACK_CLASS_LOADER_INCLUDE_DIR} ${OTRACK_RCPPUTILS_INCLUDE_DIR}
+    ${OTRACK_RCUTILS_INCLUDE_DIR} ${OTRACK_AMENT_INDEX_INCLUDE_DIR})
+  target_link_libraries(otrack_ros INTERFACE ${otrack_ros_libraries} ${roscpp_LIBRARIES} opencv_core opencv_imgproc)
+  list(APPEND otrack_targets otrack_ros)
+  set(OTRACK_HAS_ROS ON)
+else()
+  message(STATUS "otrack: ROS 1 not found (scripts/deps ros installs it): no otrack::ros")
+endif()
+
 install(TARGETS ${otrack_targets} EXPORT otrackTargets)
 install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(EXPORT otrackTargets NAMESPACE otrack:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/otrack)

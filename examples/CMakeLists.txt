@@ -45,3 +45,20 @@ foreach(tool otrack-evaluate otrack-make-scene otrack-calibrate otrack-pivot otr
             otrack-track-box)
   target_compile_options(${tool} PRIVATE -O2)
 endforeach()
+
+# ROS 1: the node and the bag tool (C++17, otrack::ros) on otrack's trackers, which are
+# compiled once, as C++20, in otrack_ros_tracker (otrack/ros/tracker_bridge.hpp).
+if(TARGET otrack::ros)
+  add_library(otrack_ros_tracker STATIC ros_tracker_bridge.cpp)
+  target_link_libraries(otrack_ros_tracker PRIVATE otrack::compiled otrack_warnings)
+  if(TARGET otrack::apriltag)
+    target_link_libraries(otrack_ros_tracker PRIVATE otrack::apriltag)
+    target_compile_definitions(otrack_ros_tracker PRIVATE OTRACK_HAS_APRILTAG)
+  endif()
+  foreach(tool otrack-ros-node otrack-ros-bag)
+    string(REPLACE "-" "_" source ${tool})
+    add_executable(${tool} ${source}.cpp)
+    target_link_libraries(${tool} PRIVATE otrack_ros_tracker otrack::ros otrack_warnings)
+  endforeach()
+  target_link_libraries(otrack-ros-bag PRIVATE CLI11::CLI11)
+endif()

@@ -6,6 +6,7 @@
 //                --input scene/frames/frame_%05d.png --tum scene/estimate.tum
 //   otrack-make-scene --preset aruco --dictionary DICT_APRILTAG_36h11 --marker-id 3 --out tag/
 //   otrack-make-scene --preset imu --out imu/     (also imu.csv: a 200 Hz IMU on the tool)
+//   otrack-make-scene --preset imu --size 640x360 --out small/   (a smaller camera, e.g. for 200 Hz)
 //   otrack-make-scene --preset jhu_rig --calibration-views 24 --out rig/
 //     (also writes rig/calibration/camera_<c>/board_<NNN>.png: ChArUco views for otrack-calibrate)
 #include <cstdint>
@@ -43,6 +44,10 @@ int main(int argc, char** argv) {
   std::optional<double> imu_rate;
   app.add_option("--imu-rate", imu_rate, "a simulated IMU on the tool at this rate, Hz (0: none; default: the preset's, "
                                           "200 for 'imu'): writes imu.csv and groundtruth_imu.tum");
+  std::string size;
+  app.add_option("--size", size,
+                 "render at WxH instead of the preset's size (each camera's focal lengths and principal point scale "
+                 "with it), e.g. 640x360 for a small, fast camera");
   std::optional<std::uint64_t> seed;
   app.add_option("--seed", seed, "the scene's seed (its motion and noise; default: the preset's)");
   otrack::BoardViewsOptions board_views;
@@ -68,6 +73,20 @@ int main(int argc, char** argv) {
     }
     if (!background.empty()) scene.background.image_path = background;
     if (seed) scene.seed = *seed;
+    if (!size.empty()) {
+      int w = 0, h = 0, used = 0;
+      if (std::sscanf(size.c_str(), "%dx%d%n", &w, &h, &used) != 2 || used != static_cast<int>(size.size()) || w < 16 ||
+          h < 16)
+        throw std::invalid_argument("--size " + size + ": expected WxH, like 640x360");
+      for (otrack::CameraModel& camera : scene.rig) {
+        const double sx = static_cast<double>(w) / camera.width(), sy = static_cast<double>(h) / camera.height();
+        Eigen::Matrix3d K = camera.K();
+        K.row(0) *= sx;
+        K.row(1) *= sy;
+        camera.set_camera_matrix(K);
+        camera.set_image_size(w, h);
+      }
+    }
     if (imu_rate) scene.imu.rate_hz = *imu_rate;
     scene.validate();
     otrack::write_scene(scene, out, options);

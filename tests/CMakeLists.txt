@@ -235,3 +235,11 @@ if(TARGET otrack_igtl)
   endif()
 endif()
 
+
+# ROS 1 against roscore, rosbag and rostopic on loopback (otrack::ros, where ROS 1 is installed).
+if(TARGET otrack-ros-node)
+  add_test(NAME ros_node
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/ros_node.sh $<TARGET_FILE:otrack-make-scene> $<TARGET_FILE:otrack-track>
+                   $<TARGET_FILE:otrack-ros-bag> $<TARGET_FILE:otrack-ros-node> ${CMAKE_CURRENT_BINARY_DIR}/ros_node)
+  set_tests_properties(ros_node PROPERTIES TIMEOUT 300)
+endif()

@@ -1,0 +1,333 @@
+#pragma once
+// The C++20 side of the ROS 1 seam (ros/tracker_bridge.hpp): RosTracker and
+// RecordingReader on otrack's own methods. Include it in exactly one C++20 translation unit
+// of a program (it defines the seam's functions, not inline), linked with otrack::compiled
+// (or otrack::otrack) and OpenCV.
+
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <optional>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <variant>
+#include <vector>
+
+#include <otrack/aruco.hpp>
+#include <otrack/core/pipeline_menu.hpp>
+#include <otrack/io/camera_yaml.hpp>
+#include <otrack/io/detail/unit_quaternion.hpp>
+#include <otrack/io/ros_camera_info.hpp>
+#include <otrack/io/tool_yaml.hpp>
+#include <otrack/methods/planar_method.hpp>
+#include <otrack/methods/sphere_method.hpp>
+#include <otrack/ros/tracker_bridge.hpp>
+#include <otrack/sources/memory_source.hpp>
+#include <otrack/sources/video_source.hpp>
+#ifdef OTRACK_HAS_APRILTAG
+#include <otrack/apriltag.hpp>
+#endif
+
+namespace otrack::ros1 {
+
+namespace detail {
+
+// What every tool's pipeline is made from. Frames are pushed (Pipeline::process), so the
+// source is an empty one.
+struct BridgeSetup {
+  const CameraModel& camera;
+  const Tool& tool;
+  double range_min_mm, range_max_mm;
+
+  template <class Options>
+  [[nodiscard]] Options options() const {
+    Options o;
+    if (range_max_mm > 0.0) o.range = {range_min_mm, range_max_mm};
+    return o;
+  }
+  static MemorySource<Bgr8> source() { return MemorySource<Bgr8>{{}}; }
+};
+
+inline auto bridge_menu() {
+  auto spheres = [](const BridgeSetup& s) {
+    return sphere_tracker(BridgeSetup::source(), s.camera, s.tool, s.options<SphereMethodOptions>());
+  };
+  auto spheres_whole_frame = [](const BridgeSetup& s) {
+    auto o = s.options<SphereMethodOptions>();
+    o.windows.enabled = false;
+    return sphere_tracker(BridgeSetup::source(), s.camera, s.tool, o);
+  };
+  auto aruco = [](const BridgeSetup& s) {
+    return aruco_tracker(BridgeSetup::source(), s.camera, s.tool, s.options<ArucoMethodOptions>());
+  };
+#ifdef OTRACK_HAS_APRILTAG
+  auto apriltag = [](const BridgeSetup& s) {
+    return apriltag_tracker(BridgeSetup::source(), s.camera, s.tool, s.options<AprilTagMethodOptions>());
+  };
+  return pipeline_menu(named("spheres", spheres), named("spheres-whole-frame", spheres_whole_frame),
+                       named("aruco", aruco), named("apriltag", apriltag));
+#else
+  return pipeline_menu(named("spheres", spheres), named("spheres-whole-frame", spheres_whole_frame),
+                       named("aruco", aruco));
+#endif
+}
+using BridgeMenu = decltype(bridge_menu());
+using BridgePipeline = decltype(std::declval<const BridgeMenu&>().make(
+    std::string_view{}, std::declval<const BridgeSetup&>()));
+
+inline std::string default_method(const Tool& tool) {
+  if (tool.kind == MarkerKind::spheres) return "spheres";
+  return planar_detector_for(tool) == PlanarDetector::apriltag ? "apriltag" : "aruco";
+}
+
+// An otrack camera file, or a ROS camera_info file (it has image_width).
+inline CameraModel load_any_camera(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream text;
+  text << in.rdbuf();
+  if (text.str().find("image_width") != std::string::npos) return load_ros_camera_info(path);
+  return load_camera(path);
+}
+
+inline std::string number(double v) {
+  std::ostringstream s;
+  s << v;
+  return s.str();
+}
+
+// camera_info's camera for images of `geometry`, or what is wrong with it.
+inline std::variant<CameraModel, std::string> camera_from_info(const CameraInfoValues& info, ImageGeometry geometry) {
+  if (info.width <= 0 || info.height <= 0)
+    return "camera_info has no image size (" + std::to_string(info.width) + "x" + std::to_string(info.height) +
+           "): is the camera calibrated?";
+  if (info.binning_x > 1 || info.binning_y > 1 || info.roi_width > 0 || info.roi_height > 0)
+    return std::string("camera_info sets binning or a region of interest, which otrack does not apply: publish "
+                       "the full-resolution camera_info");
+  CameraModel camera;
+  camera.set_image_size(info.width, info.height);
+  Eigen::Matrix3d K;
+  if (geometry == ImageGeometry::raw) {
+    for (int i = 0; i < 9; ++i) K(i / 3, i % 3) = info.K[static_cast<std::size_t>(i)];
+  } else {
+    for (int i = 0; i < 9; ++i) K(i / 3, i % 3) = info.P[static_cast<std::size_t>((i / 3) * 4 + i % 3)];
+  }
+  const char* which = geometry == ImageGeometry::raw ? "K" : "P";
+  if (!K.allFinite() || !(K(0, 0) > 0.0) || !(K(1, 1) > 0.0) || K(1, 0) != 0.0 || K(2, 0) != 0.0 || K(2, 1) != 0.0 ||
+      std::abs(K(2, 2) - 1.0) > 1e-9)
+    return std::string("camera_info's ") + which + " is not a camera matrix [fx s cx; 0 fy cy; 0 0 1] with fx, fy > 0" +
+           (geometry == ImageGeometry::raw ? " (all zero: the camera is not calibrated)" : "");
+  camera.set_camera_matrix(K);
+  if (geometry == ImageGeometry::raw) {
+    const std::string& m = info.distortion_model;
+    const std::size_t n = info.D.size();
+    if (m == "plumb_bob" || (m.empty() && n != 8)) {
+      if (n != 0 && n != 4 && n != 5)
+        return "camera_info: plumb_bob has 5 coefficients (k1 k2 p1 p2 k3), got " + std::to_string(n);
+    } else if (m == "rational_polynomial" || m.empty()) {
+      if (n != 0 && n != 5 && n != 8 && n != 12 && n != 14)
+        return "camera_info: rational_polynomial has 8 coefficients (k1 k2 p1 p2 k3 k4 k5 k6), got " +
+               std::to_string(n);
+    } else if (m == "equidistant" || m == "fisheye") {
+      return "camera_info's distortion model '" + m + "' (fisheye) is not supported: otrack uses OpenCV's pinhole "
+             "model; publish rectified images and set rectified: true";
+    } else {
+      return "camera_info's distortion model '" + m + "' is unknown: expected plumb_bob or rational_polynomial";
+    }
+    for (double d : info.D)
+      if (!std::isfinite(d)) return std::string("camera_info: a distortion coefficient is not finite");
+    // All of them, in OpenCV's order (aruco_ros kept four and zeroed the rest).
+    camera.set_distortion(info.D.data(), info.D.size());
+  }
+  return camera;
+}
+
+inline PoseValues pose_values(const std::string& tool, const ToolPose& pose) {
+  PoseValues v;
+  v.tool = tool;
+  v.tracked = pose.tracked();
+  v.lost_reason = std::string(to_string(pose.lost_reason));
+  v.markers = pose.markers_used;
+  if (!v.tracked) return v;  // no numbers that could pass for a pose
+  v.rms_reprojection_px = pose.rms_reprojection_px;
+  const Eigen::Vector3d t = pose.T_camera_tool.translation() * 1e-3;
+  // The quaternion otrack's TUM files have (one sign of the two), so that both agree.
+  const Eigen::Quaterniond q = otrack::detail::unit_quaternion(pose.T_camera_tool);
+  v.position_m = {t.x(), t.y(), t.z()};
+  v.orientation_xyzw = {q.x(), q.y(), q.z(), q.w()};
+  const Eigen::Vector3d tip = pose.tip_camera * 1e-3;
+  v.tip_m = {tip.x(), tip.y(), tip.z()};
+  // otrack's tangent order is ROS's (x y z, then rotations about the camera's axes); mm to m.
+  for (int r = 0; r < 6; ++r)
+    for (int c = 0; c < 6; ++c)
+      v.covariance[static_cast<std::size_t>(r * 6 + c)] =
+          pose.covariance(r, c) * (r < 3 ? 1e-3 : 1.0) * (c < 3 ? 1e-3 : 1.0);
+  return v;
+}
+
+}  // namespace detail
+
+struct RosTracker::Impl {
+  TrackerConfig config;
+  std::vector<Tool> tools;
+  std::vector<std::string> methods;
+  detail::BridgeMenu menu = detail::bridge_menu();
+  std::optional<CameraModel> file_camera;
+  std::optional<CameraModel> camera;
+  std::optional<CameraInfoValues> info;  // the camera_info the trackers were made for
+  std::vector<detail::BridgePipeline> trackers;
+  std::uint64_t sequence = 0;
+  std::optional<std::uint64_t> first_stamp, last_stamp;  // ns
+  std::uint64_t restarts = 0;
+
+  void build(const CameraModel& cam) {
+    std::vector<detail::BridgePipeline> made;
+    for (std::size_t i = 0; i < tools.size(); ++i) {
+      made.push_back(menu.make(methods[i], detail::BridgeSetup{cam, tools[i], config.range_min_mm, config.range_max_mm}));
+      for (const auto& [name, value] : config.parameters) {
+        try {
+          std::visit([&](auto& p) { p.set_parameter(name, value); }, made.back());
+        } catch (const std::exception& e) {
+          throw std::runtime_error("parameter " + name + "=" + value + " (" + tools[i].name + ", " + methods[i] +
+                                   "): " + e.what());
+        }
+      }
+    }
+    trackers = std::move(made);
+    camera = cam;
+    first_stamp.reset();
+    last_stamp.reset();
+  }
+};
+
+RosTracker::RosTracker(TrackerConfig config) : impl_(std::make_unique<Impl>()) {
+  Impl& m = *impl_;
+  m.config = std::move(config);
+  if (m.config.tool_files.empty()) throw std::runtime_error("no tool file: give at least one");
+  if (m.config.range_max_mm > 0.0) WorkingRange{m.config.range_min_mm, m.config.range_max_mm}.check();
+  for (const std::string& path : m.config.tool_files) {
+    m.tools.push_back(load_tool(path));  // FileError names the file and line
+    const std::string method = m.config.method.empty() ? detail::default_method(m.tools.back()) : m.config.method;
+    if (!m.menu.contains(method))
+      throw std::runtime_error("method '" + method + "': " +
+                               (method == "apriltag" ? std::string("this build has no libapriltag")
+                                                     : "expected one of " + m.menu.list()));
+    m.methods.push_back(method);
+  }
+  if (!m.config.camera_file.empty()) {
+    m.file_camera = detail::load_any_camera(m.config.camera_file);
+    m.build(*m.file_camera);
+  } else {
+    // The parameters are checked now, on a stand-in camera: a wrong one stops the program at
+    // its start rather than at its first image.
+    const CameraModel stand_in(640, 480, 500.0, 500.0, 320.0, 240.0);
+    m.build(stand_in);
+    m.trackers.clear();
+    m.camera.reset();
+  }
+}
+RosTracker::~RosTracker() = default;
+RosTracker::RosTracker(RosTracker&&) noexcept = default;
+RosTracker& RosTracker::operator=(RosTracker&&) noexcept = default;
+
+std::string RosTracker::set_camera(const CameraInfoValues& info) {
+  Impl& m = *impl_;
+  if (m.file_camera) {
+    if (info.width != m.file_camera->width() || info.height != m.file_camera->height())
+      return "camera_info is for " + std::to_string(info.width) + "x" + std::to_string(info.height) +
+             " images, the camera file " + m.config.camera_file + " for " + std::to_string(m.file_camera->width()) + "x" +
+             std::to_string(m.file_camera->height());
+    return {};
+  }
+  if (m.info && m.info->width == info.width && m.info->height == info.height && m.info->K == info.K &&
+      m.info->P == info.P && m.info->D == info.D && m.info->distortion_model == info.distortion_model)
+    return {};
+  auto camera = detail::camera_from_info(info, m.config.geometry);
+  if (auto* problem = std::get_if<std::string>(&camera)) return *problem;
+  m.build(std::get<CameraModel>(camera));  // a new camera: the trackers start over
+  m.info = info;
+  return {};
+}
+
+bool RosTracker::has_camera() const { return impl_->camera.has_value(); }
+int RosTracker::width() const { return impl_->camera ? impl_->camera->width() : 0; }
+int RosTracker::height() const { return impl_->camera ? impl_->camera->height() : 0; }
+
+std::vector<PoseValues> RosTracker::track(const cv::Mat& bgr, std::uint64_t stamp_ns) {
+  Impl& m = *impl_;
+  std::vector<PoseValues> out;
+  if (!m.camera) return out;
+  // Time going back (a bag played again, a replay looping): the filters' state is of
+  // another time, so the trackers start over, as tf's buffers do.
+  if (m.last_stamp && stamp_ns < *m.last_stamp) {
+    m.build(*m.camera);
+    ++m.restarts;
+  }
+  if (!m.first_stamp) m.first_stamp = stamp_ns;
+  m.last_stamp = stamp_ns;
+  const auto start = std::chrono::steady_clock::now();
+  cv::Mat image = bgr;  // a header: the view below points into the caller's pixels
+  Frame<Bgr8> frame;
+  frame.stamp.timestamp = static_cast<double>(stamp_ns - *m.first_stamp) * 1e-9;
+  frame.stamp.sequence = m.sequence++;
+  frame.stamp.arrival = start;
+  if (!image.empty() && image.type() == Bgr8::kCvType && image.cols == m.camera->width() &&
+      image.rows == m.camera->height())
+    frame.image = ImageView<Bgr8>::from(image);
+  else
+    frame.stamp.bad_frame = true;  // every tracker reports it lost (bad_frame)
+  for (std::size_t i = 0; i < m.trackers.size(); ++i) {
+    ToolPose pose = ToolPose::lost(frame.stamp, LostReason::bad_frame);
+    std::visit([&](auto& p) { p.process(frame, [&](const ToolPose& result) { pose = result; }); }, m.trackers[i]);
+    out.push_back(detail::pose_values(m.tools[i].name, pose));
+  }
+  const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  for (PoseValues& v : out) v.processing_ms = ms;
+  return out;
+}
+
+std::uint64_t RosTracker::restarts() const { return impl_->restarts; }
+
+std::vector<std::string> RosTracker::tool_names() const {
+  std::vector<std::string> names;
+  for (const Tool& t : impl_->tools) names.push_back(t.name);
+  return names;
+}
+std::string RosTracker::method(std::size_t tool) const { return impl_->methods.at(tool); }
+
+CameraInfoValues RosTracker::camera_info_of(const std::string& camera_file) {
+  const CameraModel camera = detail::load_any_camera(camera_file);
+  const RosCameraInfo ros = RosCameraInfo::monocular(camera, "");
+  CameraInfoValues v;
+  v.width = camera.width();
+  v.height = camera.height();
+  const std::size_t n = camera.distortion_count();
+  v.distortion_model = n > 5 ? "rational_polynomial" : "plumb_bob";
+  v.D.assign(camera.distortion().begin(), camera.distortion().begin() + static_cast<std::ptrdiff_t>(n == 0 ? 5 : n));
+  for (int i = 0; i < 9; ++i) {
+    v.K[static_cast<std::size_t>(i)] = camera.K()(i / 3, i % 3);
+    v.R[static_cast<std::size_t>(i)] = ros.rectification(i / 3, i % 3);
+  }
+  for (int i = 0; i < 12; ++i) v.P[static_cast<std::size_t>(i)] = ros.projection(i / 4, i % 4);
+  return v;
+}
+
+struct RecordingReader::Impl {
+  VideoSource source;
+};
+
+RecordingReader::RecordingReader(const std::string& input, double fps)
+    : impl_(std::make_unique<Impl>(Impl{VideoSource(input, fps)})) {}
+RecordingReader::~RecordingReader() = default;
+RecordingReader::RecordingReader(RecordingReader&&) noexcept = default;
+RecordingReader& RecordingReader::operator=(RecordingReader&&) noexcept = default;
+
+bool RecordingReader::next(cv::Mat& bgr, double& timestamp_s) {
+  auto frame = impl_->source.next();
+  if (!frame) return false;
+  timestamp_s = frame->stamp.timestamp;
+  bgr = frame->stamp.bad_frame ? cv::Mat() : impl_->source.last_image();
+  return true;
+}
+
+}  // namespace otrack::ros1
