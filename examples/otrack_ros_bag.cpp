@@ -31,7 +31,7 @@ int write_bag(const std::string& input, const std::string& camera_file, double f
   } catch (const rosbag::BagException& e) {
     throw std::runtime_error(out + ": cannot write a bag: " + e.what());
   }
-  const std::string info_topic = r1::BagImages::sibling_info_topic(image_topic);
+  const std::string info_topic = r1::camera_info_topic_beside(image_topic);
   cv::Mat bgr;
   double t = 0.0;
   std::uint32_t seq = 0, written = 0, skipped = 0;

@@ -237,9 +237,14 @@ endif()
 
 
 # ROS 1 against roscore, rosbag and rostopic on loopback (otrack::ros, where ROS 1 is installed).
-if(TARGET otrack-ros-node)
+if(TARGET otrack-ros-node AND TARGET otrack-ros-rig)
   add_test(NAME ros_node
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/ros_node.sh $<TARGET_FILE:otrack-make-scene> $<TARGET_FILE:otrack-track>
                    $<TARGET_FILE:otrack-ros-bag> $<TARGET_FILE:otrack-ros-node> ${CMAKE_CURRENT_BINARY_DIR}/ros_node)
-  set_tests_properties(ros_node PROPERTIES TIMEOUT 300)
+  add_test(NAME ros_rig
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/ros_rig.sh $<TARGET_FILE:otrack-make-scene> $<TARGET_FILE:otrack-track>
+                   $<TARGET_FILE:otrack-evaluate> $<TARGET_FILE:otrack-ros-rig> ${CMAKE_CURRENT_BINARY_DIR}/ros_rig)
+  # Each publishes frames at 30 and 200 Hz and counts what arrives: alone, not beside a
+  # test that takes both cores.
+  set_tests_properties(ros_node ros_rig PROPERTIES TIMEOUT 300 RESOURCE_LOCK ros_rate)
 endif()

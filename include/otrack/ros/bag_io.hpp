@@ -33,7 +33,7 @@ class BagImages {
   // `info_topic` empty: image_topic's sibling camera_info (/camera/image_raw -> /camera/camera_info).
   BagImages(const std::string& path, std::string image_topic, std::string info_topic = {})
       : path_(path), image_topic_(std::move(image_topic)), info_topic_(std::move(info_topic)) {
-    if (info_topic_.empty()) info_topic_ = sibling_info_topic(image_topic_);
+    if (info_topic_.empty()) info_topic_ = camera_info_topic_beside(image_topic_);
     try {
       bag_.open(path, rosbag::bagmode::Read);
     } catch (const rosbag::BagException& e) {
@@ -55,11 +55,6 @@ class BagImages {
       throw std::runtime_error(path + ": no topic " + image_topic_ + "; the bag has" + (topics.empty() ? " none" : topics));
     }
     it_ = view_.begin();
-  }
-
-  static std::string sibling_info_topic(const std::string& image_topic) {
-    const auto slash = image_topic.rfind('/');
-    return (slash == std::string::npos ? std::string() : image_topic.substr(0, slash + 1)) + "camera_info";
   }
 
   // The next image, with the latest camera_info; nullopt at the end.

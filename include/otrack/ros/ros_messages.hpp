@@ -3,10 +3,12 @@
 // 1's message headers do not compile as C++20.
 
 #include <cstdint>
+#include <iterator>
 #include <string>
 #include <utility>
 #include <vector>
 
+#include <ros/node_handle.h>
 #include <cv_bridge/cv_bridge.h>
 #include <diagnostic_msgs/DiagnosticStatus.h>
 #include <geometry_msgs/PoseStamped.h>
@@ -14,11 +16,39 @@
 #include <geometry_msgs/TransformStamped.h>
 #include <sensor_msgs/CameraInfo.h>
 #include <sensor_msgs/Image.h>
+#include <sensor_msgs/PointCloud.h>
 #include <sensor_msgs/image_encodings.h>
 
 #include <otrack/ros/tracker_bridge.hpp>
 
 namespace otrack::ros1 {
+
+// A list parameter: a YAML list (rosparam, a launch file), or one string of names separated
+// by commas or spaces, brackets allowed (the command line's _cameras:="[a.yaml, b.yaml]",
+// which ROS keeps as a string).
+inline bool list_param(const ::ros::NodeHandle& nh, const std::string& name, std::vector<std::string>& out) {
+  if (nh.getParam(name, out)) return true;
+  std::string text;
+  if (!nh.getParam(name, text)) return false;
+  out.clear();
+  std::string item;
+  for (char ch : text + ",") {
+    if (ch == ',' || ch == ' ' || ch == '[' || ch == ']' || ch == '\'' || ch == '"') {
+      if (!item.empty()) out.push_back(item);
+      item.clear();
+    } else {
+      item += ch;
+    }
+  }
+  return true;
+}
+
+// Where camera_info is, beside an image topic (/camera/image_raw -> /camera/camera_info), as
+// image_transport has it.
+inline std::string camera_info_topic_beside(const std::string& image_topic) {
+  const auto slash = image_topic.rfind('/');
+  return (slash == std::string::npos ? std::string() : image_topic.substr(0, slash + 1)) + "camera_info";
+}
 
 inline CameraInfoValues camera_info_values(const sensor_msgs::CameraInfo& m) {
   CameraInfoValues v;
@@ -138,6 +168,68 @@ inline diagnostic_msgs::DiagnosticStatus tool_status(const PoseValues& v, const 
   s.values.push_back(key_value("processing_ms", std::to_string(v.processing_ms)));
   s.values.push_back(key_value("latency_ms", std::to_string(latency_ms)));
   return s;
+}
+
+// A camera's blobs as the rig's processes exchange them (docs/ros.md, formats.md): a
+// sensor_msgs/PointCloud with the image's header, a point per blob (x, y: the centroid in
+// pixels; z: 0) and a channel per shape value, each with a value per blob.
+inline constexpr const char* kBlobChannels[] = {"area", "radius", "roundness", "fill", "kurtosis",
+                                                "x_min", "y_min", "x_max", "y_max", "color"};
+
+inline sensor_msgs::PointCloud blob_message(const std::vector<BlobValues>& blobs, const std_msgs::Header& header) {
+  sensor_msgs::PointCloud m;
+  m.header = header;
+  m.points.resize(blobs.size());
+  m.channels.resize(std::size(kBlobChannels));
+  for (std::size_t k = 0; k < m.channels.size(); ++k) {
+    m.channels[k].name = kBlobChannels[k];
+    m.channels[k].values.resize(blobs.size());
+  }
+  for (std::size_t i = 0; i < blobs.size(); ++i) {
+    const BlobValues& b = blobs[i];
+    m.points[i].x = static_cast<float>(b.u);
+    m.points[i].y = static_cast<float>(b.v);
+    const double values[] = {b.area,  b.radius, b.roundness, b.fill,  b.kurtosis,
+                             static_cast<double>(b.x_min), static_cast<double>(b.y_min),
+                             static_cast<double>(b.x_max), static_cast<double>(b.y_max), static_cast<double>(b.color)};
+    for (std::size_t k = 0; k < m.channels.size(); ++k) m.channels[k].values[i] = static_cast<float>(values[k]);
+  }
+  return m;
+}
+
+// The blobs of such a message, or what is wrong with it.
+inline std::string blobs_of(const sensor_msgs::PointCloud& m, std::vector<BlobValues>& blobs) {
+  blobs.assign(m.points.size(), BlobValues{});
+  for (std::size_t k = 0; k < std::size(kBlobChannels); ++k) {
+    const sensor_msgs::ChannelFloat32* channel = nullptr;
+    for (const auto& c : m.channels)
+      if (c.name == kBlobChannels[k]) channel = &c;
+    if (channel == nullptr) return std::string("no channel '") + kBlobChannels[k] + "' (not otrack's blobs?)";
+    if (channel->values.size() != m.points.size())
+      return std::string("channel '") + kBlobChannels[k] + "' has " + std::to_string(channel->values.size()) +
+             " values for " + std::to_string(m.points.size()) + " blobs";
+    for (std::size_t i = 0; i < blobs.size(); ++i) {
+      const double v = channel->values[i];
+      BlobValues& b = blobs[i];
+      switch (k) {
+        case 0: b.area = v; break;
+        case 1: b.radius = v; break;
+        case 2: b.roundness = v; break;
+        case 3: b.fill = v; break;
+        case 4: b.kurtosis = v; break;
+        case 5: b.x_min = static_cast<int>(v); break;
+        case 6: b.y_min = static_cast<int>(v); break;
+        case 7: b.x_max = static_cast<int>(v); break;
+        case 8: b.y_max = static_cast<int>(v); break;
+        default: b.color = static_cast<int>(v); break;
+      }
+    }
+  }
+  for (std::size_t i = 0; i < blobs.size(); ++i) {
+    blobs[i].u = m.points[i].x;
+    blobs[i].v = m.points[i].y;
+  }
+  return {};
 }
 
 // The camera's status: OK while images arrive and are taken, ERROR with what is wrong.

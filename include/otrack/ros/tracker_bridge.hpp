@@ -103,6 +103,56 @@ class RosTracker {
   std::unique_ptr<Impl> impl_;
 };
 
+// A rig spread over several processes (docs/ros.md): each camera's process runs the rig
+// method's per-camera stage (its thresholds fused with blob extraction) and publishes the
+// blobs; one process groups them by stamp and runs the rig method's 3D stages.
+struct BlobValues {
+  double u = 0.0, v = 0.0;  // the centroid, pixels
+  double area = 0.0, radius = 0.0, roundness = 0.0, fill = 0.0, kurtosis = 0.0;
+  int x_min = 0, y_min = 0, x_max = 0, y_max = 0;
+  int color = -1;
+};
+
+// One camera's part: what otrack::rig_sphere_tracker runs in that camera's branch.
+class RigCameraObserver {
+ public:
+  // Throws std::runtime_error naming the file that is wrong.
+  RigCameraObserver(const std::string& tool_file, const std::string& camera_file, double range_min_mm = 0.0,
+                    double range_max_mm = 0.0);
+  ~RigCameraObserver();
+  RigCameraObserver(RigCameraObserver&&) noexcept;
+  RigCameraObserver& operator=(RigCameraObserver&&) noexcept;
+  // The blobs of one BGR frame of the camera's size (another size: none, and false).
+  bool observe(const cv::Mat& bgr, std::vector<BlobValues>& blobs);
+  [[nodiscard]] int width() const;
+  [[nodiscard]] int height() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+// The 3D stages (otrack::RigSpheres) on the cameras' blobs of one instant.
+class RigFusion {
+ public:
+  // `camera_files`: the rig's, in order, the first the reference (as otrack-track takes them).
+  RigFusion(const std::string& tool_file, const std::vector<std::string>& camera_files, double range_min_mm = 0.0,
+            double range_max_mm = 0.0);
+  ~RigFusion();
+  RigFusion(RigFusion&&) noexcept;
+  RigFusion& operator=(RigFusion&&) noexcept;
+  // views[c]: camera c's blobs, or null when its observation did not come (a missing frame).
+  PoseValues fuse(const std::vector<const std::vector<BlobValues>*>& views, std::uint64_t stamp_ns);
+  [[nodiscard]] std::size_t cameras() const;
+  [[nodiscard]] std::string tool_name() const;
+  [[nodiscard]] double tip_error_expected_mm() const;  // the last pose's (NaN when lost)
+  [[nodiscard]] int cameras_used() const;                // the last pose's
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
 // A recording read the way otrack-track reads it (otrack::VideoSource: the same frames and
 // timestamps), for programs on the C++17 side.
 class RecordingReader {

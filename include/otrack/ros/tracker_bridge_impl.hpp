@@ -21,6 +21,7 @@
 #include <otrack/io/ros_camera_info.hpp>
 #include <otrack/io/tool_yaml.hpp>
 #include <otrack/methods/planar_method.hpp>
+#include <otrack/methods/rig_sphere_method.hpp>
 #include <otrack/methods/sphere_method.hpp>
 #include <otrack/ros/tracker_bridge.hpp>
 #include <otrack/sources/memory_source.hpp>
@@ -81,13 +82,13 @@ inline std::string default_method(const Tool& tool) {
   return planar_detector_for(tool) == PlanarDetector::apriltag ? "apriltag" : "aruco";
 }
 
-// An otrack camera file, or a ROS camera_info file (it has image_width).
+// An otrack camera file (OpenCV's YAML, "%YAML:1.0" first), or a ROS camera_info file.
 inline CameraModel load_any_camera(const std::string& path) {
   std::ifstream in(path);
-  std::stringstream text;
-  text << in.rdbuf();
-  if (text.str().find("image_width") != std::string::npos) return load_ros_camera_info(path);
-  return load_camera(path);
+  std::string first;
+  std::getline(in, first);
+  if (in && first.rfind("%YAML:1.0", 0) != 0) return load_ros_camera_info(path);
+  return load_camera(path);  // (also the one to say what is wrong with a file that cannot be read)
 }
 
 inline std::string number(double v) {
@@ -309,6 +310,127 @@ CameraInfoValues RosTracker::camera_info_of(const std::string& camera_file) {
     v.R[static_cast<std::size_t>(i)] = ros.rectification(i / 3, i % 3);
   }
   for (int i = 0; i < 12; ++i) v.P[static_cast<std::size_t>(i)] = ros.projection(i / 4, i % 4);
+  return v;
+}
+
+namespace detail {
+
+inline SpherePoseOptions rig_blob_limits(double range_min_mm, double range_max_mm) {
+  WorkingRange range;
+  if (range_max_mm > 0.0) range = {range_min_mm, range_max_mm};
+  range.check();
+  SpherePoseOptions limits = RigSphereMethodOptions{}.blobs;
+  limits.min_depth_mm = range.min_mm;
+  limits.max_depth_mm = range.max_mm;
+  return limits;
+}
+
+inline Tool load_sphere_tool(const std::string& path) {
+  Tool tool = load_tool(path);
+  if (tool.kind != MarkerKind::spheres)
+    throw std::runtime_error(path + ": a rig tracks sphere tools; this tool carries planar markers");
+  return tool;
+}
+
+}  // namespace detail
+
+struct RigCameraObserver::Impl {
+  CameraModel camera;
+  RigCameraBranch branch;
+  cv::Mat image;
+};
+
+RigCameraObserver::RigCameraObserver(const std::string& tool_file, const std::string& camera_file, double range_min_mm,
+                                     double range_max_mm) {
+  const Tool tool = detail::load_sphere_tool(tool_file);
+  const CameraModel camera = detail::load_any_camera(camera_file);
+  impl_ = std::make_unique<Impl>(Impl{
+      camera, RigCameraBranch{tool.spheres, sphere_blob_limits(tool, camera, detail::rig_blob_limits(range_min_mm, range_max_mm))},
+      {}});
+}
+RigCameraObserver::~RigCameraObserver() = default;
+RigCameraObserver::RigCameraObserver(RigCameraObserver&&) noexcept = default;
+RigCameraObserver& RigCameraObserver::operator=(RigCameraObserver&&) noexcept = default;
+int RigCameraObserver::width() const { return impl_->camera.width(); }
+int RigCameraObserver::height() const { return impl_->camera.height(); }
+
+bool RigCameraObserver::observe(const cv::Mat& bgr, std::vector<BlobValues>& blobs) {
+  blobs.clear();
+  if (bgr.empty() || bgr.type() != Bgr8::kCvType || bgr.cols != width() || bgr.rows != height()) return false;
+  impl_->image = bgr;  // a header: the view points into the caller's pixels
+  BgrFrame frame{ImageView<Bgr8>::from(impl_->image), {}};
+  const BlobObservations obs = impl_->branch.process(frame);
+  for (const Blob& b : obs.blobs)
+    blobs.push_back({b.centroid.x(), b.centroid.y(), b.area, b.radius, b.roundness, b.fill, b.kurtosis, b.x_min,
+                     b.y_min, b.x_max, b.y_max, b.color});
+  return true;
+}
+
+struct RigFusion::Impl {
+  Tool tool;
+  RigSpheres<> spheres;
+  std::vector<BlobObservations> views;
+  ToolPose last;
+};
+
+RigFusion::RigFusion(const std::string& tool_file, const std::vector<std::string>& camera_files, double range_min_mm,
+                     double range_max_mm) {
+  if (camera_files.size() < 2) throw std::runtime_error("a rig needs 2 or more camera files, got " +
+                                                        std::to_string(camera_files.size()));
+  (void)detail::rig_blob_limits(range_min_mm, range_max_mm);  // checks the range
+  Tool tool = detail::load_sphere_tool(tool_file);
+  std::vector<CameraModel> cameras;
+  for (const std::string& f : camera_files) cameras.push_back(detail::load_any_camera(f));
+  RigSpheres<> spheres(RigGeometry{cameras}, tool, RigSphereMethodOptions{}.spheres);
+  impl_ = std::make_unique<Impl>(Impl{std::move(tool), std::move(spheres), std::vector<BlobObservations>(cameras.size()), {}});
+}
+RigFusion::~RigFusion() = default;
+RigFusion::RigFusion(RigFusion&&) noexcept = default;
+RigFusion& RigFusion::operator=(RigFusion&&) noexcept = default;
+std::size_t RigFusion::cameras() const { return impl_->views.size(); }
+std::string RigFusion::tool_name() const { return impl_->tool.name; }
+double RigFusion::tip_error_expected_mm() const { return impl_->last.tip_error_expected_mm; }
+int RigFusion::cameras_used() const { return impl_->last.cameras; }
+
+PoseValues RigFusion::fuse(const std::vector<const std::vector<BlobValues>*>& views, std::uint64_t stamp_ns) {
+  Impl& m = *impl_;
+  if (views.size() != m.views.size())
+    throw std::invalid_argument("otrack::ros1::RigFusion: " + std::to_string(views.size()) + " views for a rig of " +
+                                std::to_string(m.views.size()));
+  const auto start = std::chrono::steady_clock::now();
+  for (std::size_t c = 0; c < views.size(); ++c) {
+    BlobObservations& o = m.views[c];
+    o = BlobObservations{};
+    o.stamp.timestamp = static_cast<double>(stamp_ns) * 1e-9;  // RigSpheres keeps no state over time
+    o.stamp.camera_id = static_cast<int>(c);
+    o.stamp.arrival = start;
+    if (views[c] == nullptr) {
+      o.stamp.bad_frame = true;  // a camera whose observation did not come: no view
+      continue;
+    }
+    for (const BlobValues& b : *views[c]) {
+      if (o.blobs.size() == o.blobs.capacity()) {
+        ++o.dropped;
+        continue;
+      }
+      Blob blob;
+      blob.centroid = {b.u, b.v};
+      blob.area = b.area;
+      blob.radius = b.radius;
+      blob.roundness = b.roundness;
+      blob.fill = b.fill;
+      blob.kurtosis = b.kurtosis;
+      blob.x_min = b.x_min;
+      blob.y_min = b.y_min;
+      blob.x_max = b.x_max;
+      blob.y_max = b.y_max;
+      blob.color = b.color;
+      o.blobs.push_back(blob);
+    }
+  }
+  m.last = m.spheres.solve(m.views);
+  PoseValues v = detail::pose_values(m.tool.name, m.last);
+  v.processing_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
   return v;
 }
 

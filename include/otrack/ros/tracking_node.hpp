@@ -43,7 +43,7 @@ inline TrackerConfig tracker_config_from(const ::ros::NodeHandle& pnh) {
   std::string tool;
   if (pnh.getParam("tool", tool)) c.tool_files.push_back(tool);
   std::vector<std::string> tools;
-  if (pnh.getParam("tools", tools)) c.tool_files.insert(c.tool_files.end(), tools.begin(), tools.end());
+  if (list_param(pnh, "tools", tools)) c.tool_files.insert(c.tool_files.end(), tools.begin(), tools.end());
   if (c.tool_files.empty())
     throw std::runtime_error("~tool (a tool file) or ~tools (a list of them) is required, e.g. _tool:=pointer.yaml");
   pnh.param<std::string>("method", c.method, "");
