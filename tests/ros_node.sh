@@ -115,6 +115,10 @@ awk -F, 'NR > 1 { if ($4 != "camera") { print "frame_id " $4; exit 1 }
            printf "%.9f %.6f %.6f %.6f %.9f %.9f %.9f %.9f\n", $3 / 1e9, 1e3 * $5, 1e3 * $6, 1e3 * $7, $8, $9, $10, $11 }' \
   poses.csv > echoed.tum || fail "an echoed pose's frame_id is not the image's"
 same_poses track.tum echoed.tum || fail "the node's poses are not otrack-track's"
+# ... and against the scene's truth (the first play's 90): the tip within half a millimetre.
+head -n "$expected" echoed.tum > echoed_first.tum
+"$(dirname "$track")/otrack-evaluate" --estimate echoed_first.tum --truth scene/groundtruth.tum --tip "0 -120 0" \
+  --offset -1000000000 --min-matched "$expected" --max-tip-median 0.5 | tail -1 || fail "the node's poses against the truth"
 # tf: camera -> the tool and its tip, at the same stamps.
 grep -q ',camera,sphere_pointer,' tf.csv || fail "no camera -> sphere_pointer transform on /tf"
 grep -q ',camera,sphere_pointer_tip,' tf.csv || fail "no camera -> sphere_pointer_tip transform on /tf"
@@ -122,6 +126,8 @@ grep -q ',camera,sphere_pointer_tip,' tf.csv || fail "no camera -> sphere_pointe
 awk -F, 'NR == 2 { v = $12; if (!(v > 0 && v < 1e-4)) { print "var(x) = " v " m^2"; exit 1 } }' covariance.csv ||
   fail "the covariance is not the estimator's"
 grep -q 'tracked,true' status.csv || fail "the status never says tracked"
+median_of() { grep -o "$1,[0-9.]*" status.csv | cut -d, -f2 | sort -g | awk '{ v[NR] = $1 } END { print v[int((NR + 1) / 2)] }'; }
+echo "the node's status: processing median $(median_of processing_ms) ms a frame (640x360)"
 cleanup_node() { kill "${pids[0]}"; }
 cleanup_node
 

@@ -17,12 +17,12 @@
 #include <otrack/aruco.hpp>
 #include <otrack/core/pipeline_menu.hpp>
 #include <otrack/io/camera_yaml.hpp>
-#include <otrack/io/detail/unit_quaternion.hpp>
 #include <otrack/io/ros_camera_info.hpp>
 #include <otrack/io/tool_yaml.hpp>
 #include <otrack/methods/planar_method.hpp>
 #include <otrack/methods/rig_sphere_method.hpp>
 #include <otrack/methods/sphere_method.hpp>
+#include <otrack/ros/ros_values.hpp>
 #include <otrack/ros/tracker_bridge.hpp>
 #include <otrack/sources/memory_source.hpp>
 #include <otrack/sources/video_source.hpp>
@@ -89,81 +89,6 @@ inline CameraModel load_any_camera(const std::string& path) {
   std::getline(in, first);
   if (in && first.rfind("%YAML:1.0", 0) != 0) return load_ros_camera_info(path);
   return load_camera(path);  // (also the one to say what is wrong with a file that cannot be read)
-}
-
-inline std::string number(double v) {
-  std::ostringstream s;
-  s << v;
-  return s.str();
-}
-
-// camera_info's camera for images of `geometry`, or what is wrong with it.
-inline std::variant<CameraModel, std::string> camera_from_info(const CameraInfoValues& info, ImageGeometry geometry) {
-  if (info.width <= 0 || info.height <= 0)
-    return "camera_info has no image size (" + std::to_string(info.width) + "x" + std::to_string(info.height) +
-           "): is the camera calibrated?";
-  if (info.binning_x > 1 || info.binning_y > 1 || info.roi_width > 0 || info.roi_height > 0)
-    return std::string("camera_info sets binning or a region of interest, which otrack does not apply: publish "
-                       "the full-resolution camera_info");
-  CameraModel camera;
-  camera.set_image_size(info.width, info.height);
-  Eigen::Matrix3d K;
-  if (geometry == ImageGeometry::raw) {
-    for (int i = 0; i < 9; ++i) K(i / 3, i % 3) = info.K[static_cast<std::size_t>(i)];
-  } else {
-    for (int i = 0; i < 9; ++i) K(i / 3, i % 3) = info.P[static_cast<std::size_t>((i / 3) * 4 + i % 3)];
-  }
-  const char* which = geometry == ImageGeometry::raw ? "K" : "P";
-  if (!K.allFinite() || !(K(0, 0) > 0.0) || !(K(1, 1) > 0.0) || K(1, 0) != 0.0 || K(2, 0) != 0.0 || K(2, 1) != 0.0 ||
-      std::abs(K(2, 2) - 1.0) > 1e-9)
-    return std::string("camera_info's ") + which + " is not a camera matrix [fx s cx; 0 fy cy; 0 0 1] with fx, fy > 0" +
-           (geometry == ImageGeometry::raw ? " (all zero: the camera is not calibrated)" : "");
-  camera.set_camera_matrix(K);
-  if (geometry == ImageGeometry::raw) {
-    const std::string& m = info.distortion_model;
-    const std::size_t n = info.D.size();
-    if (m == "plumb_bob" || (m.empty() && n != 8)) {
-      if (n != 0 && n != 4 && n != 5)
-        return "camera_info: plumb_bob has 5 coefficients (k1 k2 p1 p2 k3), got " + std::to_string(n);
-    } else if (m == "rational_polynomial" || m.empty()) {
-      if (n != 0 && n != 5 && n != 8 && n != 12 && n != 14)
-        return "camera_info: rational_polynomial has 8 coefficients (k1 k2 p1 p2 k3 k4 k5 k6), got " +
-               std::to_string(n);
-    } else if (m == "equidistant" || m == "fisheye") {
-      return "camera_info's distortion model '" + m + "' (fisheye) is not supported: otrack uses OpenCV's pinhole "
-             "model; publish rectified images and set rectified: true";
-    } else {
-      return "camera_info's distortion model '" + m + "' is unknown: expected plumb_bob or rational_polynomial";
-    }
-    for (double d : info.D)
-      if (!std::isfinite(d)) return std::string("camera_info: a distortion coefficient is not finite");
-    // All of them, in OpenCV's order (aruco_ros kept four and zeroed the rest).
-    camera.set_distortion(info.D.data(), info.D.size());
-  }
-  return camera;
-}
-
-inline PoseValues pose_values(const std::string& tool, const ToolPose& pose) {
-  PoseValues v;
-  v.tool = tool;
-  v.tracked = pose.tracked();
-  v.lost_reason = std::string(to_string(pose.lost_reason));
-  v.markers = pose.markers_used;
-  if (!v.tracked) return v;  // no numbers that could pass for a pose
-  v.rms_reprojection_px = pose.rms_reprojection_px;
-  const Eigen::Vector3d t = pose.T_camera_tool.translation() * 1e-3;
-  // The quaternion otrack's TUM files have (one sign of the two), so that both agree.
-  const Eigen::Quaterniond q = otrack::detail::unit_quaternion(pose.T_camera_tool);
-  v.position_m = {t.x(), t.y(), t.z()};
-  v.orientation_xyzw = {q.x(), q.y(), q.z(), q.w()};
-  const Eigen::Vector3d tip = pose.tip_camera * 1e-3;
-  v.tip_m = {tip.x(), tip.y(), tip.z()};
-  // otrack's tangent order is ROS's (x y z, then rotations about the camera's axes); mm to m.
-  for (int r = 0; r < 6; ++r)
-    for (int c = 0; c < 6; ++c)
-      v.covariance[static_cast<std::size_t>(r * 6 + c)] =
-          pose.covariance(r, c) * (r < 3 ? 1e-3 : 1.0) * (c < 3 ? 1e-3 : 1.0);
-  return v;
 }
 
 }  // namespace detail
@@ -243,7 +168,7 @@ std::string RosTracker::set_camera(const CameraInfoValues& info) {
   if (m.info && m.info->width == info.width && m.info->height == info.height && m.info->K == info.K &&
       m.info->P == info.P && m.info->D == info.D && m.info->distortion_model == info.distortion_model)
     return {};
-  auto camera = detail::camera_from_info(info, m.config.geometry);
+  auto camera = camera_from_info(info, m.config.geometry);
   if (auto* problem = std::get_if<std::string>(&camera)) return *problem;
   m.build(std::get<CameraModel>(camera));  // a new camera: the trackers start over
   m.info = info;
@@ -280,7 +205,7 @@ std::vector<PoseValues> RosTracker::track(const cv::Mat& bgr, std::uint64_t stam
   for (std::size_t i = 0; i < m.trackers.size(); ++i) {
     ToolPose pose = ToolPose::lost(frame.stamp, LostReason::bad_frame);
     std::visit([&](auto& p) { p.process(frame, [&](const ToolPose& result) { pose = result; }); }, m.trackers[i]);
-    out.push_back(detail::pose_values(m.tools[i].name, pose));
+    out.push_back(pose_values(m.tools[i].name, pose));
   }
   const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
   for (PoseValues& v : out) v.processing_ms = ms;
@@ -429,7 +354,7 @@ PoseValues RigFusion::fuse(const std::vector<const std::vector<BlobValues>*>& vi
     }
   }
   m.last = m.spheres.solve(m.views);
-  PoseValues v = detail::pose_values(m.tool.name, m.last);
+  PoseValues v = pose_values(m.tool.name, m.last);
   v.processing_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
   return v;
 }
