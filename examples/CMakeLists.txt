@@ -62,4 +62,9 @@ if(TARGET otrack::ros)
   endforeach()
   target_link_libraries(otrack-ros-bag PRIVATE CLI11::CLI11)
   target_link_libraries(otrack-ros-rig PRIVATE CLI11::CLI11)
+  # -O2: a frame's cost there is ROS's serialisation and hops, tens of times the tracking's
+  # (docs/results.md, ROS 1); a third less to compile.
+  foreach(target otrack_ros_tracker otrack-ros-node otrack-ros-bag otrack-ros-rig)
+    target_compile_options(${target} PRIVATE -O2)
+  endforeach()
 endif()

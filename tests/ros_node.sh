@@ -10,9 +10,9 @@
 #   - nothing subscribed: the node does no tracking;
 #   - bad input (camera_info of another size, no camera_info, an encoding otrack cannot
 #     take): a clear status, and the node runs on.
-# usage: ros_node.sh OTRACK_MAKE_SCENE OTRACK_TRACK OTRACK_ROS_BAG OTRACK_ROS_NODE WORK_DIR
+# usage: ros_node.sh OTRACK_MAKE_SCENE OTRACK_TRACK OTRACK_EVALUATE OTRACK_ROS_BAG OTRACK_ROS_NODE WORK_DIR
 set -u
-make_scene=$1 track=$2 ros_bag=$3 node=$4 work=$5
+make_scene=$1 track=$2 evaluate=$3 ros_bag=$4 node=$5 work=$6
 rm -rf "$work" && mkdir -p "$work" && cd "$work" || exit 1
 pids=()
 cleanup() {
@@ -117,8 +117,9 @@ awk -F, 'NR > 1 { if ($4 != "camera") { print "frame_id " $4; exit 1 }
 same_poses track.tum echoed.tum || fail "the node's poses are not otrack-track's"
 # ... and against the scene's truth (the first play's 90): the tip within half a millimetre.
 head -n "$expected" echoed.tum > echoed_first.tum
-"$(dirname "$track")/otrack-evaluate" --estimate echoed_first.tum --truth scene/groundtruth.tum --tip "0 -120 0" \
-  --offset -1000000000 --min-matched "$expected" --max-tip-median 0.5 | tail -1 || fail "the node's poses against the truth"
+score=$("$evaluate" --estimate echoed_first.tum --truth scene/groundtruth.tum --tip "0 -120 0" \
+  --offset -1000000000 --min-matched "$expected" --max-tip-median 0.5) || fail "the node's poses against the truth: $score"
+grep '^tip' <<<"$score"
 # tf: camera -> the tool and its tip, at the same stamps.
 grep -q ',camera,sphere_pointer,' tf.csv || fail "no camera -> sphere_pointer transform on /tf"
 grep -q ',camera,sphere_pointer_tip,' tf.csv || fail "no camera -> sphere_pointer_tip transform on /tf"
