@@ -245,7 +245,7 @@ if(TARGET otrack-ros-node AND TARGET otrack-ros-rig)
   add_test(NAME ros_rig
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/ros_rig.sh $<TARGET_FILE:otrack-make-scene> $<TARGET_FILE:otrack-track>
                    $<TARGET_FILE:otrack-evaluate> $<TARGET_FILE:otrack-ros-rig> ${CMAKE_CURRENT_BINARY_DIR}/ros_rig)
-  # Each publishes frames at 30 and 200 Hz and counts what arrives: alone, not beside a
-  # test that takes both cores.
-  set_tests_properties(ros_node ros_rig PROPERTIES TIMEOUT 300 RESOURCE_LOCK ros_rate)
+  # Each publishes frames at 30 and 200 Hz and counts what arrives: not beside each other,
+  # and first (COST), while the other core runs the short unit tests, not the heavy ones.
+  set_tests_properties(ros_node ros_rig PROPERTIES TIMEOUT 300 RESOURCE_LOCK ros_rate COST 10000)
 endif()

@@ -14,11 +14,20 @@
 set -u
 make_scene=$1 track=$2 evaluate=$3 ros_bag=$4 node=$5 work=$6
 rm -rf "$work" && mkdir -p "$work" && cd "$work" || exit 1
-pids=()
+pids=() core=
+# roscore runs in a process group of its own (roslaunch, rosmaster, rosout): SIGINT to the
+# group, as Ctrl-C would, and what is left after 5 s is killed.
 cleanup() {
-  for p in "${pids[@]}"; do kill "$p" 2>/dev/null; done
-  sleep 0.3
+  for p in "${pids[@]}"; do kill -INT "$p" 2>/dev/null; done
+  [ -n "$core" ] && kill -INT -- -"$core" 2>/dev/null
+  for _ in $(seq 50); do
+    alive=0
+    for p in "${pids[@]}" ${core:+-$core}; do kill -0 -- "$p" 2>/dev/null && alive=1; done
+    [ $alive -eq 0 ] && break
+    sleep 0.1
+  done
   for p in "${pids[@]}"; do kill -9 "$p" 2>/dev/null; done
+  [ -n "$core" ] && kill -9 -- -"$core" 2>/dev/null
 }
 trap cleanup EXIT
 fail() {
@@ -27,8 +36,10 @@ fail() {
   exit 1
 }
 # A master of our own, on a port of our own, with its logs here.
-export ROS_MASTER_URI=http://localhost:$((20000 + $$ % 30000)) ROS_HOME=$work/ros_home ROS_LOG_DIR=$work/ros_log
-port=${ROS_MASTER_URI##*:}
+# A port nothing listens on (a connection to it is refused).
+port=$((20000 + $$ % 30000))
+while (exec 3<>/dev/tcp/127.0.0.1/$port) 2>/dev/null; do port=$((port + 1)); done
+export ROS_MASTER_URI=http://localhost:$port ROS_HOME=$work/ros_home ROS_LOG_DIR=$work/ros_log
 bg() { "$@" & pids+=($!); }
 wait_for() {  # wait_for SECONDS COMMAND...: until the command succeeds
   local until=$((SECONDS + $1)); shift
@@ -73,7 +84,8 @@ done
 # No roscore yet: the node says so, and waits.
 bg "$node" image:=/camera/image_raw _tool:="$work/scene/tool.yaml" > node.log 2>&1
 wait_for 10 grep -q "no roscore at $ROS_MASTER_URI: waiting for one" node.log || fail "no word of the missing roscore"
-bg roscore -p "$port" > roscore.log 2>&1
+setsid roscore -p "$port" > roscore.log 2>&1 &
+core=$!
 wait_for 30 rostopic list || fail "roscore did not start"
 wait_for 20 grep -q "roscore found" node.log || fail "the node did not find the roscore"
 wait_for 20 bash -c 'rostopic info /camera/image_raw | grep -q "/otrack "' || fail "the node did not subscribe"
@@ -84,10 +96,12 @@ wait_for 20 bash -c 'rostopic info /otrack/sphere_pointer/pose | grep -q rostopi
 timeout 60 rosbag play -q --wait-for-subscribers poses.bag --topics /otrack/sphere_pointer/pose \
   > play_poses.log 2>&1 || fail "rosbag play poses.bag"
 wait_for 10 bash -c "[ \$(grep -vc '^%' replayed.csv) -ge 90 ]" || fail "rosbag play gave $(lines replayed.csv) of 90 poses"
-kill "${pids[-1]}"
+kill -INT "${pids[-1]}"
+wait "${pids[-1]}" 2>/dev/null
+wait_for 10 bash -c '! rostopic info /otrack/sphere_pointer/pose | grep -q rostopic' || fail "the echo did not leave"
 
 # Nothing subscribed to the node's outputs: the images arrive, and nothing is tracked.
-timeout 60 rosbag play -q scene.bag > play_idle.log 2>&1 || fail "rosbag play (idle)"
+timeout 60 rosbag play -q --wait-for-subscribers scene.bag > play_idle.log 2>&1 || fail "rosbag play (idle)"
 status=$(timeout 20 rostopic echo -n 1 /otrack/status) || fail "no status"
 grep -A1 'key: "images"' <<<"$status" | grep -q 'value: "90"' || fail "the idle node did not see the images: $status"
 grep -A1 'key: "tracked_frames"' <<<"$status" | grep -q 'value: "0"' || fail "the idle node tracked: $status"
@@ -123,9 +137,10 @@ grep '^tip' <<<"$score"
 # tf: camera -> the tool and its tip, at the same stamps.
 grep -q ',camera,sphere_pointer,' tf.csv || fail "no camera -> sphere_pointer transform on /tf"
 grep -q ',camera,sphere_pointer_tip,' tf.csv || fail "no camera -> sphere_pointer_tip transform on /tf"
-# The covariance is the estimator's: positive position variances of a few micrometres squared.
-awk -F, 'NR == 2 { v = $12; if (!(v > 0 && v < 1e-4)) { print "var(x) = " v " m^2"; exit 1 } }' covariance.csv ||
-  fail "the covariance is not the estimator's"
+# The covariance is the estimator's, in m^2 and rad^2: sigma(x) of micrometres to a millimetre,
+# a rotation's of under a tenth of a radian.
+awk -F, 'NR == 2 { v = $12; r = $33; if (!(v > 1e-12 && v < 1e-6 && r > 0 && r < 1e-2)) { print "var(x) = " v " m^2, var(rx) = " r; exit 1 } }' \
+  covariance.csv || fail "the covariance is not the estimator's"
 grep -q 'tracked,true' status.csv || fail "the status never says tracked"
 median_of() { grep -o "$1,[0-9.]*" status.csv | cut -d, -f2 | sort -g | awk '{ v[NR] = $1 } END { print v[int((NR + 1) / 2)] }'; }
 echo "the node's status: processing median $(median_of processing_ms) ms a frame (640x360)"
@@ -145,9 +160,10 @@ bg rostopic pub -r 20 /enc/camera_info sensor_msgs/CameraInfo \
 bg rostopic pub -r 20 /enc/image_raw sensor_msgs/Image \
   "{header: {frame_id: camera}, height: 2, width: 2, encoding: 32FC1, step: 8, data: [0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0]}" \
   > pub_enc.log 2>&1
-bg rostopic echo /bad_size/status > bad_size_status.txt 2>&1
-bg rostopic echo /no_info/status > no_info_status.txt 2>&1
-bg rostopic echo /encoding/status > encoding_status.txt 2>&1
+for n in bad_size no_info encoding; do
+  bg rostopic echo /$n/status > ${n}_status.txt 2>&1
+  bg rostopic echo /$n/sphere_pointer/pose > ${n}_poses.txt 2>&1
+done
 for n in bad_size no_info encoding; do
   wait_for 20 bash -c "rostopic info /$n/status | grep -q rostopic" || fail "echo did not subscribe to /$n/status"
 done
@@ -160,7 +176,7 @@ wait_for 10 grep -q 'the image is 640x360, camera_info is for 320x240' bad_size_
 wait_for 10 grep -q 'no camera_info on /noinfo/camera_info yet' no_info_status.txt || fail "no status of the missing camera_info"
 wait_for 10 grep -q "image encoding '32FC1' cannot be taken" encoding_status.txt || fail "no status of the encoding"
 for n in bad_size no_info encoding; do
-  grep -q 'position:' ${n}_status.txt && fail "$n published something it should not"
+  grep -q 'position:' ${n}_poses.txt && fail "$n published a pose from input it cannot take"
   rosnode ping -c 1 /$n > /dev/null 2>&1 || fail "the node $n did not run on"
 done
 echo "ros_node.sh: all checks passed"

@@ -56,6 +56,15 @@ TEST_CASE("camera_info: rectified images take P and no distortion", "[ros]") {
   CHECK_FALSE(cam.has_distortion());
 }
 
+TEST_CASE("camera_info: a rectified stereo camera (R not the identity) is refused", "[ros]") {
+  auto v = info_720p();
+  v.R = {0.9998, -0.02, 0, 0.02, 0.9998, 0, 0, 0, 1};
+  CHECK_THAT(problem_of(v, otrack::ros1::ImageGeometry::rectified), Catch::Contains("R is not the identity"));
+  CHECK(problem_of(v, otrack::ros1::ImageGeometry::raw).empty());  // raw images: R plays no part
+  v.R = {};  // not given
+  CHECK(problem_of(v, otrack::ros1::ImageGeometry::rectified).empty());
+}
+
 TEST_CASE("camera_info that cannot be used is refused, saying why", "[ros]") {
   auto v = info_720p();
   v.K = {};  // what an uncalibrated driver publishes

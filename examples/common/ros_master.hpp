@@ -21,6 +21,8 @@ inline bool master_answers(const std::string& uri) {
   XmlRpc::XmlRpcClient client(host.c_str(), static_cast<int>(port), "/");
   XmlRpc::XmlRpcValue args, result;
   args[0] = "/otrack_master_check";
+  // (execute() has no timeout: a port that takes the connection and never answers would
+  // hold the program here, as it would hold ros::master::check.)
   const bool ok = client.execute("getPid", args, result);
   client.close();
   return ok && !client.isFault();

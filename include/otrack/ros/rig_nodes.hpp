@@ -9,13 +9,16 @@
 //                  ~tolerance_s -> the rig method's 3D stages -> the tool's pose, pose with
 //                  covariance, tf and ~status, which names the cameras it is missing.
 //
-// A bundle is fused as soon as every camera's blobs are in, or ~wait_s after its first
-// camera's came (then without the cameras that are missing). Parameters: docs/ros.md.
+// A bundle is fused as soon as every camera's blobs are in (and the older ones still open
+// with it, without their missing cameras: each camera's blobs come in order), or ~wait_s
+// after its first camera's came. Blobs whose bundle was fused already are counted late.
+// Parameters: docs/ros.md.
 
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <exception>
 #include <map>
 #include <optional>
 #include <stdexcept>
@@ -51,7 +54,7 @@ class RigCameraNode {
                   pnh_.param("range_max_mm", 0.0)),
         it_(nh_) {
     observations_ = pnh_.advertise<sensor_msgs::PointCloud>("observations", 100);
-    status_ = pnh_.advertise<diagnostic_msgs::DiagnosticArray>("status", 10);
+    status_ = pnh_.advertise<diagnostic_msgs::DiagnosticArray>("status", 100);
     image_sub_ = it_.subscribe("image", 100, &RigCameraNode::on_image, this);
     ROS_INFO("otrack: the rig's per-camera stage on %s, %dx%d", image_sub_.getTopic().c_str(), observer_.width(),
              observer_.height());
@@ -59,6 +62,14 @@ class RigCameraNode {
 
  private:
   void on_image(const sensor_msgs::ImageConstPtr& image) {
+    try {
+      observe(image);
+    } catch (const std::exception& e) {  // nothing may leave a ROS callback
+      ROS_ERROR_THROTTLE(5.0, "otrack: %s", e.what());
+    }
+  }
+
+  void observe(const sensor_msgs::ImageConstPtr& image) {
     ++images_;
     if (observations_.getNumSubscribers() == 0 && status_.getNumSubscribers() == 0) return;  // nobody listens
     std::string problem;
@@ -101,13 +112,19 @@ class RigFusionNode {
       throw std::runtime_error("~observations: one topic per camera, in the order of ~cameras (got " +
                                std::to_string(topics.size()) + " for " + std::to_string(cameras.size()) + " cameras)");
     fusion_.emplace(tool, cameras, pnh_.param("range_min_mm", 0.0), pnh_.param("range_max_mm", 0.0));
-    tolerance_ns_ = static_cast<std::uint64_t>(std::llround(pnh_.param("tolerance_s", 0.004) * 1e9));
+    const double tolerance_s = pnh_.param("tolerance_s", 0.004);
     wait_s_ = pnh_.param("wait_s", 0.1);
+    if (!(tolerance_s >= 0.0 && tolerance_s < 1.0))
+      throw std::runtime_error("~tolerance_s: expected 0 to 1 s (the frames of one instant lie this close), got " +
+                               std::to_string(tolerance_s));
+    if (!(wait_s_ >= 0.0 && wait_s_ <= 10.0))
+      throw std::runtime_error("~wait_s: expected 0 to 10 s, got " + std::to_string(wait_s_));
+    tolerance_ns_ = static_cast<std::uint64_t>(std::llround(tolerance_s * 1e9));
     pnh_.param<std::string>("frame_id", frame_id_, "");
     pnh_.param("camera_timeout_s", camera_timeout_s_, 1.0);
-    pose_ = pnh_.advertise<geometry_msgs::PoseStamped>(fusion_->tool_name() + "/pose", 10);
-    pose_cov_ = pnh_.advertise<geometry_msgs::PoseWithCovarianceStamped>(fusion_->tool_name() + "/pose_with_covariance", 10);
-    status_ = pnh_.advertise<diagnostic_msgs::DiagnosticArray>("status", 10);
+    pose_ = pnh_.advertise<geometry_msgs::PoseStamped>(fusion_->tool_name() + "/pose", 100);
+    pose_cov_ = pnh_.advertise<geometry_msgs::PoseWithCovarianceStamped>(fusion_->tool_name() + "/pose_with_covariance", 100);
+    status_ = pnh_.advertise<diagnostic_msgs::DiagnosticArray>("status", 100);
     tf_ = nh_.advertise<tf2_msgs::TFMessage>("/tf", 100);
     cameras_.resize(cameras.size());
     for (std::size_t c = 0; c < cameras.size(); ++c) {
@@ -157,11 +174,20 @@ class RigFusionNode {
     std::vector<std::optional<std::vector<BlobValues>>> views;
     std::size_t in = 0;
     ::ros::WallTime first;
-    std_msgs::Header header;  // the reference camera's, else the first camera's that came
+    ::ros::Time stamp;  // the reference camera's, else the first camera's that came
     bool reference = false;
   };
 
+  // Nothing may leave a ROS callback: an exception would end the node.
   void on_observation(const sensor_msgs::PointCloudConstPtr& m, std::size_t c) {
+    try {
+      observe(m, c);
+    } catch (const std::exception& e) {
+      ROS_ERROR_THROTTLE(5.0, "otrack: %s: %s", cameras_[c].topic.c_str(), e.what());
+    }
+  }
+
+  void observe(const sensor_msgs::PointCloudConstPtr& m, std::size_t c) {
     Camera& cam = cameras_[c];
     cam.last = ::ros::WallTime::now();
     ++cam.observations;
@@ -171,8 +197,15 @@ class RigFusionNode {
       ROS_ERROR_THROTTLE(5.0, "otrack: %s: %s", cam.topic.c_str(), problem.c_str());
       return;
     }
+    if (c == 0) reference_frame_ = m->header.frame_id;
     const std::uint64_t stamp = m->header.stamp.toNSec();
-    if (fused_any_ && stamp + tolerance_ns_ <= last_fused_) {  // its bundle is gone already
+    // Time going back by more than a second (a recording played again): start over.
+    if (fused_any_ && stamp + 1'000'000'000ULL < last_fused_) {
+      ROS_WARN("otrack: the blobs' stamps went back in time (a recording played again?): the bundles start over");
+      bundles_by_stamp_.clear();
+      fused_any_ = false;
+    }
+    if (fused_any_ && stamp <= last_fused_ + tolerance_ns_) {  // its bundle was fused without it
       ++cam.late;
       return;
     }
@@ -188,7 +221,7 @@ class RigFusionNode {
     if (!b.views[c]) ++b.in;
     b.views[c] = std::move(blobs);
     if (c == 0 || (!b.reference && b.in == 1)) {
-      b.header = m->header;
+      b.stamp = m->header.stamp;
       b.reference = c == 0;
     }
     if (b.in == cameras_.size()) flush_through(it->first);
@@ -203,6 +236,14 @@ class RigFusionNode {
   }
 
   void on_timer(const ::ros::WallTimerEvent&) {
+    try {
+      tick();
+    } catch (const std::exception& e) {
+      ROS_ERROR_THROTTLE(5.0, "otrack: %s", e.what());
+    }
+  }
+
+  void tick() {
     const ::ros::WallTime now = ::ros::WallTime::now();
     while (!bundles_by_stamp_.empty() && (now - bundles_by_stamp_.begin()->second.first).toSec() >= wait_s_)
       flush_through(bundles_by_stamp_.begin()->first);
@@ -253,11 +294,16 @@ class RigFusionNode {
     ++bundles_;
     fused_any_ = true;
     last_fused_ = stamp;
-    std_msgs::Header header = b.header;
-    if (!frame_id_.empty()) header.frame_id = frame_id_;
+    // The pose is in the reference camera's frame, whichever cameras saw the tool.
+    std_msgs::Header header;
+    header.stamp = b.stamp;
+    header.frame_id = !frame_id_.empty() ? frame_id_ : reference_frame_;
     diagnostic_msgs::DiagnosticArray status;
     status.header = header;
-    if (v.tracked) {
+    if (v.tracked && header.frame_id.empty()) {
+      ROS_WARN_THROTTLE(5.0, "otrack: no frame_id for the reference camera yet (no blobs from %s): set ~frame_id",
+                        cameras_[0].topic.c_str());
+    } else if (v.tracked) {
       pose_.publish(pose_stamped(v, header));
       pose_cov_.publish(pose_with_covariance(v, header));
       tf2_msgs::TFMessage tf;
@@ -266,7 +312,8 @@ class RigFusionNode {
       tf_.publish(tf);
     }
     const double latency_ms = (::ros::Time::now() - header.stamp).toSec() * 1e3;
-    latencies_ms_[missing.empty() ? 0 : 1].push_back(latency_ms);
+    auto& latencies = latencies_ms_[missing.empty() ? 0 : 1];
+    if (latencies.size() < kLatencySamples) latencies.push_back(latency_ms);  // the first ones: bounded memory
     if (v.tracked) ++tracked_;
     diagnostic_msgs::DiagnosticStatus s = tool_status(v, ::ros::this_node::getName(), latency_ms);
     s.values.push_back(key_value("cameras_used", std::to_string(fusion_->cameras_used())));
@@ -284,7 +331,9 @@ class RigFusionNode {
   ::ros::Publisher pose_, pose_cov_, status_, tf_;
   ::ros::WallTimer timer_;
   std::uint64_t tolerance_ns_ = 0, last_fused_ = 0, bundles_ = 0, tracked_ = 0;
+  static constexpr std::size_t kLatencySamples = 100000;
   std::vector<double> latencies_ms_[2];  // bundles every camera came to; bundles with cameras missing
+  std::string reference_frame_;           // the frame_id of camera 0's blobs
   bool fused_any_ = false;
   double wait_s_ = 0.1, camera_timeout_s_ = 1.0;
   std::string frame_id_;

@@ -2,6 +2,7 @@
 // ROS 1 messages from and to the seam's plain values (ros/tracker_bridge.hpp). C++17: ROS
 // 1's message headers do not compile as C++20.
 
+#include <cmath>
 #include <cstdint>
 #include <iterator>
 #include <string>
@@ -210,6 +211,8 @@ inline std::string blobs_of(const sensor_msgs::PointCloud& m, std::vector<BlobVa
              " values for " + std::to_string(m.points.size()) + " blobs";
     for (std::size_t i = 0; i < blobs.size(); ++i) {
       const double v = channel->values[i];
+      if (!std::isfinite(v) || std::abs(v) > 1e8)
+        return std::string("channel '") + kBlobChannels[k] + "' has a value that is not a finite number of pixels";
       BlobValues& b = blobs[i];
       switch (k) {
         case 0: b.area = v; break;
@@ -226,6 +229,7 @@ inline std::string blobs_of(const sensor_msgs::PointCloud& m, std::vector<BlobVa
     }
   }
   for (std::size_t i = 0; i < blobs.size(); ++i) {
+    if (!std::isfinite(m.points[i].x) || !std::isfinite(m.points[i].y)) return "a blob's centroid is not finite";
     blobs[i].u = m.points[i].x;
     blobs[i].v = m.points[i].y;
   }

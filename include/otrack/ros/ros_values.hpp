@@ -33,6 +33,16 @@ inline std::variant<CameraModel, std::string> camera_from_info(const CameraInfoV
     for (int i = 0; i < 9; ++i) K(i / 3, i % 3) = info.K[static_cast<std::size_t>(i)];
   } else {
     for (int i = 0; i < 9; ++i) K(i / 3, i % 3) = info.P[static_cast<std::size_t>((i / 3) * 4 + i % 3)];
+    // A stereo camera's rectified image is turned by R from its optical frame, which its
+    // frame_id names: poses from it would be turned by R too. (All zero: R not given.)
+    bool identity = true, zero = true;
+    for (std::size_t i = 0; i < 9; ++i) {
+      identity = identity && std::abs(info.R[i] - (i % 4 == 0 ? 1.0 : 0.0)) <= 1e-9;
+      zero = zero && info.R[i] == 0.0;
+    }
+    if (!identity && !zero)
+      return std::string("camera_info's R is not the identity (a rectified stereo camera): poses in its rectified "
+                         "image would be turned by R from the frame its frame_id names; track the raw image instead");
   }
   const char* which = geometry == ImageGeometry::raw ? "K" : "P";
   if (!K.allFinite() || !(K(0, 0) > 0.0) || !(K(1, 1) > 0.0) || K(1, 0) != 0.0 || K(2, 0) != 0.0 || K(2, 1) != 0.0 ||

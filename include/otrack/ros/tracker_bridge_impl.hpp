@@ -166,7 +166,9 @@ std::string RosTracker::set_camera(const CameraInfoValues& info) {
     return {};
   }
   if (m.info && m.info->width == info.width && m.info->height == info.height && m.info->K == info.K &&
-      m.info->P == info.P && m.info->D == info.D && m.info->distortion_model == info.distortion_model)
+      m.info->P == info.P && m.info->R == info.R && m.info->D == info.D &&
+      m.info->distortion_model == info.distortion_model && m.info->binning_x == info.binning_x &&
+      m.info->binning_y == info.binning_y && m.info->roi_width == info.roi_width && m.info->roi_height == info.roi_height)
     return {};
   auto camera = camera_from_info(info, m.config.geometry);
   if (auto* problem = std::get_if<std::string>(&camera)) return *problem;

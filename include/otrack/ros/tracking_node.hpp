@@ -66,7 +66,12 @@ inline TrackerConfig tracker_config_from(const ::ros::NodeHandle& pnh) {
         switch (value.getType()) {
           case XmlRpc::XmlRpcValue::TypeBoolean: text = static_cast<bool>(value) ? "true" : "false"; break;
           case XmlRpc::XmlRpcValue::TypeInt: text = std::to_string(static_cast<int>(value)); break;
-          case XmlRpc::XmlRpcValue::TypeDouble: text = std::to_string(static_cast<double>(value)); break;
+          case XmlRpc::XmlRpcValue::TypeDouble: {  // every digit (std::to_string keeps six decimals)
+            char digits[32];
+            std::snprintf(digits, sizeof digits, "%.17g", static_cast<double>(value));
+            text = digits;
+            break;
+          }
           case XmlRpc::XmlRpcValue::TypeString: text = static_cast<std::string>(value); break;
           default: throw std::runtime_error("~params/" + stage + "/" + name + ": expected a number, a bool or a string");
         }
@@ -84,15 +89,16 @@ class TrackingNode {
       : nh_(std::move(nh)), pnh_(std::move(pnh)), tracker_(tracker_config_from(pnh_)), it_(nh_) {
     pnh_.param<std::string>("frame_prefix", frame_prefix_, "");
     pnh_.param("camera_timeout_s", camera_timeout_s_, 1.0);
-    int queue = 100;  // a burst of frames waits rather than being dropped
+    int queue = 100;  // a burst of frames (and of poses to a slow subscriber) waits rather than being dropped
     pnh_.param("queue_size", queue, 100);
     for (const std::string& name : tracker_.tool_names()) {
       Outputs o;
-      o.pose = pnh_.advertise<geometry_msgs::PoseStamped>(name + "/pose", 10);
-      o.pose_cov = pnh_.advertise<geometry_msgs::PoseWithCovarianceStamped>(name + "/pose_with_covariance", 10);
+      o.pose = pnh_.advertise<geometry_msgs::PoseStamped>(name + "/pose", static_cast<std::uint32_t>(queue));
+      o.pose_cov = pnh_.advertise<geometry_msgs::PoseWithCovarianceStamped>(name + "/pose_with_covariance",
+                                                                           static_cast<std::uint32_t>(queue));
       outputs_.push_back(std::move(o));
     }
-    status_ = pnh_.advertise<diagnostic_msgs::DiagnosticArray>("status", 10);
+    status_ = pnh_.advertise<diagnostic_msgs::DiagnosticArray>("status", static_cast<std::uint32_t>(queue));
     tf_ = nh_.advertise<tf2_msgs::TFMessage>("/tf", 100);
     image_sub_ = it_.subscribe("image", static_cast<std::uint32_t>(queue), &TrackingNode::on_image, this);
     info_sub_ = nh_.subscribe(image_transport::getCameraInfoTopic(image_sub_.getTopic()), 10, &TrackingNode::on_info, this);
@@ -117,7 +123,26 @@ class TrackingNode {
     });
   }
 
+  // Nothing may leave a ROS callback (an exception would end the node): what a stage or a
+  // new camera throws becomes the camera's status.
   void on_info(const sensor_msgs::CameraInfoConstPtr& info) {
+    try {
+      take_info(info);
+    } catch (const std::exception& e) {
+      info_problem_ = std::string("camera_info: ") + e.what();
+      ROS_ERROR_THROTTLE(5.0, "otrack: %s", info_problem_.c_str());
+    }
+  }
+
+  void on_image(const sensor_msgs::ImageConstPtr& image) {
+    try {
+      take_image(image);
+    } catch (const std::exception& e) {
+      camera_problem(std::string("tracking failed: ") + e.what());
+    }
+  }
+
+  void take_info(const sensor_msgs::CameraInfoConstPtr& info) {
     const std::string problem = tracker_.set_camera(camera_info_values(*info));
     if (!problem.empty() && problem != info_problem_) ROS_ERROR("otrack: %s", problem.c_str());
     info_problem_ = problem;
@@ -129,7 +154,7 @@ class TrackingNode {
     }
   }
 
-  void on_image(const sensor_msgs::ImageConstPtr& image) {
+  void take_image(const sensor_msgs::ImageConstPtr& image) {
     last_image_ = ::ros::WallTime::now();
     ++images_;
     if (!anyone_listening()) return;  // lazy: nothing to do for nobody
@@ -196,7 +221,7 @@ class TrackingNode {
     status_.publish(status);
   }
 
-  // A camera that stops (or never starts) is said so, twice a second; the node runs on.
+  // A camera that stops (or never starts) is said so, four times a second; the node runs on.
   void on_watchdog(const ::ros::WallTimerEvent&) {
     const ::ros::WallTime now = ::ros::WallTime::now();
     const double silent = (now - (images_ > 0 ? last_image_ : started_)).toSec();
