@@ -142,6 +142,8 @@ grep -q ',camera,sphere_pointer_tip,' tf.csv || fail "no camera -> sphere_pointe
 awk -F, 'NR == 2 { v = $12; r = $33; if (!(v > 1e-12 && v < 1e-6 && r > 0 && r < 1e-2)) { print "var(x) = " v " m^2, var(rx) = " r; exit 1 } }' \
   covariance.csv || fail "the covariance is not the estimator's"
 grep -q 'tracked,true' status.csv || fail "the status never says tracked"
+# The camera stops (the bag ended): the node says so, and runs on.
+wait_for 10 grep -q 'no image on /camera/image_raw for' status.csv || fail "no status of the camera that stopped"
 median_of() { grep -o "$1,[0-9.]*" status.csv | cut -d, -f2 | sort -g | awk '{ v[NR] = $1 } END { print v[int((NR + 1) / 2)] }'; }
 echo "the node's status: processing median $(median_of processing_ms) ms a frame (640x360)"
 cleanup_node() { kill "${pids[0]}"; }
