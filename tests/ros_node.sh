@@ -14,37 +14,7 @@
 set -u
 make_scene=$1 track=$2 evaluate=$3 ros_bag=$4 node=$5 work=$6
 rm -rf "$work" && mkdir -p "$work" && cd "$work" || exit 1
-pids=() core=
-# roscore runs in a process group of its own (roslaunch, rosmaster, rosout): SIGINT to the
-# group, as Ctrl-C would, and what is left after 5 s is killed.
-cleanup() {
-  for p in "${pids[@]}"; do kill -INT "$p" 2>/dev/null; done
-  [ -n "$core" ] && kill -INT -- -"$core" 2>/dev/null
-  for _ in $(seq 50); do
-    alive=0
-    for p in "${pids[@]}" ${core:+-$core}; do kill -0 -- "$p" 2>/dev/null && alive=1; done
-    [ $alive -eq 0 ] && break
-    sleep 0.1
-  done
-  for p in "${pids[@]}"; do kill -9 "$p" 2>/dev/null; done
-  [ -n "$core" ] && kill -9 -- -"$core" 2>/dev/null
-}
-trap cleanup EXIT
-fail() {
-  echo "FAILED: $*"
-  for f in *.log; do [ -s "$f" ] && { echo "--- $f"; tail -20 "$f"; }; done
-  exit 1
-}
-# A master of our own, on a port of our own, with its logs here.
-# A port nothing listens on (a connection to it is refused).
-port=$((20000 + $$ % 30000))
-while (exec 3<>/dev/tcp/127.0.0.1/$port) 2>/dev/null; do port=$((port + 1)); done
-export ROS_MASTER_URI=http://localhost:$port ROS_HOME=$work/ros_home ROS_LOG_DIR=$work/ros_log
-bg() { "$@" & pids+=($!); }
-wait_for() {  # wait_for SECONDS COMMAND...: until the command succeeds
-  local until=$((SECONDS + $1)); shift
-  until "$@" >/dev/null 2>&1; do [ $SECONDS -lt $until ] || return 1; sleep 0.2; done
-}
+source "$(dirname "$0")/ros_common.sh"
 lines() { [ -f "$1" ] && grep -vc '^%' "$1"; true; }  # rostopic echo -p's lines but its header (none: 0)
 
 # A small, fast camera: 640x360, the tool moving fast (the imu preset), 90 frames at 30 fps.
@@ -84,8 +54,7 @@ done
 # No roscore yet: the node says so, and waits.
 bg "$node" image:=/camera/image_raw _tool:="$work/scene/tool.yaml" > node.log 2>&1
 wait_for 10 grep -q "no roscore at $ROS_MASTER_URI: waiting for one" node.log || fail "no word of the missing roscore"
-setsid roscore -p "$port" > roscore.log 2>&1 &
-core=$!
+start_roscore
 wait_for 30 rostopic list || fail "roscore did not start"
 wait_for 20 grep -q "roscore found" node.log || fail "the node did not find the roscore"
 wait_for 20 bash -c 'rostopic info /camera/image_raw | grep -q "/otrack "' || fail "the node did not subscribe"

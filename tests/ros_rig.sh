@@ -10,36 +10,7 @@
 set -u
 make_scene=$1 track=$2 evaluate=$3 rig_tool=$4 work=$5
 rm -rf "$work" && mkdir -p "$work" && cd "$work" || exit 1
-pids=() core=
-# roscore runs in a process group of its own (roslaunch, rosmaster, rosout): SIGINT to the
-# group, as Ctrl-C would, and what is left after 5 s is killed.
-cleanup() {
-  for p in "${pids[@]}"; do kill -INT "$p" 2>/dev/null; done
-  [ -n "$core" ] && kill -INT -- -"$core" 2>/dev/null
-  for _ in $(seq 50); do
-    alive=0
-    for p in "${pids[@]}" ${core:+-$core}; do kill -0 -- "$p" 2>/dev/null && alive=1; done
-    [ $alive -eq 0 ] && break
-    sleep 0.1
-  done
-  for p in "${pids[@]}"; do kill -9 "$p" 2>/dev/null; done
-  [ -n "$core" ] && kill -9 -- -"$core" 2>/dev/null
-}
-trap cleanup EXIT
-fail() {
-  echo "FAILED: $*"
-  for f in *.log; do [ -s "$f" ] && { echo "--- $f"; tail -15 "$f"; }; done
-  exit 1
-}
-# A port nothing listens on (a connection to it is refused).
-port=$((20000 + ($$ + 7919) % 30000))
-while (exec 3<>/dev/tcp/127.0.0.1/$port) 2>/dev/null; do port=$((port + 1)); done
-export ROS_MASTER_URI=http://localhost:$port ROS_HOME=$work/ros_home ROS_LOG_DIR=$work/ros_log
-bg() { "$@" & pids+=($!); }
-wait_for() {
-  local until=$((SECONDS + $1)); shift
-  until "$@" >/dev/null 2>&1; do [ $SECONDS -lt $until ] || return 1; sleep 0.2; done
-}
+source "$(dirname "$0")/ros_common.sh"
 
 # Four 640x360 cameras around the tool, hands in front of some of them now and then.
 "$make_scene" --preset jhu_rig --size 640x360 --frames 60 --out scene >/dev/null || fail "otrack-make-scene"
@@ -61,8 +32,7 @@ ref=$("$evaluate" --estimate inproc.tum --truth "$s/groundtruth.tum" --tip "0 -1
   fail "otrack-evaluate (in process)"
 
 # A fusion without its cameras: exit 2, saying what is missing (no roscore needed to refuse).
-setsid roscore -p "$port" > roscore.log 2>&1 &
-core=$!
+start_roscore
 wait_for 30 rostopic list || fail "roscore did not start"
 out=$(timeout 20 "$rig_tool" fusion __name:=incomplete _tool:="$s/tool.yaml" 2>&1); rc=$?
 [ $rc -eq 2 ] || fail "a fusion without ~cameras: exit $rc, expected 2"
