@@ -241,7 +241,8 @@ endif()
 if(TARGET otrack-ros-node AND TARGET otrack-ros-rig)
   add_test(NAME ros_node
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/ros_node.sh $<TARGET_FILE:otrack-make-scene> $<TARGET_FILE:otrack-track>
-                   $<TARGET_FILE:otrack-evaluate> $<TARGET_FILE:otrack-ros-bag> $<TARGET_FILE:otrack-ros-node> ${CMAKE_CURRENT_BINARY_DIR}/ros_node)
+                   $<TARGET_FILE:otrack-evaluate> $<TARGET_FILE:otrack-ros-bag> $<TARGET_FILE:otrack-ros-node>
+                   $<TARGET_FILE:otrack-ros-rig> ${CMAKE_CURRENT_BINARY_DIR}/ros_node)
   add_test(NAME ros_rig
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/ros_rig.sh $<TARGET_FILE:otrack-make-scene> $<TARGET_FILE:otrack-track>
                    $<TARGET_FILE:otrack-evaluate> $<TARGET_FILE:otrack-ros-rig> ${CMAKE_CURRENT_BINARY_DIR}/ros_rig)

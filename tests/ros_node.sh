@@ -10,9 +10,11 @@
 #   - nothing subscribed: the node does no tracking;
 #   - bad input (camera_info of another size, no camera_info, an encoding otrack cannot
 #     take): a clear status, and the node runs on.
-# usage: ros_node.sh OTRACK_MAKE_SCENE OTRACK_TRACK OTRACK_EVALUATE OTRACK_ROS_BAG OTRACK_ROS_NODE WORK_DIR
+#   - a live camera (otrack-ros-rig publish stamps each frame as it sends it): the latency
+#     from the image's stamp to the pose, printed;
+# usage: ros_node.sh OTRACK_MAKE_SCENE OTRACK_TRACK OTRACK_EVALUATE OTRACK_ROS_BAG OTRACK_ROS_NODE OTRACK_ROS_RIG WORK_DIR
 set -u
-make_scene=$1 track=$2 evaluate=$3 ros_bag=$4 node=$5 work=$6
+make_scene=$1 track=$2 evaluate=$3 ros_bag=$4 node=$5 rig_tool=$6 work=$7
 rm -rf "$work" && mkdir -p "$work" && cd "$work" || exit 1
 source "$(dirname "$0")/ros_common.sh"
 lines() { [ -f "$1" ] && grep -vc '^%' "$1"; true; }  # rostopic echo -p's lines but its header (none: 0)
@@ -113,10 +115,21 @@ awk -F, 'NR == 2 { v = $12; r = $33; if (!(v > 1e-12 && v < 1e-6 && r > 0 && r <
 grep -q 'tracked,true' status.csv || fail "the status never says tracked"
 # The camera stops (the bag ended): the node says so, and runs on.
 wait_for 10 grep -q 'no image on /camera/image_raw for' status.csv || fail "no status of the camera that stopped"
-median_of() { grep -o "$1,[0-9.]*" status.csv | cut -d, -f2 | sort -g | awk '{ v[NR] = $1 } END { print v[int((NR + 1) / 2)] }'; }
-echo "the node's status: processing median $(median_of processing_ms) ms a frame (640x360)"
-cleanup_node() { kill "${pids[0]}"; }
-cleanup_node
+median_of() {  # median_of KEY FILE: the median of a status value
+  grep -o "$1,[0-9.]*" "$2" | cut -d, -f2 | sort -g | awk '{ v[NR] = $1 } END { print v[int((NR + 1) / 2)] }'
+}
+echo "the node's status: processing median $(median_of processing_ms status.csv) ms a frame (640x360)"
+
+# A live camera (the frames stamped as they are sent, by otrack-ros-rig publish): the
+# latency from the image's stamp to the pose, as the status gives it.
+bg rostopic echo -p /otrack/status > live_status.csv 2> echo_live.log
+wait_for 20 bash -c 'rostopic info /otrack/status | grep -c rostopic | grep -q 2' || fail "echo did not subscribe"
+timeout 60 "$rig_tool" publish --camera scene/camera.yaml --input scene/frames/frame_%05d.png --topic /camera/image_raw \
+  --frame-id camera --fps 30 --wait 0 > publish_live.log 2>&1 || fail "otrack-ros-rig publish (a live camera)"
+wait_for 10 bash -c "[ \$(grep -c 'tracked,true' live_status.csv) -ge 80 ]" || fail "the live camera's frames were not tracked"
+echo "a live camera: latency from the image's stamp to the pose median $(median_of latency_ms live_status.csv) ms," \
+     "processing $(median_of processing_ms live_status.csv) ms"
+kill "${pids[0]}"  # the node
 
 # Bad input: a clear status each time, and the node runs on.
 bg "$node" __name:=bad_size image:=/bad/image_raw _tool:="$work/scene/tool.yaml" > bad_size.log 2>&1
