@@ -136,8 +136,6 @@ class RigFusionNode {
     ROS_INFO("otrack: fusing %zu cameras' blobs for %s", cameras.size(), fusion_->tool_name().c_str());
   }
 
-  [[nodiscard]] std::uint64_t bundles() const { return bundles_; }
-
   // What the run gave: bundles, tracked, the latency from the images' stamp to the pose (the
   // hop through ROS and the work of both halves: median and p95 of the bundles every camera
   // came to, and of those fused after ~wait_s without some), each camera's misses.

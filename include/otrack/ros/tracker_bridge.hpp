@@ -90,7 +90,8 @@ class RosTracker {
   // 1970 in a double they would keep a quarter of a microsecond). One result per tool, in
   // the config's order. A stamp earlier than the last one (a bag played again) restarts the
   // trackers first.
-  std::vector<PoseValues> track(const cv::Mat& bgr, std::uint64_t stamp_ns);
+  // The results are valid until the next call.
+  const std::vector<PoseValues>& track(const cv::Mat& bgr, std::uint64_t stamp_ns);
   [[nodiscard]] std::uint64_t restarts() const;  // how often time went back
 
   [[nodiscard]] std::vector<std::string> tool_names() const;

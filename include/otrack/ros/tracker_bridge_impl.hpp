@@ -8,7 +8,6 @@
 #include <cmath>
 #include <fstream>
 #include <optional>
-#include <sstream>
 #include <stdexcept>
 #include <string>
 #include <variant>
@@ -105,6 +104,7 @@ struct RosTracker::Impl {
   std::uint64_t sequence = 0;
   std::optional<std::uint64_t> first_stamp, last_stamp;  // ns
   std::uint64_t restarts = 0;
+  std::vector<PoseValues> results;  // track()'s, frame after frame
 
   void build(const CameraModel& cam) {
     std::vector<detail::BridgePipeline> made;
@@ -181,9 +181,10 @@ bool RosTracker::has_camera() const { return impl_->camera.has_value(); }
 int RosTracker::width() const { return impl_->camera ? impl_->camera->width() : 0; }
 int RosTracker::height() const { return impl_->camera ? impl_->camera->height() : 0; }
 
-std::vector<PoseValues> RosTracker::track(const cv::Mat& bgr, std::uint64_t stamp_ns) {
+const std::vector<PoseValues>& RosTracker::track(const cv::Mat& bgr, std::uint64_t stamp_ns) {
   Impl& m = *impl_;
-  std::vector<PoseValues> out;
+  std::vector<PoseValues>& out = m.results;  // reused: no allocation per frame once warm
+  out.clear();
   if (!m.camera) return out;
   // Time going back (a bag played again, a replay looping): the filters' state is of
   // another time, so the trackers start over, as tf's buffers do.

@@ -109,8 +109,6 @@ class TrackingNode {
     ROS_INFO("otrack: tracking %s on %s", tools.c_str(), image_sub_.getTopic().c_str());
   }
 
-  [[nodiscard]] std::uint64_t frames() const { return frames_; }
-
  private:
   struct Outputs {
     ::ros::Publisher pose, pose_cov;
@@ -180,7 +178,7 @@ class TrackingNode {
     }
     camera_problem_.clear();
     const std::uint64_t restarts = tracker_.restarts();
-    const std::vector<PoseValues> poses = tracker_.track(bgr, image->header.stamp.toNSec());
+    const std::vector<PoseValues>& poses = tracker_.track(bgr, image->header.stamp.toNSec());
     if (tracker_.restarts() != restarts)
       ROS_WARN("otrack: the image stamps went back in time (a bag played again?): the trackers start over");
     ++frames_;
