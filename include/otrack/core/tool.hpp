@@ -1,5 +1,6 @@
 #pragma once
-// A rigid tool: markers at known places in its own frame, and a tip (formats.md).
+// A rigid tool: markers at known places in its own frame, or an edge model, and a tip
+// (formats.md).
 
 #include <array>
 #include <cstddef>
@@ -9,6 +10,8 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+
+#include <otrack/core/edge_model.hpp>
 
 namespace otrack {
 
@@ -20,7 +23,8 @@ struct HsvRange {
   friend bool operator==(const HsvRange&, const HsvRange&) = default;
 };
 
-enum class MarkerKind { spheres, aruco };
+// none: a tool without markers, tracked by its edge model alone.
+enum class MarkerKind { spheres, aruco, none };
 
 struct SphereMarkers {
   double radius = 0.0;                // mm
@@ -74,6 +78,8 @@ struct Tool {
   // Where an inertial sensor sits on the tool (filter/imu_filter.hpp): its axes and origin
   // in the tool frame. Identity: at the tool origin, axes aligned (the file's default).
   Eigen::Isometry3d T_tool_imu = Eigen::Isometry3d::Identity();
+  // Its edge model (core/edge_model.hpp), for edge tracking; empty when the file gives none.
+  EdgeModel model;
 };
 
 }  // namespace otrack
