@@ -24,14 +24,14 @@
 namespace otrack {
 
 struct InstrumentShape {
-  double shaft_radius = 3.0;
-  double shaft_length = 150.0;  // from the handle to the hinge
+  double shaft_radius = 5.0;    // a 10 mm instrument
+  double shaft_length = 130.0;  // from the handle to the hinge
   int shaft_sides = 24;         // facets of the round shaft (smooth: below the sharp angle)
-  Eigen::Vector3d handle_size{40.0, 16.0, 12.0};  // x (along the shaft), y, z
-  double jaw_length = 20.0;
-  double jaw_width = 5.0;       // along z
-  double jaw_thickness = 2.6;   // along y
-  double jaw_opening_deg = 9.0;  // each jaw's turn away from the shaft's axis
+  Eigen::Vector3d handle_size{36.0, 26.0, 22.0};  // x (along the shaft), y, z
+  double jaw_length = 24.0;
+  double jaw_width = 8.0;       // along z
+  double jaw_thickness = 4.0;   // along y
+  double jaw_opening_deg = 10.0;  // each jaw's turn away from the shaft's axis
 };
 
 // What each triangle of the rendered mesh is (for its colour and its shading normal).

@@ -63,6 +63,9 @@ struct InstrumentScene {
   TrajectoryConfig motion{};
   std::vector<InstrumentOccluder> occluders;
   Background background;
+  // The background's brightness: below 1, a darker field (tissue in shadow) than the
+  // sphere scenes' mid grey, so that the instrument's outline is a clear step.
+  double background_gain = 0.7;
   int supersample = 3;  // rays per pixel side
 
   [[nodiscard]] Tool tool() const { return instrument_tool(shape, tool_name); }
@@ -127,7 +130,7 @@ class InstrumentSource {
     const int w = scene_.camera.width(), h = scene_.camera.height();
     const cv::Mat bg = scene_.background.image_path.empty() ? detail::textured_background(w, h, scene_.seed)
                                                             : detail::load_background(scene_.background.image_path, w, h);
-    bg.convertTo(background_, CV_32FC3);
+    bg.convertTo(background_, CV_32FC3, scene_.background_gain);
     tool_ = scene_.tool();
   }
 
@@ -248,11 +251,13 @@ class InstrumentSource {
       switch (part) {
         case InstrumentPart::shaft: albedo = {178.0f, 176.0f, 170.0f}; break;
         case InstrumentPart::cap: albedo = {150.0f, 150.0f, 150.0f}; break;
-        case InstrumentPart::handle: albedo = {150.0f, 95.0f, 55.0f}; cell = 2.0; break;
+        case InstrumentPart::handle: albedo = {62.0f, 44.0f, 34.0f}; cell = 2.0; break;
         case InstrumentPart::jaw: albedo = {205.0f, 205.0f, 200.0f}; cell = 0.9; break;
       }
       const float tex = 0.7f + 0.6f * detail::surface_texture(p_tool, cell, 17);
-      const float light = static_cast<float>(0.4 + 0.6 * lambert);
+      // Diffuse theatre light besides the ring light: the shading falls off gently toward a
+      // round part's outline, so the outline, not the shading, is the strongest step.
+      const float light = static_cast<float>(0.72 + 0.28 * lambert);
       return albedo * (tex * light);
     };
     raster_triangles(accum_, background_, scene_.camera, triangles_, scene_.supersample, weight, scratch_, shade);

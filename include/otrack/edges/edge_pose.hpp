@@ -1,0 +1,192 @@
+#pragma once
+// The pose that best explains the moving edges: iteratively reweighted Levenberg-Marquardt
+// (the library's one LM, pose/levenberg_marquardt.hpp) on the distances from each found
+// edge point to the projected model edge through its control point, with Tukey weights
+// on a robust scale (the median absolute residual). ViSP's vpMbEdgeTracker minimises the
+// same distances with the same weights (by Gauss-Newton on a virtual visual servo).
+//
+// The status is honest: too few points found, too few that agree, a poor fit, or a pose the
+// edges leave loose (a shaft alone does not fix the turn about its axis) is `lost` with its
+// reason, never a pose.
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include <otrack/core/camera.hpp>
+#include <otrack/core/pose.hpp>
+#include <otrack/core/se3.hpp>
+#include <otrack/edges/moving_edges.hpp>
+#include <otrack/edges/visible_edges.hpp>
+#include <otrack/pose/levenberg_marquardt.hpp>
+
+namespace otrack {
+
+struct EdgePoseOptions {
+  int irls_rounds = 4;             // weights re-estimated this often
+  double tukey_c = 4.685;          // in robust sigmas
+  double min_sigma_px = 0.5;       // the robust scale's floor (below it, noise is not the error)
+  double inlier_px = 2.0;          // a point agrees with the pose within this (and 2.5 sigma)
+  int min_inliers = 24;
+  double min_inlier_share = 0.4;   // of the control points that were searched
+  double max_rms_px = 1.5;         // over the points that agree
+  double max_tip_sigma_mm = 1.0;   // the tip's standard deviation from the covariance (3D)
+  double point_noise_px = 0.35;    // the covariance's floor on the point noise
+};
+
+struct EdgeFit {
+  Eigen::Isometry3d T_camera_tool = Eigen::Isometry3d::Identity();
+  PoseCovariance covariance = PoseCovariance::Identity() * 1e6;
+  int points = 0;      // control points searched
+  int found = 0;       // with an edge found
+  int inliers = 0;     // that agree with the fitted pose
+  double rms_px = 0.0; // over those
+  double tip_sigma_mm = 0.0;
+  LostReason why = LostReason::none;
+  [[nodiscard]] bool ok() const { return why == LostReason::none; }
+};
+
+inline constexpr int kMaxEdgeResiduals = 512;
+
+namespace detail {
+
+// n . (m - q): the distance of the found point m to the model edge projected through q.
+inline bool edge_residual(const CameraModel& camera, const Eigen::Isometry3d& T, const ControlPoint& cp,
+                          const Eigen::Vector2d& found, double& r) {
+  const Eigen::Vector3d p = T * cp.p_tool;
+  if (p.z() <= 1.0) return false;
+  const Eigen::Vector2d q = camera.project(p);
+  const Eigen::Vector2d d = camera.project(p + 1e-2 * (T.linear() * cp.dir_tool)) - q;
+  const double len = d.norm();
+  if (!(len > 1e-12)) return false;
+  r = (found.x() - q.x()) * (-d.y() / len) + (found.y() - q.y()) * (d.x() / len);
+  return true;
+}
+
+inline double median_abs(std::vector<double>& v) {
+  if (v.empty()) return 0.0;
+  const auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
+  std::nth_element(v.begin(), mid, v.end());
+  return *mid;
+}
+
+}  // namespace detail
+
+// Fits T_camera_tool from T0 to the matches of `points`; `inlier` receives 1 for the points
+// that agree. The tip (tool frame) sets the looseness check.
+inline EdgeFit fit_edge_pose(const CameraModel& camera, const Eigen::Isometry3d& T0, std::span<const ControlPoint> points,
+                             std::span<const EdgeMatch> matches, const Eigen::Vector3d& tip_tool, const EdgePoseOptions& o,
+                             std::vector<std::uint8_t>& inlier) {
+  EdgeFit fit;
+  fit.T_camera_tool = T0;
+  fit.points = static_cast<int>(points.size());
+  inlier.assign(points.size(), 0);
+  // The found points, at most kMaxEdgeResiduals (evenly thinned).
+  std::vector<int> use;
+  std::vector<Eigen::Vector2d> found;
+  for (std::size_t i = 0; i < points.size(); ++i)
+    if (matches[i].found) ++fit.found;
+  const std::size_t stride = std::max<std::size_t>(1, (static_cast<std::size_t>(fit.found) + kMaxEdgeResiduals - 1) / kMaxEdgeResiduals);
+  std::size_t seen = 0;
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    if (!matches[i].found || seen++ % stride != 0) continue;
+    use.push_back(static_cast<int>(i));
+    found.push_back(points[i].pixel + matches[i].offset * points[i].normal);
+  }
+  const int n = static_cast<int>(use.size());
+  if (n < std::max(o.min_inliers, 7)) {
+    fit.why = LostReason::too_few_markers;
+    return fit;
+  }
+  std::vector<double> w(static_cast<std::size_t>(n), 1.0), r(static_cast<std::size_t>(n), 0.0), scratch;
+  const auto residuals_at = [&](const Eigen::Isometry3d& T) {
+    for (int k = 0; k < n; ++k)
+      if (!detail::edge_residual(camera, T, points[static_cast<std::size_t>(use[static_cast<std::size_t>(k)])],
+                                 found[static_cast<std::size_t>(k)], r[static_cast<std::size_t>(k)]))
+        return false;
+    return true;
+  };
+  Eigen::Isometry3d T = T0;
+  Eigen::Matrix<double, 6, 6> JtJ = Eigen::Matrix<double, 6, 6>::Identity();
+  double sigma = o.min_sigma_px;
+  const auto reweigh = [&]() {
+    scratch.resize(static_cast<std::size_t>(n));
+    for (int k = 0; k < n; ++k) scratch[static_cast<std::size_t>(k)] = std::abs(r[static_cast<std::size_t>(k)]);
+    sigma = std::max(o.min_sigma_px, 1.4826 * detail::median_abs(scratch));
+    for (int k = 0; k < n; ++k) {
+      const double u = r[static_cast<std::size_t>(k)] / (o.tukey_c * sigma);
+      w[static_cast<std::size_t>(k)] = std::abs(u) < 1.0 ? (1.0 - u * u) * (1.0 - u * u) : 0.0;
+    }
+  };
+  if (!residuals_at(T)) {
+    fit.why = LostReason::implausible_pose;
+    return fit;
+  }
+  reweigh();
+  LevenbergMarquardtOptions lm;
+  lm.max_iterations = 10;
+  lm.hessian_at_solution = true;
+  for (int round = 0; round < o.irls_rounds; ++round) {
+    const auto weighted = [&](const Eigen::Isometry3d& X, Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxEdgeResiduals, 1>& out) {
+      out.resize(n);
+      for (int k = 0; k < n; ++k) {
+        double rk = 0.0;
+        if (!detail::edge_residual(camera, X, points[static_cast<std::size_t>(use[static_cast<std::size_t>(k)])],
+                                   found[static_cast<std::size_t>(k)], rk))
+          return false;
+        out[k] = std::sqrt(w[static_cast<std::size_t>(k)]) * rk;
+      }
+      return true;
+    };
+    const LevenbergMarquardtResult res = refine_pose<kMaxEdgeResiduals>(T, weighted, JtJ, lm);
+    if (!std::isfinite(res.cost) || !residuals_at(T)) {
+      fit.why = LostReason::implausible_pose;
+      return fit;
+    }
+    reweigh();
+  }
+  fit.T_camera_tool = T;
+  // Agreement: within inlier_px and 2.5 robust sigmas.
+  const double gate = std::min(o.inlier_px, 2.5 * sigma);
+  double ss = 0.0;
+  for (int k = 0; k < n; ++k) {
+    const double rk = r[static_cast<std::size_t>(k)];
+    if (std::abs(rk) > gate) continue;
+    ++fit.inliers;
+    ss += rk * rk;
+    inlier[static_cast<std::size_t>(use[static_cast<std::size_t>(k)])] = 1;
+  }
+  // Points thinned out above take the verdict of the pose too.
+  if (stride > 1)
+    for (std::size_t i = 0; i < points.size(); ++i) {
+      double ri = 0.0;
+      if (matches[i].found && !inlier[i] &&
+          detail::edge_residual(camera, T, points[i], points[i].pixel + matches[i].offset * points[i].normal, ri) &&
+          std::abs(ri) <= gate)
+        inlier[i] = 1;
+    }
+  fit.rms_px = fit.inliers > 0 ? std::sqrt(ss / fit.inliers) : 0.0;
+  const double dof = std::max(1.0, static_cast<double>(fit.inliers) - 6.0);
+  const double noise = std::max(o.point_noise_px, fit.rms_px * std::sqrt(fit.inliers / dof));
+  fit.covariance = (JtJ + 1e-12 * Eigen::Matrix<double, 6, 6>::Identity()).ldlt().solve(Eigen::Matrix<double, 6, 6>::Identity()) *
+                   (noise * noise);
+  // The tip's spread: tip = t + R tip_tool moves by dt - [R tip_tool]x dr.
+  Eigen::Matrix<double, 3, 6> J;
+  J.leftCols<3>().setIdentity();
+  J.rightCols<3>() = -skew(T.linear() * tip_tool);
+  fit.tip_sigma_mm = std::sqrt(std::max(0.0, (J * fit.covariance * J.transpose()).trace()));
+  if (fit.inliers < o.min_inliers || fit.inliers < o.min_inlier_share * fit.points)
+    fit.why = LostReason::too_few_markers;
+  else if (fit.rms_px > o.max_rms_px)
+    fit.why = LostReason::reprojection_error;
+  else if (!(fit.tip_sigma_mm <= o.max_tip_sigma_mm))
+    fit.why = LostReason::uncertain;
+  return fit;
+}
+
+}  // namespace otrack

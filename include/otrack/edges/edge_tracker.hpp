@@ -1,0 +1,237 @@
+#pragma once
+// The edge tracker: a tool without markers followed by its edge model, with KLT on its
+// surface, as the Fraunhofer architecture's line tracker and ViSP's vpMbEdgeKltTracker do.
+//
+// Per frame:
+//   1. a start pose: the feedback's prediction (a Kalman filter after this stage), else
+//      the last pose moved by the last velocity;
+//   2. KLT (edges/surface_klt.hpp) carries the start pose to this frame;
+//   3. the moving edges (edges/moving_edges.hpp) are searched from there, and the pose is
+//      fitted to them (edges/edge_pose.hpp);
+//   4. KLT's pose and the edges' pose are fused as a product of Gaussians in the tangent
+//      space of SE(3) (fusion/product_of_experts.hpp), when the two agree; when they do
+//      not, the edges win and KLT starts over from their pose (its drift corrected).
+// The edges must support every pose given out: without an edge fit that passes its checks
+// the frame is lost, whatever KLT says.
+//
+// Initialisation: initialize(T) with a pose the user gives (otrack-track --init-pose), or
+// the pose of a marker method when the tool also carries markers. Until the first frame is
+// tracked, and after a track is lost, each frame starts from that pose again, with a
+// wider search: a lost track re-initialises by the same means.
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <optional>
+#include <span>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <opencv2/imgproc.hpp>
+
+#include <otrack/core/camera.hpp>
+#include <otrack/core/frame.hpp>
+#include <otrack/core/pose.hpp>
+#include <otrack/core/prediction.hpp>
+#include <otrack/core/se3.hpp>
+#include <otrack/core/tool.hpp>
+#include <otrack/edges/edge_pose.hpp>
+#include <otrack/edges/moving_edges.hpp>
+#include <otrack/edges/surface_klt.hpp>
+#include <otrack/edges/visible_edges.hpp>
+#include <otrack/fusion/product_of_experts.hpp>
+
+namespace otrack {
+
+struct EdgeTrackerOptions {
+  VisibleEdgeOptions sample{};
+  MovingEdgeOptions search{};
+  EdgePoseOptions pose{};
+  bool klt = true;
+  SurfaceKltOptions klt_options{};
+  int init_range_px = 24;          // the search range while (re-)initialising
+  double max_disagreement = 25.0;  // Mahalanobis^2 between KLT's pose and the edges': above, KLT starts over
+  double max_jump_mm = 40.0;       // a pose this far from the start pose is no track of it
+};
+
+struct EdgeTrackerStats {
+  std::uint64_t frames = 0, tracked = 0, klt_poses = 0, fused = 0, klt_restarts = 0, initialisations = 0;
+  int last_points = 0, last_inliers = 0;
+};
+
+class EdgeTracker {
+ public:
+  EdgeTracker(const Tool& tool, const CameraModel& camera, EdgeTrackerOptions options = {})
+      : tool_(tool), camera_(camera), o_(options), klt_(options.klt_options) {
+    if (tool_.model.empty())
+      throw std::invalid_argument("otrack::EdgeTracker: tool '" + tool_.name + "' has no edge model (formats.md, \"Edge model\")");
+    polarity_.assign(tool_.model.edges.size(), {});
+  }
+
+  // The pose to start from, and to start again from after a loss. Throws when no edge of
+  // the model shows from it (nothing could confirm a pose there).
+  void initialize(const Eigen::Isometry3d& T_camera_tool) {
+    sample_visible_edges(tool_.model, camera_, T_camera_tool, o_.sample, points_, facing_, verts_);
+    if (points_.empty())
+      throw std::invalid_argument("otrack::EdgeTracker: no edge of tool '" + tool_.name +
+                                  "' is in view from the initial pose (is it in front of the camera, inside the image?)");
+    init_ = T_camera_tool;
+    lose();
+  }
+  // A pose from elsewhere (a marker method) that re-seeds the tracker when it is lost or
+  // has gone astray: the next frame starts from it.
+  void reinitialize(const ToolPose& pose) {
+    if (!pose.tracked()) return;
+    init_ = pose.T_camera_tool;
+    lose();
+  }
+  [[nodiscard]] bool initialized() const { return init_.has_value(); }
+  [[nodiscard]] bool tracking() const { return last_.has_value(); }
+  [[nodiscard]] const EdgeTrackerStats& stats() const { return stats_; }
+  [[nodiscard]] const std::vector<ControlPoint>& control_points() const { return points_; }
+  [[nodiscard]] const std::vector<EdgeMatch>& matches() const { return matches_; }
+  [[nodiscard]] const std::vector<std::uint8_t>& inliers() const { return inlier_; }
+  [[nodiscard]] const EdgeTrackerOptions& options() const { return o_; }
+  EdgeTrackerOptions& options() { return o_; }
+
+  ToolPose process(const Frame<Bgr8>& frame) { return track(frame, std::nullopt); }
+
+  template <Predictor P>
+  ToolPose process(const Frame<Bgr8>& frame, const P& predictor) {
+    return track(frame, last_ ? predictor.predict(frame.stamp.timestamp) : std::nullopt);
+  }
+
+ private:
+  void lose() {
+    last_.reset();
+    velocity_.setZero();
+    klt_.reset();
+    polarity_.assign(tool_.model.edges.size(), {});
+  }
+
+  ToolPose track(const Frame<Bgr8>& frame, const std::optional<PosePrediction>& prediction) {
+    ++stats_.frames;
+    if (frame.stamp.bad_frame || frame.image.empty()) return ToolPose::lost(frame.stamp, LostReason::bad_frame);
+    if (!init_ && !last_) return ToolPose::lost(frame.stamp, LostReason::no_markers);
+    const cv::Mat image = frame.image.mat();
+    const bool cold = !last_;
+    Eigen::Isometry3d start;
+    if (cold) {
+      start = *init_;
+      ++stats_.initialisations;
+    } else if (prediction) {
+      start = prediction->T_camera_tool;
+    } else {
+      start = apply_increment(velocity_ * (frame.stamp.timestamp - last_time_), *last_);
+    }
+    // KLT first: it brings the start pose to this frame.
+    std::optional<KltFit> klt;
+    if (o_.klt && !cold) klt = klt_.track(image, camera_, start);
+    if (klt) ++stats_.klt_poses;
+    const Eigen::Isometry3d edge_start = klt ? klt->T_camera_tool : start;
+    MovingEdgeOptions search = o_.search;
+    if (cold) search.range_px = std::max(search.range_px, o_.init_range_px);
+    EdgeFit fit = fit_edges(image, edge_start, search);
+    if (!fit.ok() && klt) {  // KLT may have led it astray: the plain start pose once more
+      const EdgeFit again = fit_edges(image, start, search);
+      if (again.ok()) {
+        fit = again;
+        klt.reset();
+        klt_.reset();
+        ++stats_.klt_restarts;
+      }
+    }
+    stats_.last_points = fit.points;
+    stats_.last_inliers = fit.inliers;
+    if (!fit.ok() || (fit.T_camera_tool.translation() - start.translation()).norm() > o_.max_jump_mm + (cold ? 1e9 : 0.0)) {
+      lose();
+      return ToolPose::lost(frame.stamp, fit.ok() ? LostReason::implausible_pose : fit.why, fit.inliers);
+    }
+    ToolPose pose = ToolPose::tracked_pose(frame.stamp, fit.T_camera_tool, tool_.tip, fit.inliers, fit.rms_px, fit.covariance);
+    if (klt) {
+      ToolPose klt_pose = ToolPose::tracked_pose(frame.stamp, klt->T_camera_tool, tool_.tip, klt->inliers, klt->rms_px, klt->covariance);
+      if (mahalanobis2(klt_pose, pose) <= o_.max_disagreement) {
+        const std::array<ToolPose, 2> experts{pose, klt_pose};
+        if (const auto fused = fuse_poses(experts)) {
+          pose = *fused;
+          pose.markers_used = fit.inliers;
+          pose.rms_reprojection_px = fit.rms_px;
+          ++stats_.fused;
+        }
+      } else {
+        klt_.reset();  // drifted: start over from the edges' pose
+        ++stats_.klt_restarts;
+      }
+    }
+    update_polarity(points_, matches_, inlier_, tool_.model.edges.size(), polarity_);
+    if (o_.klt) klt_.refresh(image, camera_, tool_.model, pose.T_camera_tool);
+    // The velocity for the next start pose (when no feedback gives one).
+    if (last_ && frame.stamp.timestamp > last_time_) {
+      PoseIncrement d;
+      d.head<3>() = pose.T_camera_tool.translation() - last_->translation();
+      d.tail<3>() = so3_log(pose.T_camera_tool.linear() * last_->linear().transpose());
+      velocity_ = d / (frame.stamp.timestamp - last_time_);
+    } else {
+      velocity_.setZero();
+    }
+    last_ = pose.T_camera_tool;
+    last_time_ = frame.stamp.timestamp;
+    ++stats_.tracked;
+    return pose;
+  }
+
+  EdgeFit fit_edges(const cv::Mat& image, const Eigen::Isometry3d& T, const MovingEdgeOptions& search) {
+    sample_visible_edges(tool_.model, camera_, T, o_.sample, points_, facing_, verts_);
+    if (points_.empty()) {
+      EdgeFit none;
+      none.why = LostReason::no_markers;
+      return none;
+    }
+    // Only the pixels the search can reach are made grey.
+    double x0 = 1e18, y0 = 1e18, x1 = -1e18, y1 = -1e18;
+    for (const ControlPoint& cp : points_) {
+      x0 = std::min(x0, cp.pixel.x());
+      y0 = std::min(y0, cp.pixel.y());
+      x1 = std::max(x1, cp.pixel.x());
+      y1 = std::max(y1, cp.pixel.y());
+    }
+    const double m = search.range_px + search.tangent_taps + 4;
+    const cv::Rect r = cv::Rect(cv::Point(static_cast<int>(x0 - m), static_cast<int>(y0 - m)),
+                                cv::Point(static_cast<int>(x1 + m) + 1, static_cast<int>(y1 + m) + 1)) &
+                       cv::Rect(0, 0, image.cols, image.rows);
+    cv::cvtColor(image(r), gray_, cv::COLOR_BGR2GRAY);
+    search_moving_edges(gray_, Eigen::Vector2d(r.x, r.y), points_, polarity_, search, matches_);
+    return fit_edge_pose(camera_, T, points_, matches_, tool_.tip, o_.pose, inlier_);
+  }
+
+  // (a - b)^T (Sa + Sb)^-1 (a - b) in the tangent at b.
+  static double mahalanobis2(const ToolPose& a, const ToolPose& b) {
+    PoseIncrement d;
+    d.head<3>() = a.T_camera_tool.translation() - b.T_camera_tool.translation();
+    d.tail<3>() = so3_log(a.T_camera_tool.linear() * b.T_camera_tool.linear().transpose());
+    const PoseCovariance S = a.covariance + b.covariance;
+    return d.dot(S.ldlt().solve(d));
+  }
+
+  Tool tool_;
+  CameraModel camera_;
+  EdgeTrackerOptions o_;
+  SurfaceKlt klt_;
+  std::optional<Eigen::Isometry3d> init_, last_;
+  double last_time_ = 0.0;
+  PoseIncrement velocity_ = PoseIncrement::Zero();  // per second, in the pose tangent
+  EdgePolarity polarity_;
+  std::vector<ControlPoint> points_;
+  std::vector<EdgeMatch> matches_;
+  std::vector<std::uint8_t> inlier_;
+  std::vector<signed char> facing_;
+  std::vector<Eigen::Vector3d> verts_;
+  cv::Mat gray_;
+  EdgeTrackerStats stats_;
+};
+
+}  // namespace otrack
