@@ -121,6 +121,38 @@ else()
   message(STATUS "otrack: ROS 1 not found (scripts/deps ros installs it): no otrack::ros")
 endif()
 
+# ViSP 3.5's model-based trackers (libvisp-mbt-dev) for otrack-visp-track, the peer program
+# that otrack's markerless edge tracker is compared against; not part of otrack's library
+# (nothing installed or exported). Found by hand: VISPConfig.cmake comes only with libvisp-dev,
+# which pulls in every ViSP module. Its headers are not C++20 (the program is C++17), and
+# vpMbEdgeKltTracker exists only in a ViSP built with OpenCV.
+find_path(OTRACK_VISP_INCLUDE_DIR visp3/mbt/vpMbEdgeKltTracker.h)
+set(OTRACK_VISP_LIBRARIES)
+set(otrack_visp_found ON)
+foreach(module mbt klt me core)
+  find_library(OTRACK_VISP_${module}_LIBRARY visp_${module})
+  if(OTRACK_VISP_${module}_LIBRARY)
+    list(APPEND OTRACK_VISP_LIBRARIES ${OTRACK_VISP_${module}_LIBRARY})
+  else()
+    set(otrack_visp_found OFF)
+  endif()
+endforeach()
+set(OTRACK_HAS_VISP OFF)
+if(otrack_visp_found AND OTRACK_VISP_INCLUDE_DIR AND EXISTS ${OTRACK_VISP_INCLUDE_DIR}/visp3/core/vpConfig.h)
+  file(STRINGS ${OTRACK_VISP_INCLUDE_DIR}/visp3/core/vpConfig.h otrack_visp_config REGEX "^#define VISP_VERSION ")
+  file(STRINGS ${OTRACK_VISP_INCLUDE_DIR}/visp3/core/vpConfig.h otrack_visp_opencv REGEX "^#define VISP_HAVE_OPENCV$")
+  string(REGEX MATCH "VISP_VERSION [0-9.]+" otrack_visp_version "${otrack_visp_config}")
+  string(REPLACE "VISP_VERSION" "ViSP" otrack_visp_version "${otrack_visp_version}")
+  if(otrack_visp_opencv)
+    set(OTRACK_HAS_VISP ON)
+    message(STATUS "otrack: ${otrack_visp_version} found: otrack-visp-track")
+  else()
+    message(STATUS "otrack: ViSP found but built without OpenCV (no vpMbEdgeKltTracker): no otrack-visp-track")
+  endif()
+else()
+  message(STATUS "otrack: ViSP's model-based tracker not found (apt-get install libvisp-mbt-dev): no otrack-visp-track")
+endif()
+
 install(TARGETS ${otrack_targets} EXPORT otrackTargets)
 install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(EXPORT otrackTargets NAMESPACE otrack:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/otrack)

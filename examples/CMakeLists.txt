@@ -68,3 +68,14 @@ if(TARGET otrack::ros)
     target_compile_options(${target} PRIVATE -O2)
   endforeach()
 endif()
+
+# otrack-visp-track: ViSP's model-based trackers on a recording, the peer that otrack's
+# markerless edge tracker is compared against (OTRACK_HAS_VISP: the top CMakeLists.txt).
+# C++17, and so none of otrack's headers: ViSP 3.5's are not valid C++20.
+if(OTRACK_HAS_VISP)
+  add_executable(otrack-visp-track otrack_visp_track.cpp)
+  set_target_properties(otrack-visp-track PROPERTIES CXX_STANDARD 17 CXX_STANDARD_REQUIRED ON)
+  target_include_directories(otrack-visp-track SYSTEM PRIVATE ${OTRACK_VISP_INCLUDE_DIR})
+  target_link_libraries(otrack-visp-track PRIVATE otrack_warnings CLI11::CLI11 Eigen3::Eigen ${OTRACK_VISP_LIBRARIES}
+                        opencv_core opencv_imgcodecs opencv_videoio)
+endif()
