@@ -12,6 +12,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <span>
 #include <vector>
 
@@ -24,6 +25,7 @@
 #include <otrack/edges/moving_edges.hpp>
 #include <otrack/edges/visible_edges.hpp>
 #include <otrack/pose/levenberg_marquardt.hpp>
+#include <otrack/pose/projection_jacobian.hpp>
 
 namespace otrack {
 
@@ -67,6 +69,51 @@ inline bool edge_residual(const CameraModel& camera, const Eigen::Isometry3d& T,
   r = (found.x() - q.x()) * (-d.y() / len) + (found.y() - q.y()) * (d.x() / len);
   return true;
 }
+
+// Weighted point-to-line distances as a Levenberg-Marquardt problem with an analytic
+// Jacobian (the line's normal held at each linearization): one projection per point and
+// step, where central differences would take twelve.
+struct EdgePoseProblem {
+  using Hessian = Eigen::Matrix<double, 6, 6>;
+  using Gradient = PoseIncrement;
+  const CameraModel& camera;
+  std::span<const ControlPoint> points;
+  const std::vector<int>& use;
+  const std::vector<Eigen::Vector2d>& found;
+  const std::vector<double>& w;
+
+  double cost(const Eigen::Isometry3d& T) const {
+    double c = 0.0, r = 0.0;
+    for (std::size_t k = 0; k < use.size(); ++k) {
+      if (!edge_residual(camera, T, points[static_cast<std::size_t>(use[k])], found[k], r))
+        return std::numeric_limits<double>::infinity();
+      c += w[k] * r * r;
+    }
+    return c;
+  }
+  bool linearize(const Eigen::Isometry3d& T, Hessian& H, Gradient& g) const {
+    H.setZero();
+    g.setZero();
+    Eigen::Matrix<double, 2, 6> J;
+    for (std::size_t k = 0; k < use.size(); ++k) {
+      const ControlPoint& cp = points[static_cast<std::size_t>(use[k])];
+      const Eigen::Vector3d arm = T.linear() * cp.p_tool;
+      const Eigen::Vector3d p = T.translation() + arm;
+      if (p.z() <= 1.0) return false;
+      const Eigen::Vector2d q = otrack::project_with_jacobian(camera, p, arm, J);
+      const Eigen::Vector2d d = camera.project(p + 1e-2 * (T.linear() * cp.dir_tool)) - q;
+      const double len = d.norm();
+      if (!(len > 1e-12)) return false;
+      const Eigen::Vector2d n(-d.y() / len, d.x() / len);
+      const double r = n.dot(found[k] - q);
+      const Eigen::Matrix<double, 1, 6> Jr = -n.transpose() * J;  // r = n . (m - q)
+      H.noalias() += w[k] * Jr.transpose() * Jr;
+      g.noalias() += w[k] * r * Jr.transpose();
+    }
+    return true;
+  }
+  static Eigen::Isometry3d moved(const Eigen::Isometry3d& T, const Gradient& d) { return apply_increment(d, T); }
+};
 
 inline double median_abs(std::vector<double>& v) {
   if (v.empty()) return 0.0;
@@ -131,19 +178,9 @@ inline EdgeFit fit_edge_pose(const CameraModel& camera, const Eigen::Isometry3d&
   LevenbergMarquardtOptions lm;
   lm.max_iterations = 10;
   lm.hessian_at_solution = true;
+  const detail::EdgePoseProblem problem{camera, points, use, found, w};
   for (int round = 0; round < o.irls_rounds; ++round) {
-    const auto weighted = [&](const Eigen::Isometry3d& X, Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxEdgeResiduals, 1>& out) {
-      out.resize(n);
-      for (int k = 0; k < n; ++k) {
-        double rk = 0.0;
-        if (!detail::edge_residual(camera, X, points[static_cast<std::size_t>(use[static_cast<std::size_t>(k)])],
-                                   found[static_cast<std::size_t>(k)], rk))
-          return false;
-        out[k] = std::sqrt(w[static_cast<std::size_t>(k)]) * rk;
-      }
-      return true;
-    };
-    const LevenbergMarquardtResult res = refine_pose<kMaxEdgeResiduals>(T, weighted, JtJ, lm);
+    const LevenbergMarquardtResult res = levenberg_marquardt(T, problem, JtJ, lm);
     if (!std::isfinite(res.cost) || !residuals_at(T)) {
       fit.why = LostReason::implausible_pose;
       return fit;

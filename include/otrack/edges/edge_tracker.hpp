@@ -17,7 +17,8 @@
 // Initialisation: initialize(T) with a pose the user gives (otrack-track --init-pose), or
 // the pose of a marker method when the tool also carries markers. Until the first frame is
 // tracked, and after a track is lost, each frame starts from that pose again, with a
-// wider search: a lost track re-initialises by the same means.
+// wider search: a lost track re-initialises by the same means (for half a second after a
+// loss, the last pose moved on by its velocity is tried first).
 
 #include <algorithm>
 #include <array>
@@ -27,6 +28,8 @@
 #include <span>
 #include <stdexcept>
 #include <string>
+#include <string_view>
+#include <tuple>
 #include <vector>
 
 #include <Eigen/Core>
@@ -35,6 +38,7 @@
 
 #include <otrack/core/camera.hpp>
 #include <otrack/core/frame.hpp>
+#include <otrack/core/parameters.hpp>
 #include <otrack/core/pose.hpp>
 #include <otrack/core/prediction.hpp>
 #include <otrack/core/se3.hpp>
@@ -56,6 +60,9 @@ struct EdgeTrackerOptions {
   int init_range_px = 24;          // the search range while (re-)initialising
   double max_disagreement = 25.0;  // Mahalanobis^2 between KLT's pose and the edges': above, KLT starts over
   double max_jump_mm = 40.0;       // a pose this far from the start pose is no track of it
+  double recover_s = 0.5;          // after a loss, the last pose moved on is tried this long, then the initial pose alone
+  double min_depth_mm = 100.0;     // the working range: the tool origin's depth (implausible outside)
+  double max_depth_mm = 2000.0;
 };
 
 struct EdgeTrackerStats {
@@ -81,6 +88,7 @@ class EdgeTracker {
                                   "' is in view from the initial pose (is it in front of the camera, inside the image?)");
     init_ = T_camera_tool;
     lose();
+    lost_pose_.reset();
   }
   // A pose from elsewhere (a marker method) that re-seeds the tracker when it is lost or
   // has gone astray: the next frame starts from it.
@@ -88,6 +96,7 @@ class EdgeTracker {
     if (!pose.tracked()) return;
     init_ = pose.T_camera_tool;
     lose();
+    lost_pose_.reset();
   }
   [[nodiscard]] bool initialized() const { return init_.has_value(); }
   [[nodiscard]] bool tracking() const { return last_.has_value(); }
@@ -98,6 +107,28 @@ class EdgeTracker {
   [[nodiscard]] const EdgeTrackerOptions& options() const { return o_; }
   EdgeTrackerOptions& options() { return o_; }
 
+  // Parameters by name (core/parameters.hpp): edges.range_px, ...
+  static constexpr std::string_view stage_name = "edges";
+  static constexpr auto parameters() {
+    using E = EdgeTracker;
+    return std::tuple{
+        param<E>("range_px", [](E& e) -> int& { return e.o_.search.range_px; }, {1, 60},
+                 "moving edges: pixels searched on each side of the predicted edge"),
+        param<E>("init_range_px", [](E& e) -> int& { return e.o_.init_range_px; }, {1, 60},
+                 "the same while (re-)initialising"),
+        param<E>("step_px", [](E& e) -> double& { return e.o_.sample.step_px; }, {1.0, 100.0},
+                 "pixels between control points along an edge"),
+        param<E>("min_gradient", [](E& e) -> double& { return e.o_.search.min_gradient; }, {0.0, 255.0},
+                 "grey levels per pixel: a weaker step is no edge"),
+        param<E>("min_inlier_share", [](E& e) -> double& { return e.o_.pose.min_inlier_share; }, {0.0, 1.0},
+                 "share of the control points that must agree with the pose"),
+        param<E>("max_rms_px", [](E& e) -> double& { return e.o_.pose.max_rms_px; }, {0.05, 20.0},
+                 "RMS distance of the agreeing points to the model edges (pixels)"),
+        param<E>("max_tip_sigma_mm", [](E& e) -> double& { return e.o_.pose.max_tip_sigma_mm; }, {0.01, 100.0},
+                 "the tip's standard deviation the edges must pin it to (mm)"),
+        param<E>("klt", [](E& e) -> bool& { return e.o_.klt; }, {0, 1}, "KLT on the model's surface, fused with the edges")};
+  }
+
   ToolPose process(const Frame<Bgr8>& frame) { return track(frame, std::nullopt); }
 
   template <Predictor P>
@@ -107,6 +138,11 @@ class EdgeTracker {
 
  private:
   void lose() {
+    if (last_) {
+      lost_pose_ = last_;
+      lost_velocity_ = velocity_;
+      lost_time_ = last_time_;
+    }
     last_.reset();
     velocity_.setZero();
     klt_.reset();
@@ -119,35 +155,46 @@ class EdgeTracker {
     if (!init_ && !last_) return ToolPose::lost(frame.stamp, LostReason::no_markers);
     const cv::Mat image = frame.image.mat();
     const bool cold = !last_;
-    Eigen::Isometry3d start;
-    if (cold) {
-      start = *init_;
-      ++stats_.initialisations;
-    } else if (prediction) {
-      start = prediction->T_camera_tool;
-    } else {
-      start = apply_increment(velocity_ * (frame.stamp.timestamp - last_time_), *last_);
-    }
-    // KLT first: it brings the start pose to this frame.
-    std::optional<KltFit> klt;
-    if (o_.klt && !cold) klt = klt_.track(image, camera_, start);
-    if (klt) ++stats_.klt_poses;
-    const Eigen::Isometry3d edge_start = klt ? klt->T_camera_tool : start;
+    const double t = frame.stamp.timestamp;
     MovingEdgeOptions search = o_.search;
     if (cold) search.range_px = std::max(search.range_px, o_.init_range_px);
-    EdgeFit fit = fit_edges(image, edge_start, search);
-    if (!fit.ok() && klt) {  // KLT may have led it astray: the plain start pose once more
-      const EdgeFit again = fit_edges(image, start, search);
-      if (again.ok()) {
-        fit = again;
-        klt.reset();
-        klt_.reset();
-        ++stats_.klt_restarts;
+    Eigen::Isometry3d start;
+    std::optional<KltFit> klt;
+    EdgeFit fit;
+    if (cold) {
+      // (Re-)initialising: the last pose moved on for a short while after a loss, then the
+      // initial pose (the user's, or a marker method's).
+      ++stats_.initialisations;
+      std::array<Eigen::Isometry3d, 2> tries;
+      std::size_t count = 0;
+      if (lost_pose_ && t >= lost_time_ && t - lost_time_ <= o_.recover_s)
+        tries[count++] = apply_increment(lost_velocity_ * (t - lost_time_), *lost_pose_);
+      if (init_) tries[count++] = *init_;
+      for (std::size_t k = 0; k < count; ++k) {
+        start = tries[k];
+        fit = fit_edges(image, start, search);
+        if (fit.ok() && plausible(fit.T_camera_tool)) break;
+      }
+    } else {
+      start = prediction ? prediction->T_camera_tool : apply_increment(velocity_ * (t - last_time_), *last_);
+      // KLT first: it brings the start pose to this frame.
+      if (o_.klt) klt = klt_.track(image, camera_, start);
+      if (klt) ++stats_.klt_poses;
+      fit = fit_edges(image, klt ? klt->T_camera_tool : start, search);
+      if (!fit.ok() && klt) {  // KLT may have led it astray: the plain start pose once more
+        const EdgeFit again = fit_edges(image, start, search);
+        if (again.ok()) {
+          fit = again;
+          klt.reset();
+          klt_.reset();
+          ++stats_.klt_restarts;
+        }
       }
     }
     stats_.last_points = fit.points;
     stats_.last_inliers = fit.inliers;
-    if (!fit.ok() || (fit.T_camera_tool.translation() - start.translation()).norm() > o_.max_jump_mm + (cold ? 1e9 : 0.0)) {
+    if (!fit.ok() || !plausible(fit.T_camera_tool) ||
+        (!cold && (fit.T_camera_tool.translation() - start.translation()).norm() > o_.max_jump_mm)) {
       lose();
       return ToolPose::lost(frame.stamp, fit.ok() ? LostReason::implausible_pose : fit.why, fit.inliers);
     }
@@ -182,6 +229,11 @@ class EdgeTracker {
     last_time_ = frame.stamp.timestamp;
     ++stats_.tracked;
     return pose;
+  }
+
+  [[nodiscard]] bool plausible(const Eigen::Isometry3d& T) const {
+    const double z = T.translation().z();
+    return z >= o_.min_depth_mm && z <= o_.max_depth_mm;
   }
 
   EdgeFit fit_edges(const cv::Mat& image, const Eigen::Isometry3d& T, const MovingEdgeOptions& search) {
@@ -221,8 +273,9 @@ class EdgeTracker {
   CameraModel camera_;
   EdgeTrackerOptions o_;
   SurfaceKlt klt_;
-  std::optional<Eigen::Isometry3d> init_, last_;
-  double last_time_ = 0.0;
+  std::optional<Eigen::Isometry3d> init_, last_, lost_pose_;
+  double last_time_ = 0.0, lost_time_ = 0.0;
+  PoseIncrement lost_velocity_ = PoseIncrement::Zero();
   PoseIncrement velocity_ = PoseIncrement::Zero();  // per second, in the pose tangent
   EdgePolarity polarity_;
   std::vector<ControlPoint> points_;

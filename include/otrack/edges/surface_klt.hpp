@@ -13,6 +13,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <optional>
 #include <vector>
 
@@ -26,6 +27,7 @@
 #include <otrack/core/pose.hpp>
 #include <otrack/core/se3.hpp>
 #include <otrack/pose/levenberg_marquardt.hpp>
+#include <otrack/pose/projection_jacobian.hpp>
 
 namespace otrack {
 
@@ -53,7 +55,7 @@ struct KltFit {
   double rms_px = 0.0;
 };
 
-inline constexpr int kMaxKltFeatures = 200;
+inline constexpr int kMaxKltFeatures = 200;  // a cap on the features one fit uses
 
 class SurfaceKlt {
  public:
@@ -190,6 +192,44 @@ class SurfaceKlt {
     cv::cvtColor(bgr(r), out, cv::COLOR_BGR2GRAY);
   }
 
+  // Weighted reprojection errors of the features, with an analytic Jacobian.
+  struct KltProblem {
+    using Hessian = Eigen::Matrix<double, 6, 6>;
+    using Gradient = PoseIncrement;
+    const CameraModel& camera;
+    const std::vector<Eigen::Vector3d>& points;
+    const std::vector<cv::Point2f>& pixels;
+    const std::vector<double>& w;
+    int n;
+    double cost(const Eigen::Isometry3d& T) const {
+      double c = 0.0;
+      for (int i = 0; i < n; ++i) {
+        const Eigen::Vector3d p = T * points[static_cast<std::size_t>(i)];
+        if (p.z() <= 1.0) return std::numeric_limits<double>::infinity();
+        const cv::Point2f& m = pixels[static_cast<std::size_t>(i)];
+        c += w[static_cast<std::size_t>(i)] * (camera.project(p) - Eigen::Vector2d(m.x, m.y)).squaredNorm();
+      }
+      return c;
+    }
+    bool linearize(const Eigen::Isometry3d& T, Hessian& H, Gradient& g) const {
+      H.setZero();
+      g.setZero();
+      Eigen::Matrix<double, 2, 6> J;
+      for (int i = 0; i < n; ++i) {
+        const Eigen::Vector3d arm = T.linear() * points[static_cast<std::size_t>(i)];
+        const Eigen::Vector3d p = T.translation() + arm;
+        if (p.z() <= 1.0) return false;
+        const cv::Point2f& m = pixels[static_cast<std::size_t>(i)];
+        const Eigen::Vector2d e = project_with_jacobian(camera, p, arm, J) - Eigen::Vector2d(m.x, m.y);
+        const double wi = w[static_cast<std::size_t>(i)];
+        H.noalias() += wi * J.transpose() * J;
+        g.noalias() += wi * J.transpose() * e;
+      }
+      return true;
+    }
+    static Eigen::Isometry3d moved(const Eigen::Isometry3d& T, const Gradient& d) { return apply_increment(d, T); }
+  };
+
   std::optional<KltFit> fit(const CameraModel& camera, const Eigen::Isometry3d& T_start) {
     const int n = static_cast<int>(std::min<std::size_t>(points_.size(), kMaxKltFeatures));
     std::vector<double> w(static_cast<std::size_t>(n), 1.0), err(static_cast<std::size_t>(n), 0.0);
@@ -207,21 +247,9 @@ class SurfaceKlt {
       }
       return true;
     };
+    const KltProblem problem{camera, points_, pixels_, w, n};
     for (int round = 0; round < 3; ++round) {
-      const auto residuals = [&](const Eigen::Isometry3d& X, Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 2 * kMaxKltFeatures, 1>& r) {
-        r.resize(2 * n);
-        for (int i = 0; i < n; ++i) {
-          const Eigen::Vector3d p = X * points_[static_cast<std::size_t>(i)];
-          if (p.z() <= 1.0) return false;
-          const Eigen::Vector2d e =
-              camera.project(p) - Eigen::Vector2d(pixels_[static_cast<std::size_t>(i)].x, pixels_[static_cast<std::size_t>(i)].y);
-          const double s = std::sqrt(w[static_cast<std::size_t>(i)]);
-          r[2 * i] = s * e.x();
-          r[2 * i + 1] = s * e.y();
-        }
-        return true;
-      };
-      const LevenbergMarquardtResult res = refine_pose<2 * kMaxKltFeatures>(T, residuals, JtJ, lm);
+      const LevenbergMarquardtResult res = levenberg_marquardt(T, problem, JtJ, lm);
       if (!std::isfinite(res.cost) || !errors_at(T)) return std::nullopt;
       // Tukey weights on the robust scale of the point errors.
       std::vector<double> sorted = err;
