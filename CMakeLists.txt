@@ -33,6 +33,19 @@ target_link_libraries(otrack INTERFACE Eigen3::Eigen yaml-cpp TBB::tbb
   opencv_core opencv_imgproc opencv_imgcodecs opencv_videoio opencv_video opencv_calib3d opencv_objdetect opencv_ml
   opencv_aruco)
 
+# Mesh files for edge models (io/mesh_file.hpp: OBJ, PLY, STL) are read with assimp where it
+# is found; without it a tool file gives its edge model inline, and one naming a mesh file
+# is refused with a message that says so.
+find_package(assimp QUIET)
+if(assimp_FOUND)
+  target_link_libraries(otrack INTERFACE assimp::assimp)
+  target_compile_definitions(otrack INTERFACE OTRACK_HAS_ASSIMP=1)
+  set(OTRACK_HAS_ASSIMP ON)
+else()
+  message(STATUS "otrack: assimp not found (apt-get install libassimp-dev): tool files cannot name mesh files")
+  set(OTRACK_HAS_ASSIMP OFF)
+endif()
+
 # otrack::compiled: the same library with its heaviest non-template parts (SE(3) helpers,
 # camera and tool files, the pose stages, the ArUco extractor, the Kalman filter, the
 # synthetic renderer) compiled

@@ -8,6 +8,7 @@
 //   otrack-make-scene --preset imu --out imu/     (also imu.csv: a 200 Hz IMU on the tool)
 //   otrack-make-scene --preset imu --size 640x360 --out small/   (a smaller camera, e.g. for 200 Hz)
 //   otrack-make-scene --preset jhu_rig --calibration-views 24 --out rig/
+//   otrack-make-scene --preset instrument_occluded --out grasper/   (a tool without markers)
 //     (also writes rig/calibration/camera_<c>/board_<NNN>.png: ChArUco views for otrack-calibrate)
 #include <cstdint>
 #include <cstdio>
@@ -21,6 +22,7 @@
 
 #include <otrack/io/aruco_dictionary.hpp>
 #include <otrack/synth.hpp>
+#include <otrack/synth/instrument_source.hpp>
 #include <otrack/synth/board_views.hpp>
 #include <otrack/synth/scene_files.hpp>
 
@@ -30,6 +32,7 @@ int main(int argc, char** argv) {
   otrack::SceneFileOptions options;
   std::string names;
   for (auto n : otrack::scene_preset_names()) names += (names.empty() ? "" : ", ") + std::string(n);
+  for (auto n : otrack::instrument_preset_names()) names += ", " + std::string(n);
   app.add_option("--preset", preset, "scene: " + names)->capture_default_str();
   app.add_option("--out", out, "folder to write (created)")->required();
   app.add_option("--frames", options.max_frames, "write only the first N frames (0: all)");
@@ -56,7 +59,40 @@ int main(int argc, char** argv) {
                  "also write this many ChArUco board views per camera under calibration/ (for otrack-calibrate)");
   app.add_option("--calibration-seed", board_views.seed, "where the board is held for those views")->capture_default_str();
   CLI11_PARSE(app, argc, argv);
+  const auto parse_size = [](const std::string& text, int& w, int& h) {
+    int used = 0;
+    if (std::sscanf(text.c_str(), "%dx%d%n", &w, &h, &used) != 2 || used != static_cast<int>(text.size()) || w < 16 || h < 16)
+      throw std::invalid_argument("--size " + text + ": expected WxH, like 640x360");
+  };
+  const auto scale_camera = [](otrack::CameraModel& camera, int w, int h) {
+    const double sx = static_cast<double>(w) / camera.width(), sy = static_cast<double>(h) / camera.height();
+    Eigen::Matrix3d K = camera.K();
+    K.row(0) *= sx;
+    K.row(1) *= sy;
+    camera.set_camera_matrix(K);
+    camera.set_image_size(w, h);
+  };
   try {
+    if (preset.starts_with("instrument")) {  // a tool without markers (synth/instrument_source.hpp)
+      auto scene = otrack::instrument_preset(preset);
+      if (!dictionary.empty() || marker_id >= 0 || imu_rate || board_views.shots > 0 || options.video)
+        throw std::invalid_argument("--dictionary, --marker-id, --imu-rate, --calibration-views and --video do not apply to '" +
+                                    preset + "'");
+      if (!background.empty()) scene.background.image_path = background;
+      if (seed) scene.seed = *seed;
+      if (!size.empty()) {
+        int w = 0, h = 0;
+        parse_size(size, w, h);
+        scale_camera(scene.camera, w, h);
+      }
+      otrack::write_instrument_scene(scene, out, options.max_frames);
+      std::printf("otrack-make-scene: '%s' written to %s (a tool without markers: tool.yaml, instrument.obj, model.cao; "
+                  "%llu frames at %.0f fps)\n",
+                  preset.c_str(), out.c_str(),
+                  static_cast<unsigned long long>(options.max_frames ? std::min(options.max_frames, scene.frame_count) : scene.frame_count),
+                  scene.fps);
+      return 0;
+    }
     auto scene = otrack::scene_preset(preset);
     if (!dictionary.empty() || marker_id >= 0) {
       if (scene.tools.empty() || scene.tools[0].aruco.empty())
@@ -74,18 +110,9 @@ int main(int argc, char** argv) {
     if (!background.empty()) scene.background.image_path = background;
     if (seed) scene.seed = *seed;
     if (!size.empty()) {
-      int w = 0, h = 0, used = 0;
-      if (std::sscanf(size.c_str(), "%dx%d%n", &w, &h, &used) != 2 || used != static_cast<int>(size.size()) || w < 16 ||
-          h < 16)
-        throw std::invalid_argument("--size " + size + ": expected WxH, like 640x360");
-      for (otrack::CameraModel& camera : scene.rig) {
-        const double sx = static_cast<double>(w) / camera.width(), sy = static_cast<double>(h) / camera.height();
-        Eigen::Matrix3d K = camera.K();
-        K.row(0) *= sx;
-        K.row(1) *= sy;
-        camera.set_camera_matrix(K);
-        camera.set_image_size(w, h);
-      }
+      int w = 0, h = 0;
+      parse_size(size, w, h);
+      for (otrack::CameraModel& camera : scene.rig) scale_camera(camera, w, h);
     }
     if (imu_rate) scene.imu.rate_hz = *imu_rate;
     scene.validate();

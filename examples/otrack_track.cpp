@@ -15,7 +15,9 @@
 // planar markers otrack::aruco_tracker (OpenCV's ArUco detector) or otrack::apriltag_tracker
 // (libapriltag: --detector apriltag, and the default where otrack::planar_detector_for says
 // so, for tools whose markers are all AprilTag families, which OpenCV 4.6 decodes poorly).
-// --pipeline NAME picks one by name (otrack::PipelineMenu: one dispatch per run).
+// A tool without markers (its file gives an edge model: formats.md) runs the edge method
+// (otrack::edge_tracker, docs/edges.md) from --init-pose. --pipeline NAME picks one by name
+// (otrack::PipelineMenu: one dispatch per run).
 //
 // Parameters by name (docs/runtime.md): --list-params prints the method's for a camera and
 // a tool (no --input needed); --params file.yaml and --set stage.param=value set them, and a
@@ -31,7 +33,10 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
+#include <fstream>
 #include <optional>
+#include <sstream>
 #include <exception>
 #include <stdexcept>
 #include <utility>
@@ -46,6 +51,7 @@
 #include <opencv2/core/utils/logger.hpp>
 
 #include <otrack/aruco.hpp>
+#include <otrack/edges.hpp>
 #include <otrack/multiview.hpp>
 #include <otrack/otrack.hpp>
 #include <otrack/viz/tuning_window.hpp>
@@ -350,6 +356,7 @@ struct MonoSetup {
   const otrack::Tool& tool;
   Range range;
   Input input;
+  std::optional<Eigen::Isometry3d> init_pose;  // --init-pose: where the edge method starts
 
   [[nodiscard]] otrack::VideoSource source() const {
     otrack::VideoSource s = !input.device.empty() ? otrack::VideoSource::camera(input.device, input.request)
@@ -395,16 +402,63 @@ auto mono_pipelines() {
   auto aruco = [](const MonoSetup& s) {
     return otrack::aruco_tracker(s.source(), s.camera, s.tool, s.options<otrack::ArucoMethodOptions>());
   };
+  auto edges = [](const MonoSetup& s) {
+    if (!s.init_pose)
+      throw std::invalid_argument("tool '" + s.tool.name + "': the edge method starts from a pose: --init-pose "
+                                  "\"tx ty tz qx qy qz qw\" (T_camera_tool, mm, TUM's order) or a TUM file");
+    return otrack::edge_tracker(s.source(), s.camera, s.tool, *s.init_pose, s.options<otrack::EdgeMethodOptions>());
+  };
 #ifdef OTRACK_HAS_APRILTAG
   auto apriltag = [](const MonoSetup& s) {
     return otrack::apriltag_tracker(s.source(), s.camera, s.tool, s.options<otrack::AprilTagMethodOptions>());
   };
   return otrack::pipeline_menu(otrack::named("spheres", spheres), otrack::named("spheres-whole-frame", spheres_whole_frame),
-                               otrack::named("aruco", aruco), otrack::named("apriltag", apriltag));
+                               otrack::named("aruco", aruco), otrack::named("apriltag", apriltag), otrack::named("edges", edges));
 #else
   return otrack::pipeline_menu(otrack::named("spheres", spheres), otrack::named("spheres-whole-frame", spheres_whole_frame),
-                               otrack::named("aruco", aruco));
+                               otrack::named("aruco", aruco), otrack::named("edges", edges));
 #endif
+}
+
+// --init-pose: "tx ty tz qx qy qz qw" (T_camera_tool, mm, TUM's order), or a TUM file whose
+// first pose is taken (a recording's groundtruth.tum, a pose written by another tracker).
+std::optional<Eigen::Isometry3d> parse_init_pose(const std::string& text, std::string& error) {
+  std::string line = text;
+  if (std::filesystem::is_regular_file(text)) {
+    std::ifstream in(text);
+    bool found = false;
+    while (std::getline(in, line))
+      if (!line.empty() && line[0] != '#') {
+        found = true;
+        std::istringstream s(line);
+        double stamp = 0.0;
+        s >> stamp;
+        std::getline(s, line);
+        break;
+      }
+    if (!found) {
+      error = text + ": no pose in the file";
+      return std::nullopt;
+    }
+  }
+  for (char& c : line)
+    if (c == ',') c = ' ';
+  std::istringstream s(line);
+  double v[7];
+  for (double& x : v)
+    if (!(s >> x) || !std::isfinite(x)) {
+      error = "'" + text + "': expected \"tx ty tz qx qy qz qw\" (mm, TUM's order) or a TUM file";
+      return std::nullopt;
+    }
+  const Eigen::Quaterniond q(v[6], v[3], v[4], v[5]);
+  if (std::abs(q.norm() - 1.0) > 1e-3) {
+    error = "'" + text + "': the quaternion is not of unit length (|q| = " + std::to_string(q.norm()) + ")";
+    return std::nullopt;
+  }
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = q.normalized().toRotationMatrix();
+  T.translation() = Eigen::Vector3d(v[0], v[1], v[2]);
+  return T;
 }
 
 #ifdef OTRACK_HAS_IGTL
@@ -477,6 +531,10 @@ int main(int argc, char** argv) {
                  "the tool's working range, mm from the camera: MIN MAX (sizes the sphere method's blob bounds and "
                  "coarse grid; default 100 2000)")
       ->expected(2);
+  std::string init_pose_text;
+  app.add_option("--init-pose", init_pose_text,
+                 "a tool without markers (edge method): the pose to start from, \"tx ty tz qx qy qz qw\" (T_camera_tool, mm, "
+                 "TUM's order) or a TUM file whose first pose is taken; a lost track starts from it again");
   bool no_windows = false;
   app.add_flag("--no-windows", no_windows,
                "spheres: search every frame whole (default: only windows around the predicted spheres while tracked)");
@@ -624,8 +682,19 @@ int main(int argc, char** argv) {
     // OpenCV's ArUco detector or libapriltag (--detector, and the default where
     // otrack::planar_detector_for says so).
     if (pipeline.empty() && !parameters.file.empty()) pipeline = otrack::pipeline_named_in(parameters.file);
+    std::optional<Eigen::Isometry3d> init_pose;
+    if (!init_pose_text.empty()) {
+      std::string error;
+      init_pose = parse_init_pose(init_pose_text, error);
+      if (!init_pose) {
+        std::fprintf(stderr, "otrack-track: --init-pose %s\n", error.c_str());
+        return 2;
+      }
+    }
     if (pipeline.empty()) {
-      if (tool.kind == otrack::MarkerKind::spheres) {
+      if (tool.kind == otrack::MarkerKind::none) {
+        pipeline = "edges";
+      } else if (tool.kind == otrack::MarkerKind::spheres) {
         pipeline = no_windows ? "spheres-whole-frame" : "spheres";
       } else {
         const bool apriltag = detector == "apriltag" || (detector == "auto" && otrack::planar_detector_for(tool) ==
@@ -644,7 +713,7 @@ int main(int argc, char** argv) {
     Input input{inputs.empty() ? std::string() : inputs[0], parameters.list ? std::string() : device, request, fps};
     if (tune) outputs.tune = camera;
     outputs.record = record;
-    auto method = menu.make(pipeline, MonoSetup{camera, tool, range, input});
+    auto method = menu.make(pipeline, MonoSetup{camera, tool, range, input, init_pose});
     otrack_examples::install_stop_on_signal();
     return std::visit([&](auto& m) { return track(std::move(m), tool, pipeline.c_str(), outputs, max_frames); }, method);
   } catch (const std::exception& e) {

@@ -1,12 +1,16 @@
-// Tool files (formats.md): both kinds and the marker list load into otrack::Tool, and every
-// mistake a user can make in one is a FileError naming file, line and key.
+// Tool files (formats.md): both kinds, the marker list and the edge model (inline or a mesh
+// file) load into otrack::Tool, and every mistake a user can make in one is a FileError
+// naming file, line and key.
 
 #include <catch2/catch.hpp>
 
 #include "test_support.hpp"
 
+#include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <filesystem>
 #include <fstream>
 #include <numbers>
@@ -19,6 +23,7 @@
 #include <opencv2/aruco.hpp>
 
 #include <otrack/io/aruco_dictionary.hpp>
+#include <otrack/io/mesh_file.hpp>
 #include <otrack/io/tool_yaml.hpp>
 
 namespace fs = std::filesystem;
@@ -471,5 +476,391 @@ TEST_CASE("input yaml-cpp might choke on is a FileError, not a crash") {
       {"name: x\nmarkers: " + std::string(100000, '{'), {"bad.yaml:", "cannot parse YAML"}},
       {std::string("name: x\0\xff\xfe\nmarkers: 1\n", 22), {"bad.yaml"}},
       {"&a [*a]\n", {"bad.yaml"}},
+  });
+}
+
+// Edge models (formats.md, "Edge model"): inline, or a mesh file read with assimp.
+
+namespace {
+
+// A 20 mm cube about the tool origin, its faces quads counter-clockwise seen from outside.
+const std::string kCubeModel = R"(name: cube
+model:
+  vertices:
+    - [-10, -10, -10]
+    - [10, -10, -10]
+    - [10, 10, -10]
+    - [-10, 10, -10]
+    - [-10, -10, 10]
+    - [10, -10, 10]
+    - [10, 10, 10]
+    - [-10, 10, 10]
+  faces:
+    - [0, 3, 2, 1]
+    - [4, 5, 6, 7]
+    - [0, 1, 5, 4]
+    - [1, 2, 6, 5]
+    - [2, 3, 7, 6]
+    - [3, 0, 4, 7]
+  sharp_angle_deg: 30
+tip: [0, 0, 40]
+)";
+
+const std::vector<Eigen::Vector3d> kCubeVertices = {{-10, -10, -10}, {10, -10, -10}, {10, 10, -10}, {-10, 10, -10},
+                                                    {-10, -10, 10},  {10, -10, 10},  {10, 10, 10},  {-10, 10, 10}};
+const std::vector<std::array<int, 4>> kCubeQuads = {{0, 3, 2, 1}, {4, 5, 6, 7}, {0, 1, 5, 4},
+                                                    {1, 2, 6, 5}, {2, 3, 7, 6}, {3, 0, 4, 7}};
+
+std::vector<std::array<int, 3>> cube_triangles() {
+  std::vector<std::array<int, 3>> t;
+  for (const auto& q : kCubeQuads) {
+    t.push_back({q[0], q[1], q[2]});
+    t.push_back({q[0], q[2], q[3]});
+  }
+  return t;
+}
+
+std::string cube_obj() {
+  std::string s = "# a 20 mm cube\n";
+  for (const auto& v : kCubeVertices)
+    s += "v " + std::to_string(v.x()) + " " + std::to_string(v.y()) + " " + std::to_string(v.z()) + "\n";
+  for (const auto& t : cube_triangles())
+    s += "f " + std::to_string(t[0] + 1) + " " + std::to_string(t[1] + 1) + " " + std::to_string(t[2] + 1) + "\n";
+  return s;
+}
+
+// As CAD programs write it: every facet with its own normal and its own three corners.
+std::string cube_stl_ascii() {
+  std::string s = "solid cube\n";
+  for (const auto& t : cube_triangles()) {
+    const Eigen::Vector3d& a = kCubeVertices[static_cast<std::size_t>(t[0])];
+    const Eigen::Vector3d n =
+        (kCubeVertices[static_cast<std::size_t>(t[1])] - a).cross(kCubeVertices[static_cast<std::size_t>(t[2])] - a).normalized();
+    s += "  facet normal " + std::to_string(n.x()) + " " + std::to_string(n.y()) + " " + std::to_string(n.z()) +
+         "\n    outer loop\n";
+    for (int k : t) {
+      const Eigen::Vector3d& v = kCubeVertices[static_cast<std::size_t>(k)];
+      s += "      vertex " + std::to_string(v.x()) + " " + std::to_string(v.y()) + " " + std::to_string(v.z()) + "\n";
+    }
+    s += "    endloop\n  endfacet\n";
+  }
+  return s + "endsolid cube\n";
+}
+
+std::string cube_stl_binary() {
+  std::string s(80, ' ');
+  const auto put = [&](const void* p, std::size_t n) { s.append(static_cast<const char*>(p), n); };
+  const auto count = static_cast<std::uint32_t>(cube_triangles().size());
+  put(&count, 4);
+  for (const auto& t : cube_triangles()) {
+    const Eigen::Vector3d& a = kCubeVertices[static_cast<std::size_t>(t[0])];
+    const Eigen::Vector3f n =
+        (kCubeVertices[static_cast<std::size_t>(t[1])] - a).cross(kCubeVertices[static_cast<std::size_t>(t[2])] - a).normalized().cast<float>();
+    put(n.data(), 12);
+    for (int k : t) {
+      const Eigen::Vector3f v = kCubeVertices[static_cast<std::size_t>(k)].cast<float>();
+      put(v.data(), 12);
+    }
+    const std::uint16_t attributes = 0;
+    put(&attributes, 2);
+  }
+  return s;
+}
+
+void check_same_model(const otrack::EdgeModel& a, const otrack::EdgeModel& b) {
+  CHECK(a.vertices == b.vertices);
+  CHECK(a.triangles == b.triangles);
+  REQUIRE(a.edges.size() == b.edges.size());
+  for (std::size_t i = 0; i < a.edges.size(); ++i) {
+    INFO("edge " << i);
+    CHECK(a.edges[i].a == b.edges[i].a);
+    CHECK(a.edges[i].b == b.edges[i].b);
+    CHECK(a.edges[i].face0 == b.edges[i].face0);
+    CHECK(a.edges[i].face1 == b.edges[i].face1);
+    CHECK(a.edges[i].sharp == b.edges[i].sharp);
+  }
+  CHECK(a.mesh_path == b.mesh_path);
+  CHECK(a.sharp_angle_deg == b.sharp_angle_deg);
+}
+
+// A closed cube: 18 edges, each between two triangles; the 12 of the cube sharp (90
+// degrees), the 6 diagonals of its square faces flat (0 degrees), and every triangle's
+// normal pointing out.
+void check_cube(const otrack::EdgeModel& m) {
+  CHECK(m.vertices.size() == 8);
+  REQUIRE(m.triangles.size() == 12);
+  REQUIRE(m.edges.size() == 18);
+  int sharp = 0;
+  for (const auto& e : m.edges) {
+    CHECK(e.face0 >= 0);
+    CHECK(e.face1 >= 0);
+    const double length = (m.vertices[static_cast<std::size_t>(e.a)] - m.vertices[static_cast<std::size_t>(e.b)]).norm();
+    if (e.sharp) {
+      ++sharp;
+      CHECK(length == Approx(20.0));
+    } else {
+      CHECK(length == Approx(20.0 * std::sqrt(2.0)));
+      CHECK(m.normal(e.face0).dot(m.normal(e.face1)) == Approx(1.0));
+    }
+  }
+  CHECK(sharp == 12);
+  for (int f = 0; f < 12; ++f) {
+    const auto& t = m.triangles[static_cast<std::size_t>(f)];
+    const Eigen::Vector3d centre = (m.vertices[static_cast<std::size_t>(t[0])] + m.vertices[static_cast<std::size_t>(t[1])] +
+                                    m.vertices[static_cast<std::size_t>(t[2])]) / 3.0;
+    CHECK(m.normal(f).dot(centre) > 0.0);
+  }
+}
+
+}  // namespace
+
+TEST_CASE("a tool may have an inline edge model instead of markers, and it is written back exactly") {
+  const otrack::Tool t = otrack::parse_tool(kCubeModel, "cube.yaml");
+  CHECK(t.kind == otrack::MarkerKind::none);
+  CHECK(t.spheres.points.empty());
+  CHECK(t.aruco.empty());
+  CHECK(t.tip == Eigen::Vector3d(0, 0, 40));
+  CHECK(t.model.mesh_path.empty());
+  CHECK(t.model.sharp_angle_deg == 30.0);
+  CHECK(t.model.triangles == cube_triangles());  // the quads fanned from their first vertex
+  check_cube(t.model);
+  const otrack::Tool back = otrack::parse_tool(otrack::format_tool(t), "back.yaml");
+  CHECK(back.kind == otrack::MarkerKind::none);
+  CHECK(back.tip == t.tip);
+  check_same_model(back.model, t.model);
+
+  SECTION("sharp_angle_deg: 30 by default; above 90 the cube's own edges are smooth too") {
+    CHECK(otrack::parse_tool(edit(kCubeModel, "  sharp_angle_deg: 30\n", ""), "cube.yaml").model.sharp_angle_deg == 30.0);
+    const otrack::Tool round = otrack::parse_tool(edit(kCubeModel, "sharp_angle_deg: 30", "sharp_angle_deg: 95.5"), "cube.yaml");
+    CHECK(round.model.sharp_angle_deg == 95.5);
+    CHECK(std::none_of(round.model.edges.begin(), round.model.edges.end(), [](const auto& e) { return e.sharp; }));
+    check_same_model(otrack::parse_tool(otrack::format_tool(round), "back.yaml").model, round.model);
+  }
+
+  SECTION("with markers as well: both are kept") {
+    std::string both = edit(kSpheres, "tip: [0.0, -120.0, 0.0]        # tool tip, tool frame\n", "");
+    both += kCubeModel.substr(kCubeModel.find("model:"));
+    const otrack::Tool s = otrack::parse_tool(both, "both.yaml");
+    CHECK(s.kind == otrack::MarkerKind::spheres);
+    CHECK(s.spheres.points.size() == 4);
+    check_cube(s.model);
+    const otrack::Tool s_back = otrack::parse_tool(otrack::format_tool(s), "back.yaml");
+    CHECK(s_back.kind == otrack::MarkerKind::spheres);
+    CHECK(s_back.spheres.points == s.spheres.points);
+    check_same_model(s_back.model, s.model);
+  }
+
+  SECTION("explicit segments are the edges, all sharp; the faces only hide them") {
+    const otrack::Tool seg = otrack::parse_tool(edit(kCubeModel, "  sharp_angle_deg: 30\n",
+                                                     "  segments: [[0, 1], [1, 2], [6, 7], [2, 6]]\n"),
+                                                "cube.yaml");
+    REQUIRE(seg.model.edges.size() == 4);
+    CHECK(seg.model.triangles == cube_triangles());
+    for (const auto& e : seg.model.edges) {
+      CHECK(e.sharp);
+      CHECK(e.face0 == -1);
+      CHECK(e.face1 == -1);
+    }
+    CHECK(seg.model.edges[2].a == 6);
+    CHECK(seg.model.edges[2].b == 7);
+    const std::string text = otrack::format_tool(seg);
+    CHECK_THAT(text, Contains("segments"));
+    check_same_model(otrack::parse_tool(text, "back.yaml").model, seg.model);
+
+    // A wireframe hidden by nothing: segments without faces.
+    const otrack::Tool wire = otrack::parse_tool(R"(name: wire
+model:
+  vertices: [[0, 0, 0], [30, 0, 0], [0, 30, 0], [0, 0, 30]]
+  segments: [[0, 1], [0, 2], [0, 3]]
+)", "wire.yaml");
+    CHECK(wire.kind == otrack::MarkerKind::none);
+    CHECK(wire.model.edges.size() == 3);
+    CHECK(wire.model.triangles.empty());
+    const std::string wire_text = otrack::format_tool(wire);
+    CHECK_THAT(wire_text, !Contains("faces"));
+    check_same_model(otrack::parse_tool(wire_text, "back.yaml").model, wire.model);
+  }
+
+  SECTION("save_tool and load_tool") {
+    TempDir tmp;
+    const fs::path p = tmp.dir / "cube.yaml";
+    otrack::save_tool(p, t);
+    check_same_model(otrack::load_tool(p).model, t.model);
+  }
+}
+
+TEST_CASE("formats.md's inline edge model loads: a closed wedge") {
+  // formats.md's example, verbatim.
+  const otrack::Tool t = otrack::parse_tool(R"(name: wedge
+model:
+  vertices:                    # tool frame
+    - [0.0, 0.0, 0.0]
+    - [40.0, 0.0, 0.0]
+    - [40.0, 20.0, 0.0]
+    - [0.0, 20.0, 0.0]
+    - [0.0, 0.0, 10.0]
+    - [0.0, 20.0, 10.0]
+  faces:                       # vertex indices from 0, counter-clockwise seen from outside
+    - [0, 3, 2, 1]             # convex polygons, fanned from their first vertex
+    - [0, 1, 4]
+    - [3, 5, 2]
+    - [0, 4, 5, 3]
+    - [1, 2, 5, 4]
+  # segments: [[0, 1], [1, 2]] # optional: the edges to track, instead of the faces' edges
+  sharp_angle_deg: 30
+tip: [40.0, 10.0, 0.0]
+)", "wedge.yaml");
+  CHECK(t.kind == otrack::MarkerKind::none);
+  CHECK(t.model.triangles.size() == 8);
+  REQUIRE(t.model.edges.size() == 12);  // 9 of the wedge, 3 diagonals of its rectangles
+  CHECK(std::count_if(t.model.edges.begin(), t.model.edges.end(), [](const auto& e) { return e.sharp; }) == 9);
+  CHECK(std::all_of(t.model.edges.begin(), t.model.edges.end(), [](const auto& e) { return e.face1 >= 0; }));  // closed
+  const Eigen::Vector3d inside(10, 10, 2);
+  for (int f = 0; f < 8; ++f) {
+    const auto& tri = t.model.triangles[static_cast<std::size_t>(f)];
+    CHECK(t.model.normal(f).dot(t.model.vertices[static_cast<std::size_t>(tri[0])] - inside) > 0.0);  // outward
+  }
+}
+
+#if defined(OTRACK_HAS_ASSIMP) && OTRACK_HAS_ASSIMP
+
+TEST_CASE("a tool's edge model may be a mesh file (OBJ, STL), found from the tool file's folder") {
+  CHECK(otrack::kHasMeshFiles);
+  TempDir tmp;
+  fs::create_directories(tmp.dir / "meshes");
+  tmp.write("meshes/cube.obj", cube_obj());
+  tmp.write("meshes/cube.stl", cube_stl_ascii());
+  tmp.write("meshes/cube_binary.stl", cube_stl_binary());
+  for (const std::string name : {"meshes/cube.obj", "meshes/cube.stl", "meshes/cube_binary.stl"}) {
+    INFO(name);
+    // The STL files have 36 corners, merged into the cube's 8 by position.
+    const fs::path tool_file = tmp.write("grasper.yaml", "name: grasper\nmodel:\n  mesh: " + name + "\ntip: [23.6, 0, 0]\n");
+    const otrack::Tool t = otrack::load_tool(tool_file);
+    CHECK(t.kind == otrack::MarkerKind::none);
+    CHECK(t.tip == Eigen::Vector3d(23.6, 0, 0));
+    CHECK(t.model.mesh_path == name);  // as the file gives it
+    CHECK(t.model.sharp_angle_deg == 30.0);
+    check_cube(t.model);
+    // Written back as the mesh's name, and read again from the same folder.
+    const std::string text = otrack::format_tool(t);
+    CHECK_THAT(text, Contains("mesh: " + name) && !Contains("vertices"));
+    const otrack::Tool back = otrack::load_tool(tmp.write("back.yaml", text));
+    check_same_model(back.model, t.model);
+  }
+
+  SECTION("the sharp angle applies to the mesh; load_mesh_model reads one directly") {
+    const otrack::Tool t = otrack::load_tool(
+        tmp.write("round.yaml", "name: round\nmodel: {mesh: meshes/cube.stl, sharp_angle_deg: 120}\n"));
+    CHECK(t.model.sharp_angle_deg == 120.0);
+    CHECK(std::none_of(t.model.edges.begin(), t.model.edges.end(), [](const auto& e) { return e.sharp; }));
+    const otrack::EdgeModel direct = otrack::load_mesh_model(tmp.dir / "meshes/cube.obj");
+    CHECK(direct.mesh_path.empty());
+    check_cube(direct);
+    CHECK_THROWS_AS(otrack::load_mesh_model(tmp.dir / "meshes/cube.obj", 180.0), std::invalid_argument);
+  }
+
+  SECTION("parse_tool finds a relative mesh from the current folder, an absolute one anywhere") {
+    const std::string absolute = "name: a\nmodel:\n  mesh: " + (tmp.dir / "meshes/cube.obj").string() + "\n";
+    check_cube(otrack::parse_tool(absolute, "a.yaml").model);
+    const fs::path before = fs::current_path();
+    fs::current_path(tmp.dir);
+    const auto restore = [&] { fs::current_path(before); };
+    try {
+      check_cube(otrack::parse_tool("name: r\nmodel:\n  mesh: meshes/cube.obj\n", "r.yaml").model);
+    } catch (...) {
+      restore();
+      throw;
+    }
+    restore();
+  }
+}
+
+TEST_CASE("a mesh file missing, unreadable or without triangles is refused, naming the tool file and the mesh") {
+  TempDir tmp;
+  const auto refused = [&](const std::string& mesh, std::vector<std::string> expected) {
+    INFO(mesh);
+    const fs::path tool_file = tmp.write("grasper.yaml", "name: grasper\nmodel:\n  mesh: " + mesh + "\n");
+    const std::string m = file_error([&] { (void)otrack::load_tool(tool_file); }, tool_file);
+    CHECK_THAT(m, Contains(tool_file.string() + ":3:") && Contains("'model.mesh'") &&
+                      Contains((tmp.dir / mesh).string()));
+    for (const std::string& e : expected) CHECK_THAT(m, Contains(e));
+  };
+  refused("no_such_mesh.obj", {"no such file"});
+  std::mt19937 random(7);
+  std::string garbage(4096, '\0');
+  for (char& c : garbage) c = static_cast<char>(random() & 0xff);
+  tmp.write("garbage.stl", garbage);
+  refused("garbage.stl", {"cannot read the mesh"});
+  tmp.write("garbage.ply", garbage);
+  refused("garbage.ply", {"cannot read the mesh"});
+  tmp.write("garbage.obj", garbage);  // assimp's OBJ reader takes garbage for an empty scene
+  refused("garbage.obj", {"no mesh"});
+  tmp.write("points.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\n");
+  refused("points.obj", {"cannot read the mesh"});
+  tmp.write("line.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nl 1 2 3\n");
+  refused("line.obj", {"no triangles"});
+  tmp.write("flat.obj", "v 0 0 0\nv 1 0 0\nv 2 0 0\nf 1 2 3\n");
+  refused("flat.obj", {"no triangles", "area"});
+  fs::create_directories(tmp.dir / "folder.obj");
+  refused("folder.obj", {"is a directory"});
+  CHECK_THAT(parse_error("name: x\nmodel: {mesh: /dev/zero}\n", "bad.yaml"),
+             Contains("'model.mesh'") && Contains("/dev/zero: cannot open the mesh: not a regular file"));
+  // The relative name, as the file gives it, found from the tool file's folder.
+  CHECK_THAT(parse_error("name: x\nmodel: {mesh: no_such_mesh.obj}\n", "bad.yaml"),
+             Contains("bad.yaml:2:") && Contains("'model.mesh'") && Contains("no_such_mesh.obj: cannot open the mesh"));
+}
+
+#else
+
+TEST_CASE("a build without assimp refuses a mesh file, saying so") {
+  CHECK_FALSE(otrack::kHasMeshFiles);
+  CHECK_THAT(parse_error("name: x\nmodel: {mesh: cube.obj}\n", "bad.yaml"),
+             Contains("bad.yaml:2:") && Contains("'model.mesh'") && Contains("no assimp") && Contains("libassimp-dev"));
+}
+
+#endif
+
+TEST_CASE("every kind of broken edge model is refused, naming the file, the line and the key") {
+  check_refused({
+      // Indices.
+      {edit(kCubeModel, "[1, 2, 6, 5]", "[1, 2, 12, 5]"), {"bad.yaml:16:", "'model.faces[3]'", "vertex 12 of 8"}},
+      {edit(kCubeModel, "[1, 2, 6, 5]", "[1, 2, -1, 5]"), {"bad.yaml:16:", "'model.faces[3]'", "vertex -1 of 8"}},
+      {edit(kCubeModel, "[1, 2, 6, 5]", "[1, 2, 6.5, 5]"), {"'model.faces[3][2]'", "integer"}},
+      {edit(kCubeModel, "[1, 2, 6, 5]", "[1, 2]"), {"bad.yaml:16:", "'model.faces[3]'", "at least 3", "a list of 2"}},
+      {edit(kCubeModel, "[1, 2, 6, 5]", "[1, 2, 1, 5]"), {"'model.faces[3]'", "vertex 1 twice"}},
+      {edit(kCubeModel, "[1, 2, 6, 5]", "five"), {"'model.faces[3]'", "at least 3", "'five'"}},
+      {edit(kCubeModel, "  sharp_angle_deg: 30\n", "  segments: [[0, 1], [1, 8]]\n"), {"bad.yaml:19:", "'model.segments[1]'", "vertex 8 of 8"}},
+      {edit(kCubeModel, "  sharp_angle_deg: 30\n", "  segments: [[0, 1], [1, 1]]\n"), {"'model.segments[1]'", "to itself"}},
+      {edit(kCubeModel, "  sharp_angle_deg: 30\n", "  segments: [[0, 1], [1, 0]]\n"), {"'model.segments[1]'", "same segment as model.segments[0]"}},
+      {edit(kCubeModel, "  sharp_angle_deg: 30\n", "  segments: [[0, 1, 2]]\n"), {"'model.segments[0]'", "[i, j]"}},
+      {edit(kCubeModel, "  sharp_angle_deg: 30\n", "  segments: []\n"), {"'model.segments'", "a list of 0"}},
+      // Geometry.
+      {edit(kCubeModel, "[10, -10, -10]", "[-10, -10, -10]"), {"bad.yaml:13:", "'model.faces[0]'", "no area"}},
+      {"name: flat\nmodel:\n  vertices: [[0, 0, 0], [1, 0, 0], [2, 0, 0]]\n  faces: [[0, 1, 2]]\n",
+       {"bad.yaml:4:", "'model.faces[0]'", "no area", "one line"}},
+      {"name: few\nmodel:\n  vertices: [[0, 0, 0], [1, 0, 0]]\n  faces: [[0, 1, 0]]\n",
+       {"bad.yaml:3:", "'model.vertices'", "at least 3", "a list of 2"}},
+      {edit(kCubeModel, "[10, 10, 10]", "[10, .nan, 10]"), {"bad.yaml:10:", "'model.vertices[6][1]'", "finite"}},
+      {edit(kCubeModel, "[10, 10, 10]", "[10, 10]"), {"'model.vertices[6]'", "[x, y, z]"}},
+      {edit(kCubeModel, "sharp_angle_deg: 30", "sharp_angle_deg: 0"), {"bad.yaml:19:", "'model.sharp_angle_deg'", "(0, 180)"}},
+      {edit(kCubeModel, "sharp_angle_deg: 30", "sharp_angle_deg: 180"), {"'model.sharp_angle_deg'", "(0, 180)", "180"}},
+      {edit(kCubeModel, "sharp_angle_deg: 30", "sharp_angle_deg: -5"), {"'model.sharp_angle_deg'", "(0, 180)"}},
+      {edit(kCubeModel, "sharp_angle_deg: 30", "sharp_angle_deg: .inf"), {"'model.sharp_angle_deg'", "finite"}},
+      {edit(kCubeModel, "sharp_angle_deg: 30", "sharp_angle_deg:"), {"'model.sharp_angle_deg'", "has no value"}},
+      // Keys.
+      {edit(kCubeModel, "  faces:", "  mesh: cube.obj\n  faces:"), {"bad.yaml:3:", "'model.vertices'", "not both"}},
+      {"name: x\nmodel:\n  mesh: cube.obj\n  segments: [[0, 1]]\n", {"bad.yaml:4:", "'model.segments'", "not both"}},
+      {edit(kCubeModel, "  faces:", "  facets:"), {"bad.yaml:12:", "'model.facets'", "unknown key", "faces"}},
+      {edit(kCubeModel, "  vertices:", "  verts:"), {"'model.verts'", "unknown key"}},
+      {"name: x\nmodel:\n  sharp_angle_deg: 30\n", {"bad.yaml:3:", "'model.vertices'", "missing", "mesh"}},
+      {"name: x\nmodel:\n  vertices: [[0, 0, 0], [1, 0, 0], [0, 1, 0]]\n", {"'model.faces'", "missing", "segments"}},
+      {"name: x\nmodel:\n  vertices: [[0, 0, 0], [1, 0, 0], [0, 1, 0]]\n  faces: []\n", {"'model.faces'", "a list of 0"}},
+      {"name: x\nmodel:\n  mesh: [cube.obj]\n", {"bad.yaml:3:", "'model.mesh'", "expected a name"}},
+      {"name: x\nmodel:\n  mesh:\n", {"'model.mesh'", "has no value"}},
+      {"name: x\nmodel: cube.obj\n", {"bad.yaml:2:", "'model'", "expected a map", "'cube.obj'"}},
+      {"name: x\nmodel:\n", {"'model'", "has no value"}},
+      {"name: x\nmarkers:\n" + kCubeModel.substr(kCubeModel.find("model:")), {"'markers'", "has no value", "model alone"}},
+      // Neither markers nor a model.
+      {"name: x\ntip: [0, 0, 0]\n", {"bad.yaml:1:", "'markers'", "missing", "edge model", "model:"}},
   });
 }

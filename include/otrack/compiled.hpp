@@ -19,6 +19,7 @@
 #include <otrack/filter/imu_filter.hpp>
 #include <otrack/filter/kalman.hpp>
 #include <otrack/io/camera_yaml.hpp>
+#include <otrack/io/mesh_file.hpp>
 #include <otrack/io/tool_yaml.hpp>
 #include <otrack/planar/planar_pose.hpp>
 #include <otrack/pose/sphere_pose.hpp>

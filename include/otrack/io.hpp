@@ -5,6 +5,7 @@
 #include <otrack/io/aruco_dictionary.hpp>
 #include <otrack/io/camera_yaml.hpp>
 #include <otrack/io/tool_yaml.hpp>
+#include <otrack/io/mesh_file.hpp>
 #include <otrack/io/tum_writer.hpp>
 #include <otrack/io/csv_log.hpp>
 #include <otrack/io/ros_camera_info.hpp>

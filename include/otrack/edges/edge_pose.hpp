@@ -37,8 +37,13 @@ struct EdgePoseOptions {
   int min_inliers = 24;
   double min_inlier_share = 0.4;   // of the control points that were searched
   double max_rms_px = 1.5;         // over the points that agree
-  double max_tip_sigma_mm = 1.0;   // the tip's standard deviation from the covariance (3D)
+  double max_tip_sigma_mm = 2.0;   // the tip's standard deviation from the covariance (3D)
   double point_noise_px = 0.35;    // the covariance's floor on the point noise
+  // The outline of a curved part (a shaft) is found a little inside it: its shading falls
+  // toward the outline, which tilts the step (0.15 px on the scenes' shaft). Its points
+  // count this much against a sharp edge's (0.25: the tip's p95 error on the instrument
+  // scenes went from 1.8 to 0.8 mm; 1: no difference made).
+  double silhouette_weight = 0.25;
 };
 
 struct EdgeFit {
@@ -168,6 +173,7 @@ inline EdgeFit fit_edge_pose(const CameraModel& camera, const Eigen::Isometry3d&
     for (int k = 0; k < n; ++k) {
       const double u = r[static_cast<std::size_t>(k)] / (o.tukey_c * sigma);
       w[static_cast<std::size_t>(k)] = std::abs(u) < 1.0 ? (1.0 - u * u) * (1.0 - u * u) : 0.0;
+      if (points[static_cast<std::size_t>(use[static_cast<std::size_t>(k)])].silhouette) w[static_cast<std::size_t>(k)] *= o.silhouette_weight;
     }
   };
   if (!residuals_at(T)) {

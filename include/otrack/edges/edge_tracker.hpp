@@ -18,7 +18,9 @@
 // the pose of a marker method when the tool also carries markers. Until the first frame is
 // tracked, and after a track is lost, each frame starts from that pose again, with a
 // wider search: a lost track re-initialises by the same means (for half a second after a
-// loss, the last pose moved on by its velocity is tried first).
+// loss, the last pose moved on by its velocity is tried first). The frame a (re-)start
+// succeeds in is reported lost (`uncertain`); the poses given out begin with the next frame
+// that tracks from it.
 
 #include <algorithm>
 #include <array>
@@ -57,6 +59,9 @@ struct EdgeTrackerOptions {
   EdgePoseOptions pose{};
   bool klt = true;
   SurfaceKltOptions klt_options{};
+  // KLT's covariance from its point errors leaves out its drift (features slip, a little
+  // every frame): scaled by this before it is fused with the edges' pose.
+  double klt_covariance_scale = 10.0;
   int init_range_px = 24;          // the search range while (re-)initialising
   double max_disagreement = 25.0;  // Mahalanobis^2 between KLT's pose and the edges': above, KLT starts over
   double max_jump_mm = 40.0;       // a pose this far from the start pose is no track of it
@@ -68,6 +73,7 @@ struct EdgeTrackerOptions {
 struct EdgeTrackerStats {
   std::uint64_t frames = 0, tracked = 0, klt_poses = 0, fused = 0, klt_restarts = 0, initialisations = 0;
   int last_points = 0, last_inliers = 0;
+  double last_rms_px = 0.0, last_tip_sigma_mm = 0.0;
 };
 
 class EdgeTracker {
@@ -190,9 +196,17 @@ class EdgeTracker {
           ++stats_.klt_restarts;
         }
       }
+      if (!fit.ok() && search.range_px < o_.init_range_px) {  // a fast move: once more, searching wider
+        MovingEdgeOptions wide = search;
+        wide.range_px = o_.init_range_px;
+        const EdgeFit again = fit_edges(image, klt ? klt->T_camera_tool : start, wide);
+        if (again.ok()) fit = again;
+      }
     }
     stats_.last_points = fit.points;
     stats_.last_inliers = fit.inliers;
+    stats_.last_rms_px = fit.rms_px;
+    stats_.last_tip_sigma_mm = fit.tip_sigma_mm;
     if (!fit.ok() || !plausible(fit.T_camera_tool) ||
         (!cold && (fit.T_camera_tool.translation() - start.translation()).norm() > o_.max_jump_mm)) {
       lose();
@@ -200,7 +214,8 @@ class EdgeTracker {
     }
     ToolPose pose = ToolPose::tracked_pose(frame.stamp, fit.T_camera_tool, tool_.tip, fit.inliers, fit.rms_px, fit.covariance);
     if (klt) {
-      ToolPose klt_pose = ToolPose::tracked_pose(frame.stamp, klt->T_camera_tool, tool_.tip, klt->inliers, klt->rms_px, klt->covariance);
+      ToolPose klt_pose = ToolPose::tracked_pose(frame.stamp, klt->T_camera_tool, tool_.tip, klt->inliers, klt->rms_px,
+                                                 klt->covariance * o_.klt_covariance_scale);
       if (mahalanobis2(klt_pose, pose) <= o_.max_disagreement) {
         const std::array<ToolPose, 2> experts{pose, klt_pose};
         if (const auto fused = fuse_poses(experts)) {
@@ -227,6 +242,10 @@ class EdgeTracker {
     }
     last_ = pose.T_camera_tool;
     last_time_ = frame.stamp.timestamp;
+    // A (re-)initialised pose is held back until the next frame tracks from it: a start
+    // from a pose far off can settle on a wrong fit that passes the checks once, but not
+    // twice in a row.
+    if (cold) return ToolPose::lost(frame.stamp, LostReason::uncertain, fit.inliers);
     ++stats_.tracked;
     return pose;
   }

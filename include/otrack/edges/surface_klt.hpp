@@ -161,7 +161,7 @@ class SurfaceKlt {
     cv::goodFeaturesToTrack(prev_, corners_, wanted, o_.quality, o_.min_distance_px, mask_);
     const Eigen::Isometry3d T_inv = T.inverse();
     for (const cv::Point2f& c : corners_) {
-      const Eigen::Vector2d px(c.x + rect_.x, c.y + rect_.y);
+      const Eigen::Vector2d px(static_cast<double>(c.x) + rect_.x, static_cast<double>(c.y) + rect_.y);
       const Eigen::Vector3d d = camera.ray(px);
       // The nearest face toward the camera under the feature.
       double best = 1e18;

@@ -30,6 +30,7 @@ struct ControlPoint {
   Eigen::Vector2d normal = Eigen::Vector2d::UnitX(); // unit, in the image
   int edge = 0;
   int bin = 0;  // which sixteenth of its edge it lies in (its polarity's slot)
+  bool silhouette = false;  // on a smooth edge: the outline of a curved part
 };
 
 inline constexpr int kEdgeBins = 16;
@@ -138,6 +139,7 @@ inline void sample_visible_edges(const EdgeModel& model, const CameraModel& came
       }
       if (hidden) continue;
       cp.edge = static_cast<int>(ei);
+      cp.silhouette = !e.sharp;
       cp.bin = std::min(kEdgeBins - 1, static_cast<int>(s * kEdgeBins));
       out.push_back(cp);
     }

@@ -1,6 +1,6 @@
 #pragma once
-// An instrument without markers, for synthetic scenes: a box handle, a round shaft and a
-// two-part jaw, as a laparoscopic grasper has. One shape gives the mesh the renderer draws,
+// An instrument without markers, for synthetic scenes: a box handle with a grip below it,
+// a round shaft and a two-part jaw, as a laparoscopic grasper has. One shape gives the mesh the renderer draws,
 // the tool's edge model (core/edge_model.hpp) and the same geometry as a ViSP .cao model
 // (a cylinder and polygons), so that otrack and ViSP track the very same object.
 //
@@ -28,6 +28,11 @@ struct InstrumentShape {
   double shaft_length = 130.0;  // from the handle to the hinge
   int shaft_sides = 24;         // facets of the round shaft (smooth: below the sharp angle)
   Eigen::Vector3d handle_size{36.0, 26.0, 22.0};  // x (along the shaft), y, z
+  // The grip: a box down from the handle (-y), as a pistol-grip instrument has. It makes
+  // the tool three-dimensional: a straight tool seen from its side leaves its depth and
+  // its tilt out of the image plane nearly interchangeable (millimetres of depth for a
+  // tenth of a pixel).
+  Eigen::Vector3d grip_size{22.0, 60.0, 18.0};
   double jaw_length = 24.0;
   double jaw_width = 8.0;       // along z
   double jaw_thickness = 4.0;   // along y
@@ -78,6 +83,14 @@ inline std::array<Eigen::Isometry3d, 2> jaw_frames(const InstrumentShape& s) {
 
 }  // namespace detail
 
+// The grip's box frame: its x from the handle's far end, centred below the handle.
+inline Eigen::Isometry3d grip_frame(const InstrumentShape& s) {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.translation() = Eigen::Vector3d(-s.shaft_length - 0.5 * s.handle_size.x() - 0.5 * s.grip_size.x(),
+                                    -0.5 * s.handle_size.y() - 0.5 * s.grip_size.y(), 0.0);
+  return T;
+}
+
 // The tip: the middle of the jaw's far end.
 inline Eigen::Vector3d instrument_tip(const InstrumentShape& s) {
   const double a = s.jaw_opening_deg * std::numbers::pi / 180.0;
@@ -113,6 +126,7 @@ inline InstrumentMesh instrument_mesh(const InstrumentShape& s) {
   }
   const Eigen::Vector3d& h = s.handle_size;
   detail::add_box(m, Eigen::Isometry3d::Identity(), x0 - h.x(), x0, 0.5 * h.y(), 0.5 * h.z(), InstrumentPart::handle);
+  if (s.grip_size.y() > 0.0) detail::add_box(m, grip_frame(s), 0.0, s.grip_size.x(), 0.5 * s.grip_size.y(), 0.5 * s.grip_size.z(), InstrumentPart::handle);
   for (const Eigen::Isometry3d& T : detail::jaw_frames(s))
     detail::add_box(m, T, 0.0, s.jaw_length, 0.5 * s.jaw_thickness, 0.5 * s.jaw_width, InstrumentPart::jaw);
   std::vector<InstrumentPart> part = std::move(m.part);
@@ -145,6 +159,7 @@ inline std::string instrument_cao(const InstrumentShape& s) {
   };
   const double x0 = -s.shaft_length;
   box(Eigen::Isometry3d::Identity(), x0 - s.handle_size.x(), x0, 0.5 * s.handle_size.y(), 0.5 * s.handle_size.z());
+  if (s.grip_size.y() > 0.0) box(grip_frame(s), 0.0, s.grip_size.x(), 0.5 * s.grip_size.y(), 0.5 * s.grip_size.z());
   for (const Eigen::Isometry3d& T : detail::jaw_frames(s))
     box(T, 0.0, s.jaw_length, 0.5 * s.jaw_thickness, 0.5 * s.jaw_width);
   const int axis0 = static_cast<int>(points.size());

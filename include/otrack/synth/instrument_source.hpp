@@ -15,7 +15,9 @@
 #include <filesystem>
 #include <fstream>
 #include <optional>
+#include <stdexcept>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <Eigen/Core>
@@ -104,7 +106,8 @@ inline float surface_texture(const Eigen::Vector3d& p, double cell, std::uint64_
     const long ix = static_cast<long>(std::floor(q.x())), iy = static_cast<long>(std::floor(q.y())),
                iz = static_cast<long>(std::floor(q.z()));
     const auto smooth = [](double f) { return static_cast<float>(f * f * (3.0 - 2.0 * f)); };
-    const float fx = smooth(q.x() - ix), fy = smooth(q.y() - iy), fz = smooth(q.z() - iz);
+    const float fx = smooth(q.x() - static_cast<double>(ix)), fy = smooth(q.y() - static_cast<double>(iy)),
+                fz = smooth(q.z() - static_cast<double>(iz));
     float v = 0.0f;
     for (int c = 0; c < 8; ++c) {
       const float w = ((c & 1) ? fx : 1 - fx) * ((c & 2) ? fy : 1 - fy) * ((c & 4) ? fz : 1 - fz);
@@ -246,12 +249,12 @@ class InstrumentSource {
       Eigen::Vector3d n_tool = part == InstrumentPart::shaft ? Eigen::Vector3d(0.0, p_tool.y(), p_tool.z()).normalized()
                                                              : mesh_.model.normal(tri.id);
       const double lambert = std::abs((R * n_tool).dot(-h.point.normalized()));
-      Eigen::Vector3f albedo;
+      Eigen::Vector3f albedo = Eigen::Vector3f::Zero();
       double cell = 1.2;
       switch (part) {
         case InstrumentPart::shaft: albedo = {178.0f, 176.0f, 170.0f}; break;
         case InstrumentPart::cap: albedo = {150.0f, 150.0f, 150.0f}; break;
-        case InstrumentPart::handle: albedo = {62.0f, 44.0f, 34.0f}; cell = 2.0; break;
+        case InstrumentPart::handle: albedo = {165.0f, 125.0f, 85.0f}; cell = 2.0; break;
         case InstrumentPart::jaw: albedo = {205.0f, 205.0f, 200.0f}; cell = 0.9; break;
       }
       const float tex = 0.7f + 0.6f * detail::surface_texture(p_tool, cell, 17);
@@ -275,6 +278,27 @@ class InstrumentSource {
 };
 
 static_assert(Source<InstrumentSource>);
+
+// The instrument scenes by name (otrack-make-scene --preset):
+//   instrument           150 frames at 30 fps, brisk motion with motion blur;
+//   instrument_occluded  the same, with a disc held over the middle of the shaft (frames
+//                        40-59) and one that hides the whole instrument (frames 95-104).
+inline std::vector<std::string_view> instrument_preset_names() { return {"instrument", "instrument_occluded"}; }
+
+inline InstrumentScene instrument_preset(std::string_view name) {
+  InstrumentScene s;
+  s.motion.z_min = 280.0;
+  s.motion.z_max = 450.0;
+  s.motion.time_scale = 1.5;
+  if (name == "instrument") return s;
+  if (name == "instrument_occluded") {
+    s.occluders.push_back({{40, 60}, {-65.0, 0.0, 0.0}, 30.0, 60.0});
+    s.occluders.push_back({{95, 105}, {-70.0, 0.0, 0.0}, 170.0, 50.0});
+    return s;
+  }
+  throw std::invalid_argument("otrack::instrument_preset: unknown scene '" + std::string(name) +
+                              "'; expected instrument or instrument_occluded");
+}
 
 // The instrument's mesh as Wavefront OBJ text (vertices and triangles, 1-based), for the
 // tool file's `model: {mesh: ...}` and any mesh viewer.

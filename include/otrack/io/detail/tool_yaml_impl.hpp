@@ -6,10 +6,12 @@
 #include <array>
 #include <cmath>
 #include <cstddef>
+#include <exception>
 #include <filesystem>
 #include <fstream>
 #include <initializer_list>
 #include <iterator>
+#include <stdexcept>
 #include <string>
 #include <string_view>
 #include <system_error>
@@ -25,6 +27,7 @@
 #include <otrack/io/detail/file_text.hpp>
 #include <otrack/io/detail/yaml_text.hpp>
 #include <otrack/io/errors.hpp>
+#include <otrack/io/mesh_file.hpp>
 #include <otrack/io/tool_yaml.hpp>
 
 namespace otrack {
@@ -327,10 +330,139 @@ inline std::string read_kind(const Reader& r, const YAML::Node& m, const std::st
   return kind;
 }
 
-inline Tool read_tool(const Reader& r, const YAML::Node& root) {
+// A list of vertex indices of the model (a face or a segment), each in range.
+inline std::vector<int> read_indices(const Reader& r, const YAML::Node& n, const std::string& key, std::size_t vertices) {
+  std::vector<int> out;
+  for (std::size_t j = 0; j < n.size(); ++j) {
+    const int v = r.integer(n[j], index(key, j));
+    if (v < 0 || static_cast<std::size_t>(v) >= vertices)
+      r.fail(n[j], key,
+             detail::concat("vertex ", std::to_string(v), " of ", std::to_string(vertices), " (the vertices are numbered 0 to ",
+                            std::to_string(vertices - 1), ")"));
+    out.push_back(v);
+  }
+  return out;
+}
+
+// The edge model (formats.md, "Edge model"): a mesh file, or vertices, faces and segments
+// inline. A mesh file's name is kept as given and read relative to `base` (the tool file's
+// folder; empty: the current folder).
+inline EdgeModel read_model(const Reader& r, const YAML::Node& m, const std::filesystem::path& base) {
+  const std::string key = "model";
+  r.expect_map(m, key);
+  r.only_keys(m, key, {"mesh", "vertices", "faces", "segments", "sharp_angle_deg"});
+  double sharp_angle_deg = 30.0;
+  if (const YAML::Node a = r.optional(m, key, "sharp_angle_deg", "for 30 degrees"); a.IsDefined()) {
+    sharp_angle_deg = r.number(a, join(key, "sharp_angle_deg"));
+    if (!(sharp_angle_deg > 0.0 && sharp_angle_deg < 180.0))
+      r.fail(a, join(key, "sharp_angle_deg"),
+             detail::concat("must be in (0, 180) degrees, got ", detail::number_text(sharp_angle_deg)));
+  }
+
+  if (const YAML::Node mesh = r.optional(m, key, "mesh", "(then give the model inline: vertices, faces)");
+      mesh.IsDefined()) {
+    for (const char* inline_key : {"vertices", "faces", "segments"})
+      if (m[inline_key].IsDefined())
+        r.fail(Reader::key_node(m, inline_key), join(key, inline_key),
+               "give either `mesh` (a mesh file) or the model inline (`vertices`, `faces`, `segments`), not both");
+    const std::string name = r.text(mesh, join(key, "mesh"));
+    EdgeModel model;
+    try {
+      model = load_mesh_model(base / std::filesystem::path(name), sharp_angle_deg);  // an absolute name stays
+    } catch (const FileError& e) {
+      r.fail(mesh, join(key, "mesh"), e.what());  // names the mesh file, as found from the tool file's folder
+    }
+    model.mesh_path = name;
+    return model;
+  }
+
+  const std::string vkey = join(key, "vertices");
+  const YAML::Node vertex_nodes = m["vertices"];
+  if (!vertex_nodes.IsDefined())
+    r.fail(m, vkey, "missing; give the model's `vertices` and `faces` inline, or a mesh file as `mesh`");
+  if (vertex_nodes.IsNull()) r.fail(Reader::key_node(m, "vertices"), vkey, "has no value");
+  if (!vertex_nodes.IsSequence() || vertex_nodes.size() < 3)
+    r.fail(vertex_nodes, vkey, detail::concat("expected a list of at least 3 vertices [x, y, z], got ", Reader::kind(vertex_nodes)));
+  std::vector<Eigen::Vector3d> vertices;
+  for (std::size_t i = 0; i < vertex_nodes.size(); ++i) vertices.push_back(r.vec3(vertex_nodes[i], index(vkey, i)));
+
+  // Polygons, fanned from their first vertex into triangles, none of which may lack an area
+  // (it would have no normal to hide edges or make a silhouette with).
+  const std::string fkey = join(key, "faces");
+  const YAML::Node face_nodes = r.optional(m, key, "faces", "(the segments are then hidden by nothing)");
+  const YAML::Node segment_nodes = r.optional(m, key, "segments", "(the edges then come from the faces)");
+  if (!face_nodes.IsDefined() && !segment_nodes.IsDefined())
+    r.fail(m, fkey, "missing; the edges come from the faces (or give them as `segments`)");
+  std::vector<std::vector<int>> faces;
+  std::vector<std::array<int, 3>> triangles;
+  if (face_nodes.IsDefined()) {
+    if (!face_nodes.IsSequence() || face_nodes.size() == 0)
+      r.fail(face_nodes, fkey,
+             detail::concat("expected a list of faces [i, j, k, ...] (vertex indices, counter-clockwise seen from "
+                            "outside), got ",
+                            Reader::kind(face_nodes)));
+    for (std::size_t i = 0; i < face_nodes.size(); ++i) {
+      const std::string k = index(fkey, i);
+      const YAML::Node f = face_nodes[i];
+      if (!f.IsSequence() || f.size() < 3)
+        r.fail(f, k, detail::concat("expected a polygon of at least 3 vertex indices [i, j, k, ...], got ", Reader::kind(f)));
+      std::vector<int> face = read_indices(r, f, k, vertices.size());
+      for (std::size_t a = 0; a < face.size(); ++a)
+        for (std::size_t b = a + 1; b < face.size(); ++b)
+          if (face[a] == face[b])
+            r.fail(f, k, detail::concat("vertex ", std::to_string(face[a]), " twice; a face has 3 or more distinct vertices"));
+      for (std::size_t j = 1; j + 1 < face.size(); ++j) {
+        const std::array<int, 3> t{face[0], face[j], face[j + 1]};
+        const Eigen::Vector3d& p0 = vertices[static_cast<std::size_t>(t[0])];
+        if ((vertices[static_cast<std::size_t>(t[1])] - p0).cross(vertices[static_cast<std::size_t>(t[2])] - p0).norm() < 1e-12)
+          r.fail(f, k,
+                 face.size() == 3
+                     ? std::string("has no area: its vertices lie on one line")
+                     : detail::concat("its triangle (", std::to_string(t[0]), ", ", std::to_string(t[1]), ", ",
+                                      std::to_string(t[2]),
+                                      ") has no area: those vertices lie on one line (a face is fanned from its "
+                                      "first vertex; give convex polygons)"));
+        triangles.push_back(t);
+      }
+      faces.push_back(std::move(face));
+    }
+  }
+
+  std::vector<std::array<int, 2>> segments;
+  if (segment_nodes.IsDefined()) {
+    const std::string skey = join(key, "segments");
+    if (!segment_nodes.IsSequence() || segment_nodes.size() == 0)
+      r.fail(segment_nodes, skey, detail::concat("expected a list of segments [i, j] (vertex indices), got ", Reader::kind(segment_nodes)));
+    for (std::size_t i = 0; i < segment_nodes.size(); ++i) {
+      const std::string k = index(skey, i);
+      const YAML::Node s = segment_nodes[i];
+      if (!s.IsSequence() || s.size() != 2)
+        r.fail(s, k, detail::concat("expected a segment [i, j] (two vertex indices), got ", Reader::kind(s)));
+      const std::vector<int> ends = read_indices(r, s, k, vertices.size());
+      if (ends[0] == ends[1]) r.fail(s, k, detail::concat("a segment from vertex ", std::to_string(ends[0]), " to itself"));
+      for (std::size_t j = 0; j < segments.size(); ++j)
+        if ((segments[j][0] == ends[0] && segments[j][1] == ends[1]) || (segments[j][0] == ends[1] && segments[j][1] == ends[0]))
+          r.fail(s, k, detail::concat("the same segment as ", index(skey, j)));
+      segments.push_back({ends[0], ends[1]});
+    }
+  }
+
+  // Everything the builders check was checked above; what they find all the same is named
+  // after the model.
+  try {
+    EdgeModel model = segment_nodes.IsDefined() ? edge_model_from_segments(std::move(vertices), segments, faces)
+                                     : edge_model_from_mesh(std::move(vertices), std::move(triangles), sharp_angle_deg);
+    model.sharp_angle_deg = sharp_angle_deg;
+    return model;
+  } catch (const std::invalid_argument& e) {
+    r.fail(m, key, e.what());
+  }
+}
+
+inline Tool read_tool(const Reader& r, const YAML::Node& root, const std::filesystem::path& base) {
   if (!root.IsDefined() || root.IsNull()) throw FileError(r.file(), "the tool file is empty");
   r.expect_map(root, "");
-  r.only_keys(root, "", {"name", "markers", "tip", "T_tool_imu"});
+  r.only_keys(root, "", {"name", "markers", "model", "tip", "T_tool_imu"});
   Tool tool;
   // No name: the file's stem ("pointer.yaml" -> "pointer").
   if (const YAML::Node name = r.optional(root, "", "name", "(the tool is then named after its file)");
@@ -339,8 +471,16 @@ inline Tool read_tool(const Reader& r, const YAML::Node& root) {
   else
     tool.name = std::filesystem::path(r.file()).stem().string();
 
-  const YAML::Node markers = r.require(root, "", "markers");
-  if (markers.IsMap()) {
+  // Markers, an edge model, or both; a tool with neither could not be tracked.
+  const bool has_model = root["model"].IsDefined();
+  if (!has_model && !root["markers"].IsDefined())
+    r.fail(root, "markers",
+           "missing; a tool needs markers (spheres or ArUco), an edge model (`model:`, formats.md), or both");
+  const YAML::Node markers = has_model ? r.optional(root, "", "markers", "(the tool is then tracked by its model alone)")
+                                       : r.require(root, "", "markers");
+  if (!markers.IsDefined()) {
+    tool.kind = MarkerKind::none;
+  } else if (markers.IsMap()) {
     if (read_kind(r, markers, "markers") == "spheres") {
       tool.kind = MarkerKind::spheres;
       tool.spheres = read_spheres(r, markers, "markers");
@@ -374,18 +514,16 @@ inline Tool read_tool(const Reader& r, const YAML::Node& root) {
   if (const YAML::Node imu = r.optional(root, "", "T_tool_imu", "(an IMU then sits at the tool origin, axes aligned)");
       imu.IsDefined())
     tool.T_tool_imu = read_pose(r, imu, "T_tool_imu");
+  if (has_model) tool.model = read_model(r, r.require(root, "", "model"), base);
   return tool;
 }
 
-}  // namespace detail::tool_yaml
-
-// Parses a tool from YAML text (e.g. a default compiled into a program); errors name
-// `name_for_errors` as the file. Throws FileError.
-OTRACK_INLINE Tool parse_tool(std::string_view yaml_text, std::string_view name_for_errors) {
-  const detail::tool_yaml::Reader reader(name_for_errors);
+// parse_tool, with the folder that a mesh file's name is relative to.
+inline Tool parse(std::string_view yaml_text, std::string_view name_for_errors, const std::filesystem::path& base) {
+  const Reader reader(name_for_errors);
   const YAML::Node root = detail::load_yaml(yaml_text, std::filesystem::path(name_for_errors));
   try {
-    return detail::tool_yaml::read_tool(reader, root);
+    return read_tool(reader, root, base);
   } catch (const FileError&) {
     throw;
   } catch (const YAML::Exception& e) {
@@ -396,22 +534,35 @@ OTRACK_INLINE Tool parse_tool(std::string_view yaml_text, std::string_view name_
   }
 }
 
-// Reads a tool file. Throws FileError.
+}  // namespace detail::tool_yaml
+
+// Parses a tool from YAML text (e.g. a default compiled into a program); errors name
+// `name_for_errors` as the file, and a mesh file is found from the current folder. Throws
+// FileError.
+OTRACK_INLINE Tool parse_tool(std::string_view yaml_text, std::string_view name_for_errors) {
+  return detail::tool_yaml::parse(yaml_text, name_for_errors, {});
+}
+
+// Reads a tool file; a mesh file it names is found from the tool file's folder. Throws
+// FileError.
 OTRACK_INLINE Tool load_tool(const std::filesystem::path& path) {
-  return parse_tool(detail::read_file_text(path), path.string());
+  return detail::tool_yaml::parse(detail::read_file_text(path), path.string(), path.parent_path());
 }
 
 // A tool as formats.md's YAML (the single-marker ArUco form when there is one marker at
-// the tool origin, the list form otherwise); parse_tool reads it back exactly.
+// the tool origin, the list form otherwise; an edge model as its mesh file's name, or
+// inline); parse_tool reads it back exactly.
 OTRACK_INLINE std::string format_tool(const Tool& tool) {
   YAML::Emitter out;
   out.SetDoublePrecision(17);
   auto vec = [&](const Eigen::Vector3d& v) {
     out << YAML::Flow << YAML::BeginSeq << v.x() << v.y() << v.z() << YAML::EndSeq;
   };
-  out << YAML::BeginMap << YAML::Key << "name" << YAML::Value << tool.name << YAML::Key << "markers"
-      << YAML::Value;
-  if (tool.kind == MarkerKind::spheres) {
+  out << YAML::BeginMap << YAML::Key << "name" << YAML::Value << tool.name;
+  if (tool.kind != MarkerKind::none) out << YAML::Key << "markers" << YAML::Value;
+  if (tool.kind == MarkerKind::none) {
+    // An edge model alone (below).
+  } else if (tool.kind == MarkerKind::spheres) {
     const auto& s = tool.spheres;
     out << YAML::BeginMap << YAML::Key << "kind" << YAML::Value << "spheres" << YAML::Key << "radius"
         << YAML::Value << s.radius;
@@ -464,6 +615,33 @@ OTRACK_INLINE std::string format_tool(const Tool& tool) {
     const Eigen::Vector3d t = tool.T_tool_imu.translation();
     out << YAML::Key << "T_tool_imu" << YAML::Value << YAML::Flow << YAML::BeginSeq << t.x() << t.y() << t.z() << q.x()
         << q.y() << q.z() << q.w() << YAML::EndSeq;
+  }
+  // The edge model: its mesh file's name, or the model inline. Inline, the faces are its
+  // triangles; segments are written when its edges have no faces (it came from segments),
+  // and otherwise follow from the faces again.
+  if (const EdgeModel& m = tool.model; !m.mesh_path.empty() || !m.vertices.empty()) {
+    out << YAML::Key << "model" << YAML::Value << YAML::BeginMap;
+    if (!m.mesh_path.empty()) {
+      out << YAML::Key << "mesh" << YAML::Value << m.mesh_path;
+    } else {
+      out << YAML::Key << "vertices" << YAML::Value << YAML::BeginSeq;
+      for (const auto& v : m.vertices) vec(v);
+      out << YAML::EndSeq;
+      if (!m.triangles.empty()) {
+        out << YAML::Key << "faces" << YAML::Value << YAML::BeginSeq;
+        for (const auto& t : m.triangles) out << YAML::Flow << YAML::BeginSeq << t[0] << t[1] << t[2] << YAML::EndSeq;
+        out << YAML::EndSeq;
+      }
+      const bool from_segments =
+          std::any_of(m.edges.begin(), m.edges.end(), [](const EdgeModel::Edge& e) { return e.face0 < 0 && e.face1 < 0; });
+      if (from_segments) {
+        out << YAML::Key << "segments" << YAML::Value << YAML::BeginSeq;
+        for (const auto& e : m.edges) out << YAML::Flow << YAML::BeginSeq << e.a << e.b << YAML::EndSeq;
+        out << YAML::EndSeq;
+      }
+    }
+    out << YAML::Key << "sharp_angle_deg" << YAML::Value << m.sharp_angle_deg;
+    out << YAML::EndMap;
   }
   out << YAML::EndMap;
   return std::string(out.c_str()) + "\n";
