@@ -18,7 +18,14 @@ if(TARGET otrack::igtl)
   target_link_libraries(otrack-track PRIVATE otrack::igtl)
   target_compile_definitions(otrack-track PRIVATE OTRACK_HAS_IGTL)
 endif()
+# OTRACK_BUILD_DEMO=OFF (scripts/test): the demo is left out of `all`; scripts/demo, the quick
+# start's first command, builds it by name. No test runs it, and its one translation unit
+# is the build's longest (79 s).
+option(OTRACK_BUILD_DEMO "build otrack-demo with the rest" ON)
 otrack_add_example(otrack-demo otrack_demo.cpp opencv_video)
+if(NOT OTRACK_BUILD_DEMO)
+  set_target_properties(otrack-demo PROPERTIES EXCLUDE_FROM_ALL ON)
+endif()
 # The demo times otrack against the baseline the bench keeps.
 target_include_directories(otrack-demo PRIVATE ${PROJECT_SOURCE_DIR}/bench)
 target_compile_options(otrack-demo PRIVATE -Wno-old-style-cast -Wno-conversion -Wno-shadow)

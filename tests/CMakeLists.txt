@@ -63,6 +63,7 @@ target_include_directories(test_logs PRIVATE ${PROJECT_SOURCE_DIR}/bench)  # cou
 otrack_add_test(test_sphere_pose)
 otrack_add_test(test_fusion)
 otrack_add_test(test_box_tracking)
+otrack_add_test(test_edges)
 otrack_add_test(test_synth)
 otrack_add_test(test_imu)
 otrack_add_test(test_components)
@@ -158,6 +159,16 @@ if(TARGET otrack-track AND TARGET otrack-make-scene AND TARGET otrack-evaluate)
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/track_rig.sh $<TARGET_FILE:otrack-make-scene>
                    $<TARGET_FILE:otrack-track> $<TARGET_FILE:otrack-evaluate> ${CMAKE_CURRENT_BINARY_DIR}/track_rig)
   set_tests_properties("otrack-track: a four-camera rig, scored, and a rig's bad inputs" PROPERTIES COST 500)
+  set(visp_track "")
+  if(TARGET otrack-visp-track)
+    set(visp_track $<TARGET_FILE:otrack-visp-track>)
+  endif()
+  add_test(NAME "otrack-track: a tool without markers by its edges, beside ViSP's model-based trackers, and bad inputs"
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/track_edges.sh $<TARGET_FILE:otrack-make-scene>
+                   $<TARGET_FILE:otrack-track> $<TARGET_FILE:otrack-evaluate> ${CMAKE_CURRENT_BINARY_DIR}/track_edges
+                   ${visp_track})
+  set_tests_properties("otrack-track: a tool without markers by its edges, beside ViSP's model-based trackers, and bad inputs"
+                       PROPERTIES COST 800)
   if(TARGET otrack-calibrate)
   add_test(NAME "otrack-calibrate --rig on rendered ChArUco views, then tracking with the calibrated cameras"
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/calibrate_rig.sh $<TARGET_FILE:otrack-make-scene>

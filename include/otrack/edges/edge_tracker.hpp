@@ -65,7 +65,7 @@ struct EdgeTrackerOptions {
   int init_range_px = 24;          // the search range while (re-)initialising
   double max_disagreement = 25.0;  // Mahalanobis^2 between KLT's pose and the edges': above, KLT starts over
   double max_jump_mm = 40.0;       // a pose this far from the start pose is no track of it
-  double recover_s = 0.5;          // after a loss, the last pose moved on is tried this long, then the initial pose alone
+  double recover_s = 0.5;          // after a loss, the last pose moved on (all, half, none of its velocity) is tried this long, then the initial pose alone
   double min_depth_mm = 100.0;     // the working range: the tool origin's depth (implausible outside)
   double max_depth_mm = 2000.0;
 };
@@ -163,7 +163,8 @@ class EdgeTracker {
     const bool cold = !last_;
     const double t = frame.stamp.timestamp;
     MovingEdgeOptions search = o_.search;
-    if (cold) search.range_px = std::max(search.range_px, o_.init_range_px);
+    // Wide while (re-)initialising and on the frame after: a start pose is coarse.
+    if (cold || since_start_ < 2) search.range_px = std::max(search.range_px, o_.init_range_px);
     Eigen::Isometry3d start;
     std::optional<KltFit> klt;
     EdgeFit fit;
@@ -171,10 +172,11 @@ class EdgeTracker {
       // (Re-)initialising: the last pose moved on for a short while after a loss, then the
       // initial pose (the user's, or a marker method's).
       ++stats_.initialisations;
-      std::array<Eigen::Isometry3d, 2> tries;
+      std::array<Eigen::Isometry3d, 4> tries;
       std::size_t count = 0;
       if (lost_pose_ && t >= lost_time_ && t - lost_time_ <= o_.recover_s)
-        tries[count++] = apply_increment(lost_velocity_ * (t - lost_time_), *lost_pose_);
+        for (const double share : {1.0, 0.5, 0.0})  // the motion may have slowed since
+          tries[count++] = apply_increment(lost_velocity_ * (share * (t - lost_time_)), *lost_pose_);
       if (init_) tries[count++] = *init_;
       for (std::size_t k = 0; k < count; ++k) {
         start = tries[k];
@@ -245,6 +247,7 @@ class EdgeTracker {
     // A (re-)initialised pose is held back until the next frame tracks from it: a start
     // from a pose far off can settle on a wrong fit that passes the checks once, but not
     // twice in a row.
+    since_start_ = cold ? 1 : since_start_ + 1;
     if (cold) return ToolPose::lost(frame.stamp, LostReason::uncertain, fit.inliers);
     ++stats_.tracked;
     return pose;
@@ -294,6 +297,7 @@ class EdgeTracker {
   SurfaceKlt klt_;
   std::optional<Eigen::Isometry3d> init_, last_, lost_pose_;
   double last_time_ = 0.0, lost_time_ = 0.0;
+  int since_start_ = 0;  // frames tracked since the last (re-)initialisation
   PoseIncrement lost_velocity_ = PoseIncrement::Zero();
   PoseIncrement velocity_ = PoseIncrement::Zero();  // per second, in the pose tangent
   EdgePolarity polarity_;

@@ -1,0 +1,223 @@
+// The edge tracker for tools without markers (edges/): which edges show, where the moving
+// edges find a step, the pose from them, its honest status, and whole sequences of the
+// rendered instrument with motion, blur and occluders.
+#include <algorithm>
+#include <cmath>
+#include <random>
+#include <vector>
+
+#include <catch2/catch.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <otrack/edges.hpp>
+#include <otrack/synth/instrument_source.hpp>
+
+namespace {
+
+// A 40 mm cube centred on the tool origin, as a mesh (12 triangles, outward normals).
+otrack::EdgeModel cube() {
+  std::vector<Eigen::Vector3d> v;
+  for (int i = 0; i < 8; ++i) v.emplace_back((i & 1) ? 20.0 : -20.0, (i & 2) ? 20.0 : -20.0, (i & 4) ? 20.0 : -20.0);
+  const int q[6][4] = {{0, 4, 6, 2}, {1, 3, 7, 5}, {0, 1, 5, 4}, {2, 6, 7, 3}, {0, 2, 3, 1}, {4, 5, 7, 6}};
+  std::vector<std::array<int, 3>> t;
+  for (const auto& f : q) {
+    t.push_back({f[0], f[1], f[2]});
+    t.push_back({f[0], f[2], f[3]});
+  }
+  return otrack::edge_model_from_mesh(v, t);
+}
+
+const otrack::CameraModel kCamera(1280, 720, 900.0, 900.0, 639.5, 359.5);
+
+Eigen::Isometry3d facing_at(double z) {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()).toRotationMatrix();  // tool +z toward the camera
+  T.translation() = Eigen::Vector3d(0.0, 0.0, z);
+  return T;
+}
+
+}  // namespace
+
+TEST_CASE("a cube seen face-on shows its front square only: the back edges are hidden", "[edges]") {
+  const otrack::EdgeModel m = cube();
+  REQUIRE(m.edges.size() == 18);
+  REQUIRE(std::count_if(m.edges.begin(), m.edges.end(), [](const auto& e) { return e.sharp; }) == 12);
+  std::vector<otrack::ControlPoint> points;
+  std::vector<signed char> facing;
+  std::vector<Eigen::Vector3d> verts;
+  otrack::sample_visible_edges(m, kCamera, facing_at(400.0), {}, points, facing, verts);
+  REQUIRE(!points.empty());
+  for (const otrack::ControlPoint& cp : points) CHECK(cp.p_tool.z() == Approx(20.0));  // the face toward the camera
+  // Turned 30 deg about y, three faces show and the far edges still hide.
+  Eigen::Isometry3d T = facing_at(400.0);
+  T.linear() = T.linear() * Eigen::AngleAxisd(0.5, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  otrack::sample_visible_edges(m, kCamera, T, {}, points, facing, verts);
+  for (const otrack::ControlPoint& cp : points) {
+    const Eigen::Vector3d p = T * cp.p_tool;
+    // No control point lies on the vertex farthest from the camera's edges.
+    CHECK(p.z() < (T * Eigen::Vector3d(20.0, -20.0, -20.0)).z() + 39.0);
+  }
+}
+
+TEST_CASE("moving edges place a straight step to a tenth of a pixel, with the expected polarity", "[edges]") {
+  // A dark-to-bright vertical step at x = 300.3 (area-sampled), seen through control points
+  // predicted at x = 297 whose normal points +x.
+  cv::Mat gray(200, 600, CV_8UC1);
+  for (int x = 0; x < gray.cols; ++x) {
+    const double cover = std::clamp(x + 0.5 - 300.3, 0.0, 1.0);
+    gray.col(x).setTo(cv::Scalar(60.0 + 120.0 * cover));
+  }
+  std::vector<otrack::ControlPoint> points(5);
+  for (int i = 0; i < 5; ++i) {
+    points[static_cast<std::size_t>(i)].pixel = {297.0, 60.0 + 20.0 * i};
+    points[static_cast<std::size_t>(i)].normal = {1.0, 0.0};
+  }
+  otrack::EdgePolarity polarity(1);
+  std::vector<otrack::EdgeMatch> matches;
+  otrack::search_moving_edges(gray, {0.0, 0.0}, points, polarity, {}, matches);
+  for (const otrack::EdgeMatch& m : matches) {
+    REQUIRE(m.found);
+    CHECK(m.offset == Approx(3.3).margin(0.1));
+    CHECK(m.gradient > 0.0);
+  }
+  // Told that this edge goes bright-to-dark, the search finds no such step.
+  polarity[0].fill(-1);
+  otrack::search_moving_edges(gray, {0.0, 0.0}, points, polarity, {}, matches);
+  for (const otrack::EdgeMatch& m : matches) CHECK_FALSE(m.found);
+}
+
+TEST_CASE("the edge pose recovers the true pose from exact edges, through outliers", "[edges]") {
+  const otrack::InstrumentShape shape;
+  const otrack::Tool tool = otrack::instrument_tool(shape);
+  const otrack::InstrumentScene scene;
+  const Eigen::Isometry3d T = scene.trajectory().T_ref_tool(0.5);
+  Eigen::Isometry3d start = T;
+  start.translation() += Eigen::Vector3d(1.5, -1.0, 2.0);
+  start.linear() = otrack::so3_exp(Eigen::Vector3d(0.01, -0.008, 0.01)) * start.linear();
+  std::vector<otrack::ControlPoint> points;
+  std::vector<signed char> facing;
+  std::vector<Eigen::Vector3d> verts;
+  otrack::sample_visible_edges(tool.model, kCamera, start, {}, points, facing, verts);
+  REQUIRE(points.size() > 100);
+  // Where each control point's normal meets the true edge, plus 0.2 px noise; every fifth
+  // point a wrong edge 4 to 8 px away.
+  std::mt19937 rng(3);
+  std::normal_distribution<double> noise(0.0, 0.2);
+  std::uniform_real_distribution<double> wrong(4.0, 8.0);
+  std::vector<otrack::EdgeMatch> matches(points.size());
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    double r0 = 0.0, r1 = 0.0;
+    REQUIRE(otrack::detail::edge_residual(kCamera, T, points[i], points[i].pixel, r0));
+    REQUIRE(otrack::detail::edge_residual(kCamera, T, points[i], points[i].pixel + points[i].normal, r1));
+    matches[i].found = true;
+    matches[i].offset = -r0 / (r1 - r0) + noise(rng) + (i % 5 == 0 ? wrong(rng) : 0.0);
+    matches[i].gradient = 1.0;
+  }
+  std::vector<std::uint8_t> inlier;
+  const otrack::EdgeFit fit = otrack::fit_edge_pose(kCamera, start, points, matches, tool.tip, {}, inlier);
+  REQUIRE(fit.ok());
+  CHECK((fit.T_camera_tool * tool.tip - T * tool.tip).norm() < 0.3);
+  CHECK(otrack::rotation_angle(fit.T_camera_tool.linear(), T.linear()) < 0.002);
+  CHECK(fit.inliers < static_cast<int>(static_cast<double>(points.size()) * 0.85));  // the wrong fifth was not counted as agreeing
+  CHECK(fit.tip_sigma_mm > 0.0);
+  CHECK(fit.tip_sigma_mm < 1.0);
+}
+
+TEST_CASE("the edge tracker gives no pose the image does not support", "[edges][reliability]") {
+  const otrack::InstrumentScene scene;
+  const otrack::Tool tool = scene.tool();
+  SECTION("a start pose with no edge in view is refused at once") {
+    otrack::EdgeTracker tracker(tool, kCamera);
+    CHECK_THROWS_WITH(tracker.initialize(facing_at(-300.0)), Catch::Contains("no edge of tool 'grasper' is in view"));
+    otrack::Tool bare = tool;
+    bare.model = {};
+    CHECK_THROWS_WITH(otrack::EdgeTracker(bare, kCamera), Catch::Contains("has no edge model"));
+  }
+  SECTION("an empty grey frame, a bad frame, or no initial pose: lost") {
+    otrack::EdgeTracker tracker(tool, kCamera);
+    cv::Mat grey(720, 1280, CV_8UC3, cv::Scalar::all(90));
+    otrack::Frame<otrack::Bgr8> frame{otrack::ImageView<otrack::Bgr8>::from(grey), {}};
+    CHECK(tracker.process(frame).lost_reason == otrack::LostReason::no_markers);  // never initialised
+    tracker.initialize(scene.trajectory().T_ref_tool(0.0));
+    for (int i = 0; i < 3; ++i) {
+      frame.stamp.timestamp = i / 30.0;
+      const otrack::ToolPose p = tracker.process(frame);
+      CHECK_FALSE(p.tracked());
+      CHECK(p.lost_reason == otrack::LostReason::too_few_markers);
+    }
+    frame.stamp.bad_frame = true;
+    CHECK(tracker.process(frame).lost_reason == otrack::LostReason::bad_frame);
+  }
+  SECTION("a start pose far off (60 mm) finds nothing that agrees") {
+    otrack::InstrumentSource source(scene);
+    otrack::EdgeTracker tracker(tool, source.camera());
+    Eigen::Isometry3d far = source.truth(0).tools[0].T_camera_tool;
+    far.translation() += Eigen::Vector3d(60.0, 40.0, 0.0);
+    tracker.initialize(far);
+    for (int i = 0; i < 3; ++i) CHECK_FALSE(tracker.process(*source.next()).tracked());
+  }
+}
+
+namespace {
+
+struct SequenceScore {
+  int frames = 0, tracked = 0, false_poses = 0;
+  std::vector<double> tip_errors;
+  std::vector<bool> tracked_at;
+  [[nodiscard]] double median() const {
+    std::vector<double> e = tip_errors;
+    std::nth_element(e.begin(), e.begin() + static_cast<std::ptrdiff_t>(e.size() / 2), e.end());
+    return e[e.size() / 2];
+  }
+};
+
+// Tracks a scene from its first frame's true pose: the share tracked, the tip errors, and
+// the poses more than 5 mm off (false poses).
+SequenceScore track_scene(const otrack::InstrumentScene& scene, bool klt) {
+  otrack::InstrumentSource source(scene);
+  otrack::EdgeMethodOptions options;
+  options.tracker.klt = klt;
+  const Eigen::Isometry3d start = source.truth(0).tools[0].T_camera_tool;
+  auto tracker = otrack::edge_tracker(std::move(source), scene.camera, scene.tool(), start, options);
+  SequenceScore score;
+  otrack::InstrumentSource truth(scene);
+  tracker.run([&](const otrack::ToolPose& p) {
+    ++score.frames;
+    const otrack::ToolTruth t = truth.truth(p.stamp.sequence).tools[0];
+    score.tracked_at.push_back(p.tracked());
+    if (!p.tracked()) return;
+    ++score.tracked;
+    const double e = (p.tip_camera - t.tip_camera).norm();
+    score.tip_errors.push_back(e);
+    if (e > 5.0) ++score.false_poses;
+  });
+  return score;
+}
+
+}  // namespace
+
+TEST_CASE("the instrument is tracked through brisk motion and blur from one initialisation", "[edges][sequence]") {
+  otrack::InstrumentScene scene = otrack::instrument_preset("instrument");
+  scene.frame_count = 45;
+  const SequenceScore s = track_scene(scene, true);
+  INFO("tracked " << s.tracked << " of " << s.frames << ", tip median " << s.median() << " mm");
+  CHECK(s.tracked >= 0.95 * s.frames);
+  CHECK(s.median() <= 0.5);
+  CHECK(s.false_poses == 0);
+}
+
+// Hidden for a sixth of a second (5 frames), it is found again from its last pose moved on;
+// hidden for longer at this speed (8 frames), it is not (docs/edges.md).
+TEST_CASE("hidden whole, the instrument is lost, then found again", "[edges][sequence][reliability]") {
+  otrack::InstrumentScene scene = otrack::instrument_preset("instrument");
+  scene.frame_count = 45;
+  scene.occluders.push_back({{25, 30}, {-70.0, 0.0, 0.0}, 170.0, 50.0});
+  const SequenceScore s = track_scene(scene, true);
+  INFO("tracked " << s.tracked << " of " << s.frames);
+  for (int f = 25; f < 30; ++f) CHECK_FALSE(s.tracked_at[static_cast<std::size_t>(f)]);
+  int back = 0;
+  for (int f = 30; f < 45; ++f) back += s.tracked_at[static_cast<std::size_t>(f)] ? 1 : 0;
+  CHECK(back >= 12);  // found again within a few frames of the occluder's leaving
+  CHECK(s.false_poses == 0);
+  CHECK(s.median() <= 0.5);
+}

@@ -1,0 +1,63 @@
+#!/bin/bash
+# A tool without markers as a user tracks it: the rendered instrument written to disk
+# (tool.yaml with its mesh, model.cao for ViSP), otrack-track's edge method from
+# --init-pose, scored with otrack-evaluate; beside it, with the same frames, model and
+# initial pose, ViSP's vpMbEdgeTracker and vpMbEdgeKltTracker (otrack-visp-track, when
+# this build has ViSP), scored the same way and printed side by side. Then the bad inputs:
+# no --init-pose, a malformed one, one from which no edge is in view, a mesh that does not load.
+# usage: track_edges.sh OTRACK_MAKE_SCENE OTRACK_TRACK OTRACK_EVALUATE WORK_DIR [OTRACK_VISP_TRACK]
+set -u
+make_scene=$1 track=$2 evaluate=$3 work=$4 visp=${5:-}
+fail() { echo "FAILED: $*"; exit 1; }
+rm -rf "$work" && mkdir -p "$work"
+s=$work/scene
+frames=60
+"$make_scene" --preset instrument --frames $frames --out "$s" >/dev/null || fail "otrack-make-scene"
+tip=$(sed -n 's/^tip: \[\(.*\)\]/\1/p' "$s/tool.yaml" | tr -d ',')
+first=$(grep -v '^#' "$s/groundtruth.tum" | head -1 | cut -d' ' -f2-)
+
+score() {  # name estimate: the evaluation's tip line, and the share of frames it paired
+  local out
+  out=$("$evaluate" --estimate "$2" --truth "$s/groundtruth.tum" --tip "$tip" --json "$work/$1.json" 2>&1) || true
+  printf '%-22s %s | %s\n' "$1" "$(grep -E '^matched' <<<"$out" | tr -s ' ')" "$(grep -E '^tip' <<<"$out" | tr -s ' ')"
+}
+
+out=$("$track" --camera "$s/camera.yaml" --tool "$s/tool.yaml" --input "$s/frames/frame_%05d.png" \
+      --init-pose "$first" --tum "$work/otrack.tum" --csv "$work/otrack.csv" 2>&1)
+rc=$?
+echo "$out"
+[ $rc -eq 0 ] || fail "otrack-track: exit $rc"
+grep -q 'grasper, edges: '$frames' frames' <<<"$out" || fail "the edge method is not named"
+"$evaluate" --estimate "$work/otrack.tum" --truth "$s/groundtruth.tum" --tip "$tip" \
+  --min-matched $((frames * 95 / 100)) --max-tip-median 0.5 --max-tip-max 5 >/dev/null ||
+  fail "otrack: fewer than 95 % of the frames, a tip median above 0.5 mm, or a pose more than 5 mm off"
+# The same from the truth file itself (--init-pose FILE takes its first pose).
+"$track" --camera "$s/camera.yaml" --tool "$s/tool.yaml" --input "$s/frames/frame_%05d.png" \
+  --init-pose "$s/groundtruth.tum" --tum "$work/otrack_file.tum" >/dev/null 2>&1 || fail "--init-pose FILE"
+cmp -s "$work/otrack.tum" "$work/otrack_file.tum" || fail "--init-pose FILE and its first pose as numbers differ"
+
+echo "--- side by side: $frames frames at 1280x720, one initialisation from the true first pose"
+score "otrack edges+KLT" "$work/otrack.tum"
+grep -E '^latency' <<<"$out" | sed 's/^/otrack edges+KLT       /'
+if [ -n "$visp" ]; then
+  for t in edge edge-klt; do
+    v=$("$visp" --camera "$s/camera.yaml" --model "$s/model.cao" --input "$s/frames/frame_%05d.png" \
+        --init-pose "$first" --tracker $t --tum "$work/visp_$t.tum" 2>&1) || { echo "$v"; fail "otrack-visp-track --tracker $t"; }
+    score "ViSP $t" "$work/visp_$t.tum"
+    grep -iE 'ms' <<<"$v" | tail -1 | sed "s/^/ViSP $t        /"
+  done
+else
+  echo "(no ViSP in this build: apt-get install libvisp-mbt-dev for the comparison)"
+fi
+
+echo "--- bad inputs"
+msg=$("$track" --camera "$s/camera.yaml" --tool "$s/tool.yaml" --input "$s/frames/frame_%05d.png" 2>&1)
+[ $? -eq 2 ] && grep -q 'starts from a pose: --init-pose' <<<"$msg" || fail "no --init-pose: $msg"
+msg=$("$track" --camera "$s/camera.yaml" --tool "$s/tool.yaml" --input "$s/frames/frame_%05d.png" --init-pose "1 2 3" 2>&1)
+[ $? -eq 2 ] && grep -q 'expected "tx ty tz qx qy qz qw"' <<<"$msg" || fail "a short --init-pose: $msg"
+msg=$("$track" --camera "$s/camera.yaml" --tool "$s/tool.yaml" --input "$s/frames/frame_%05d.png" --init-pose "0 0 -300 0 0 0 1" 2>&1)
+[ $? -eq 2 ] && grep -q 'no edge of tool .grasper. is in view' <<<"$msg" || fail "a pose behind the camera: $msg"
+sed 's/instrument.obj/missing.obj/' "$s/tool.yaml" > "$work/bad_tool.yaml"
+msg=$("$track" --camera "$s/camera.yaml" --tool "$work/bad_tool.yaml" --input "$s/frames/frame_%05d.png" --init-pose "$first" 2>&1)
+[ $? -eq 2 ] && grep -q 'missing.obj' <<<"$msg" || fail "a mesh that is not there: $msg"
+echo "PASSED"
