@@ -41,6 +41,10 @@ if(OTRACK_BUILD_BENCH)
   add_executable(bench_box bench_box.cpp)
   target_link_libraries(bench_box PRIVATE otrack::compiled otrack_warnings benchmark::benchmark)
 
+  # A tool without markers: the edge tracker alone and with KLT on the rendered instrument.
+  add_executable(bench_edges bench_edges.cpp)
+  target_link_libraries(bench_edges PRIVATE otrack::compiled otrack_warnings benchmark::benchmark)
+
   # The runtime layer (pipelines by name, parameters by name) against the same pipeline used
   # directly.
   add_executable(bench_runtime bench_runtime.cpp)

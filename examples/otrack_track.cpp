@@ -231,7 +231,10 @@ int track(Method method, const otrack::Tool& tool, const char* name, const Outpu
   MaybeImu imu;
   if (!outputs.imu.empty()) {
     // The IMU filter wants the method's poses raw: smoothed ones are not independent.
-    method.set_parameter("filter.smooth", "false");
+    try {
+      method.set_parameter("filter.smooth", "false");
+    } catch (const otrack::ParameterError&) {  // a method without a filter (edges): its poses are raw already
+    }
     imu.fusion.emplace(otrack::ImuFilter({}, tool.T_tool_imu, tool.tip), otrack::ImuReplay{outputs.imu},
                        otrack_examples::MaybeSink<otrack::TumWriter>{});
   }

@@ -57,7 +57,7 @@ done
 bg "$node" image:=/camera/image_raw _tool:="$work/scene/tool.yaml" > node.log 2>&1
 wait_for 10 grep -q "no roscore at $ROS_MASTER_URI: waiting for one" node.log || fail "no word of the missing roscore"
 start_roscore
-wait_for 30 rostopic list || fail "roscore did not start"
+wait_for 60 rostopic list || fail "roscore did not start (60 s)"
 wait_for 20 grep -q "roscore found" node.log || fail "the node did not find the roscore"
 wait_for 20 bash -c 'rostopic info /camera/image_raw | grep -q "/otrack "' || fail "the node did not subscribe"
 

@@ -33,7 +33,7 @@ ref=$("$evaluate" --estimate inproc.tum --truth "$s/groundtruth.tum" --tip "0 -1
 
 # A fusion without its cameras: exit 2, saying what is missing (no roscore needed to refuse).
 start_roscore
-wait_for 30 rostopic list || fail "roscore did not start"
+wait_for 60 rostopic list || fail "roscore did not start (60 s)"
 out=$(timeout 20 "$rig_tool" fusion __name:=incomplete _tool:="$s/tool.yaml" 2>&1); rc=$?
 [ $rc -eq 2 ] || fail "a fusion without ~cameras: exit $rc, expected 2"
 grep -q '~cameras: the rig.s camera files' <<<"$out" || fail "a fusion without ~cameras: $out"

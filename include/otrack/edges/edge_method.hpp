@@ -6,10 +6,11 @@
 //                                       {.range = {200, 600}})
 //                | otrack::TumWriter{"session.tum"};
 //
-// is  source | EdgeTracker | Kalman,  with the filter's prediction fed back to the edge
-// tracker (core/prediction.hpp) as the pose its moving edges start from. The filter passes
-// the measured poses on unchanged by default (filter.smooth = false): the edges' pose is
-// already the fusion of edges and KLT.
+// is  source | EdgeTracker.  The tracker takes feedback too (core/prediction.hpp: a Kalman
+// filter after it predicts the pose its moving edges start from), but the method does not
+// add one: KLT and the tracker's own last velocity start it better. On the
+// instrument_occluded scene, with a Kalman filter's prediction, the track was lost at frame
+// 57 for good (56 of 150 frames); without, 136 of 150 (docs/results.md).
 
 #include <stdexcept>
 #include <string>
@@ -21,7 +22,6 @@
 #include <otrack/core/pipeline.hpp>
 #include <otrack/core/tool.hpp>
 #include <otrack/edges/edge_tracker.hpp>
-#include <otrack/filter/kalman.hpp>
 #include <otrack/methods/working_range.hpp>
 
 namespace otrack {
@@ -29,7 +29,6 @@ namespace otrack {
 struct EdgeMethodOptions {
   WorkingRange range{100.0, 2000.0};
   EdgeTrackerOptions tracker{};  // its min/max_depth_mm are taken from `range`
-  KalmanOptions filter{.smooth = false};
 };
 
 template <Source S>
@@ -42,7 +41,7 @@ auto edge_tracker(S source, const CameraModel& camera, const Tool& tool, const E
   options.tracker.max_depth_mm = options.range.max_mm;
   EdgeTracker edges(tool, camera, options.tracker);
   edges.initialize(T_start);
-  return std::move(source) | std::move(edges) | Kalman{options.filter};
+  return std::move(source) | std::move(edges);
 }
 
 }  // namespace otrack
