@@ -4,7 +4,7 @@
 // whole 60-frame run; the summary prints it per frame, the ratio between the two, and the
 // share of frames tracked. The edges alone lose this motion at its first fast move
 // (docs/edges.md), so their row is the cost of a lost track, every frame a re-start from
-// three poses, not of tracking.
+// up to four poses, not of tracking.
 //
 //   build/bench/bench_edges
 #include <benchmark/benchmark.h>

@@ -360,6 +360,7 @@ struct MonoSetup {
   Range range;
   Input input;
   std::optional<Eigen::Isometry3d> init_pose;  // --init-pose: where the edge method starts
+  bool listing = false;                        // --list-params: nothing will be tracked
 
   [[nodiscard]] otrack::VideoSource source() const {
     otrack::VideoSource s = !input.device.empty() ? otrack::VideoSource::camera(input.device, input.request)
@@ -406,10 +407,10 @@ auto mono_pipelines() {
     return otrack::aruco_tracker(s.source(), s.camera, s.tool, s.options<otrack::ArucoMethodOptions>());
   };
   auto edges = [](const MonoSetup& s) {
-    if (!s.init_pose)
+    if (!s.init_pose && !s.listing)
       throw std::invalid_argument("tool '" + s.tool.name + "': the edge method starts from a pose: --init-pose "
                                   "\"tx ty tz qx qy qz qw\" (T_camera_tool, mm, TUM's order) or a TUM file");
-    return otrack::edge_tracker(s.source(), s.camera, s.tool, *s.init_pose, s.options<otrack::EdgeMethodOptions>());
+    return otrack::edge_tracker(s.source(), s.camera, s.tool, s.init_pose, s.options<otrack::EdgeMethodOptions>());
   };
 #ifdef OTRACK_HAS_APRILTAG
   auto apriltag = [](const MonoSetup& s) {
@@ -660,8 +661,9 @@ int main(int argc, char** argv) {
     const auto tool = otrack::load_tool(tool_path);
     if (camera_paths.size() > 1) {
       if (tool.kind != otrack::MarkerKind::spheres) {
-        std::fprintf(stderr, "otrack-track: %s: a rig tracks sphere tools; this tool carries planar markers\n",
-                     tool_path.c_str());
+        std::fprintf(stderr, "otrack-track: %s: a rig tracks sphere tools; this tool carries %s\n", tool_path.c_str(),
+                     tool.kind == otrack::MarkerKind::none ? "no markers (its edge model is tracked by one camera)"
+                                                           : "planar markers");
         return 2;
       }
       if (!pipeline.empty()) {
@@ -716,7 +718,7 @@ int main(int argc, char** argv) {
     Input input{inputs.empty() ? std::string() : inputs[0], parameters.list ? std::string() : device, request, fps};
     if (tune) outputs.tune = camera;
     outputs.record = record;
-    auto method = menu.make(pipeline, MonoSetup{camera, tool, range, input, init_pose});
+    auto method = menu.make(pipeline, MonoSetup{camera, tool, range, input, init_pose, parameters.list});
     otrack_examples::install_stop_on_signal();
     return std::visit([&](auto& m) { return track(std::move(m), tool, pipeline.c_str(), outputs, max_frames); }, method);
   } catch (const std::exception& e) {

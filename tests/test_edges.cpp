@@ -3,6 +3,7 @@
 // rendered instrument with motion, blur and occluders.
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <random>
 #include <vector>
 
@@ -52,10 +53,14 @@ TEST_CASE("a cube seen face-on shows its front square only: the back edges are h
   Eigen::Isometry3d T = facing_at(400.0);
   T.linear() = T.linear() * Eigen::AngleAxisd(0.5, Eigen::Vector3d::UnitY()).toRotationMatrix();
   otrack::sample_visible_edges(m, kCamera, T, {}, points, facing, verts);
+  // The side face that turned toward the camera: x = +20 or x = -20.
+  const double side = (T.linear() * Eigen::Vector3d::UnitX()).dot(T * Eigen::Vector3d(20.0, 0.0, 0.0)) < 0.0 ? 20.0 : -20.0;
+  REQUIRE(!points.empty());
   for (const otrack::ControlPoint& cp : points) {
-    const Eigen::Vector3d p = T * cp.p_tool;
-    // No control point lies on the vertex farthest from the camera's edges.
-    CHECK(p.z() < (T * Eigen::Vector3d(20.0, -20.0, -20.0)).z() + 39.0);
+    // On the front face or the side face toward the camera; of the back face only the edge
+    // it shares with that side (the outline), none of its others.
+    const bool front = cp.p_tool.z() == Approx(20.0), on_side = cp.p_tool.x() == Approx(side);
+    CHECK((front || on_side));
   }
 }
 
@@ -143,8 +148,13 @@ TEST_CASE("the edge tracker gives no pose the image does not support", "[edges][
       frame.stamp.timestamp = i / 30.0;
       const otrack::ToolPose p = tracker.process(frame);
       CHECK_FALSE(p.tracked());
-      CHECK(p.lost_reason == otrack::LostReason::too_few_markers);
+      CHECK(p.lost_reason == otrack::LostReason::too_few_markers);  // not `uncertain`: no start succeeded
     }
+    CHECK(tracker.stats().tracked == 0);
+    // A frame of another size than the camera's is refused, not measured with the wrong K.
+    cv::Mat small(360, 640, CV_8UC3, cv::Scalar::all(90));
+    otrack::Frame<otrack::Bgr8> other{otrack::ImageView<otrack::Bgr8>::from(small), {}};
+    CHECK(tracker.process(other).lost_reason == otrack::LostReason::bad_frame);
     frame.stamp.bad_frame = true;
     CHECK(tracker.process(frame).lost_reason == otrack::LostReason::bad_frame);
   }
@@ -165,6 +175,7 @@ struct SequenceScore {
   std::vector<double> tip_errors;
   std::vector<bool> tracked_at;
   [[nodiscard]] double median() const {
+    if (tip_errors.empty()) return std::numeric_limits<double>::infinity();
     std::vector<double> e = tip_errors;
     std::nth_element(e.begin(), e.begin() + static_cast<std::ptrdiff_t>(e.size() / 2), e.end());
     return e[e.size() / 2];
@@ -206,14 +217,15 @@ TEST_CASE("the instrument is tracked through brisk motion and blur from one init
   CHECK(s.false_poses == 0);
 }
 
-// Hidden for a sixth of a second (5 frames), it is found again from its last pose moved on;
-// hidden for longer at this speed (8 frames), it is not (docs/edges.md).
+// Hidden for a sixth of a second (5 frames), it is found again from its last pose moved on
+// (hidden for 8 frames at this speed, in one trial, it was not: docs/edges.md).
 TEST_CASE("hidden whole, the instrument is lost, then found again", "[edges][sequence][reliability]") {
   otrack::InstrumentScene scene = otrack::instrument_preset("instrument");
   scene.frame_count = 45;
   scene.occluders.push_back({{25, 30}, {-70.0, 0.0, 0.0}, 170.0, 50.0});
   const SequenceScore s = track_scene(scene, true);
   INFO("tracked " << s.tracked << " of " << s.frames);
+  REQUIRE(s.tracked_at.size() == 45);
   for (int f = 25; f < 30; ++f) CHECK_FALSE(s.tracked_at[static_cast<std::size_t>(f)]);
   int back = 0;
   for (int f = 30; f < 45; ++f) back += s.tracked_at[static_cast<std::size_t>(f)] ? 1 : 0;

@@ -10,8 +10,9 @@
 // filter after it predicts the pose its moving edges start from), but the method does not
 // add one: KLT and the tracker's own last velocity start it better. On the
 // instrument_occluded scene, with a Kalman filter's prediction, the track was lost at frame
-// 57 for good (56 of 150 frames); without, 136 of 150 (docs/results.md).
+// 57 for good (56 of 150 frames); without, 134 of 150 (docs/results.md).
 
+#include <optional>
 #include <stdexcept>
 #include <string>
 
@@ -31,8 +32,10 @@ struct EdgeMethodOptions {
   EdgeTrackerOptions tracker{};  // its min/max_depth_mm are taken from `range`
 };
 
+// T_start: where to start (throws if no edge is in view from it); nothing: a tracker that
+// reports every frame lost until initialize() is called on it (for listing its parameters).
 template <Source S>
-auto edge_tracker(S source, const CameraModel& camera, const Tool& tool, const Eigen::Isometry3d& T_start,
+auto edge_tracker(S source, const CameraModel& camera, const Tool& tool, const std::optional<Eigen::Isometry3d>& T_start,
                   EdgeMethodOptions options = {}) {
   if (tool.model.empty())
     throw std::invalid_argument("otrack::edge_tracker: tool '" + tool.name + "' has no edge model (formats.md, \"Edge model\")");
@@ -40,7 +43,7 @@ auto edge_tracker(S source, const CameraModel& camera, const Tool& tool, const E
   options.tracker.min_depth_mm = options.range.min_mm;
   options.tracker.max_depth_mm = options.range.max_mm;
   EdgeTracker edges(tool, camera, options.tracker);
-  edges.initialize(T_start);
+  if (T_start) edges.initialize(*T_start);
   return std::move(source) | std::move(edges);
 }
 

@@ -26,6 +26,7 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <optional>
 #include <span>
 #include <stdexcept>
@@ -157,7 +158,10 @@ class EdgeTracker {
 
   ToolPose track(const Frame<Bgr8>& frame, const std::optional<PosePrediction>& prediction) {
     ++stats_.frames;
-    if (frame.stamp.bad_frame || frame.image.empty()) return ToolPose::lost(frame.stamp, LostReason::bad_frame);
+    // A frame of another size than the camera's would be measured with the wrong K.
+    if (frame.stamp.bad_frame || frame.image.empty() || frame.image.width() != camera_.width() ||
+        frame.image.height() != camera_.height())
+      return ToolPose::lost(frame.stamp, LostReason::bad_frame);
     if (!init_ && !last_) return ToolPose::lost(frame.stamp, LostReason::no_markers);
     const cv::Mat image = frame.image.mat();
     const bool cold = !last_;
@@ -215,16 +219,21 @@ class EdgeTracker {
       return ToolPose::lost(frame.stamp, fit.ok() ? LostReason::implausible_pose : fit.why, fit.inliers);
     }
     ToolPose pose = ToolPose::tracked_pose(frame.stamp, fit.T_camera_tool, tool_.tip, fit.inliers, fit.rms_px, fit.covariance);
-    if (klt) {
+    if (klt && !cold) {
       ToolPose klt_pose = ToolPose::tracked_pose(frame.stamp, klt->T_camera_tool, tool_.tip, klt->inliers, klt->rms_px,
                                                  klt->covariance * o_.klt_covariance_scale);
       if (mahalanobis2(klt_pose, pose) <= o_.max_disagreement) {
         const std::array<ToolPose, 2> experts{pose, klt_pose};
-        if (const auto fused = fuse_poses(experts)) {
-          pose = *fused;
-          pose.markers_used = fit.inliers;
-          pose.rms_reprojection_px = fit.rms_px;
-          ++stats_.fused;
+        // The fused pose must still be one the edges support: their agreeing points within
+        // max_rms_px of it, and inside the working range; else the edges' own pose stands.
+        if (const auto fused = fuse_poses(experts); fused && plausible(fused->T_camera_tool)) {
+          const double rms = inlier_rms(fused->T_camera_tool);
+          if (rms <= o_.pose.max_rms_px) {
+            pose = *fused;
+            pose.markers_used = fit.inliers;
+            pose.rms_reprojection_px = rms;
+            ++stats_.fused;
+          }
         }
       } else {
         klt_.reset();  // drifted: start over from the edges' pose
@@ -253,6 +262,21 @@ class EdgeTracker {
     return pose;
   }
 
+  // RMS distance of the last fit's agreeing points to the model edges at T.
+  [[nodiscard]] double inlier_rms(const Eigen::Isometry3d& T) const {
+    double ss = 0.0;
+    int n = 0;
+    for (std::size_t i = 0; i < points_.size(); ++i) {
+      if (!inlier_[i]) continue;
+      double r = 0.0;
+      if (!detail::edge_residual(camera_, T, points_[i], points_[i].pixel + matches_[i].offset * points_[i].normal, r))
+        return std::numeric_limits<double>::infinity();
+      ss += r * r;
+      ++n;
+    }
+    return n > 0 ? std::sqrt(ss / n) : std::numeric_limits<double>::infinity();
+  }
+
   [[nodiscard]] bool plausible(const Eigen::Isometry3d& T) const {
     const double z = T.translation().z();
     return z >= o_.min_depth_mm && z <= o_.max_depth_mm;
@@ -277,6 +301,11 @@ class EdgeTracker {
     const cv::Rect r = cv::Rect(cv::Point(static_cast<int>(x0 - m), static_cast<int>(y0 - m)),
                                 cv::Point(static_cast<int>(x1 + m) + 1, static_cast<int>(y1 + m) + 1)) &
                        cv::Rect(0, 0, image.cols, image.rows);
+    if (r.area() == 0) {
+      EdgeFit none;
+      none.why = LostReason::no_markers;
+      return none;
+    }
     cv::cvtColor(image(r), gray_, cv::COLOR_BGR2GRAY);
     search_moving_edges(gray_, Eigen::Vector2d(r.x, r.y), points_, polarity_, search, matches_);
     return fit_edge_pose(camera_, T, points_, matches_, tool_.tip, o_.pose, inlier_);

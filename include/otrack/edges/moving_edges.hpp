@@ -119,19 +119,27 @@ inline void search_moving_edges(const cv::Mat& gray, const Eigen::Vector2d& orig
 }
 
 // Learns the polarities from the matches the pose kept (inlier[i]): the sign seen most in
-// each bin replaces what was there.
+// each bin replaces what was there, and a bin that was searched but kept no match forgets
+// its sign (the background behind an outline changed, or another face now looks at the
+// camera): a wrong polarity would otherwise never find its edge again.
 inline void update_polarity(std::span<const ControlPoint> points, std::span<const EdgeMatch> matches,
                             std::span<const std::uint8_t> inlier, std::size_t edges, EdgePolarity& polarity) {
   polarity.resize(edges);
-  std::vector<std::array<int, kEdgeBins>> votes(edges);
+  std::vector<std::array<int, kEdgeBins>> votes(edges), searched(edges);
   for (auto& v : votes) v.fill(0);
-  for (std::size_t i = 0; i < points.size(); ++i)
-    if (matches[i].found && inlier[i])
-      votes[static_cast<std::size_t>(points[i].edge)][static_cast<std::size_t>(points[i].bin)] += matches[i].gradient > 0.0 ? 1 : -1;
+  for (auto& v : searched) v.fill(0);
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const auto e = static_cast<std::size_t>(points[i].edge), b = static_cast<std::size_t>(points[i].bin);
+    ++searched[e][b];
+    if (matches[i].found && inlier[i]) votes[e][b] += matches[i].gradient > 0.0 ? 1 : -1;
+  }
   for (std::size_t e = 0; e < edges; ++e)
-    for (int b = 0; b < kEdgeBins; ++b) {
-      const int v = votes[e][static_cast<std::size_t>(b)];
-      if (v != 0) polarity[e][static_cast<std::size_t>(b)] = static_cast<std::int8_t>(v > 0 ? 1 : -1);
+    for (std::size_t b = 0; b < static_cast<std::size_t>(kEdgeBins); ++b) {
+      const int v = votes[e][b];
+      if (v != 0)
+        polarity[e][b] = static_cast<std::int8_t>(v > 0 ? 1 : -1);
+      else if (searched[e][b] > 0)
+        polarity[e][b] = 0;
     }
 }
 

@@ -73,7 +73,8 @@ class SurfaceKlt {
   // Tracks the features from the last `refresh` into `frame` and fits a pose from T_start.
   // Nothing when too few features survive or the fit fails.
   std::optional<KltFit> track(const cv::Mat& frame_bgr, const CameraModel& camera, const Eigen::Isometry3d& T_start) {
-    if (prev_.empty() || static_cast<int>(points_.size()) < o_.min_features) return std::nullopt;
+    if (prev_.empty() || static_cast<int>(points_.size()) < std::max(o_.min_features, 6)) return std::nullopt;
+    if ((rect_ & cv::Rect(0, 0, frame_bgr.cols, frame_bgr.rows)) != rect_) return std::nullopt;  // not the last frame's size
     crop_gray(frame_bgr, rect_, cur_);
     prev_px_.clear();
     for (const cv::Point2f& p : pixels_) prev_px_.emplace_back(p.x - static_cast<float>(rect_.x), p.y - static_cast<float>(rect_.y));
@@ -91,7 +92,7 @@ class SurfaceKlt {
     }
     pixels_.resize(kept);
     points_.resize(kept);
-    if (static_cast<int>(kept) < o_.min_features) return std::nullopt;
+    if (static_cast<int>(kept) < std::max(o_.min_features, 6)) return std::nullopt;
     return fit(camera, T_start);
   }
 

@@ -38,7 +38,7 @@ inline constexpr int kEdgeBins = 16;
 struct VisibleEdgeOptions {
   double step_px = 5.0;         // between control points along an edge
   double min_length_px = 8.0;   // shorter projections carry no direction worth fitting
-  double image_margin_px = 6.0; // points nearer the border than this are dropped
+  double image_margin_px = 16.0; // points nearer the border are dropped: their search would leave the image
   std::size_t max_points = 480; // a cap: the step grows so that a close tool stays cheap
 };
 
