@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 #include <random>
+#include <utility>
 #include <vector>
 
 #include <catch2/catch.hpp>
@@ -44,15 +45,14 @@ TEST_CASE("a cube seen face-on shows its front square only: the back edges are h
   REQUIRE(m.edges.size() == 18);
   REQUIRE(std::count_if(m.edges.begin(), m.edges.end(), [](const auto& e) { return e.sharp; }) == 12);
   std::vector<otrack::ControlPoint> points;
-  std::vector<signed char> facing;
-  std::vector<Eigen::Vector3d> verts;
-  otrack::sample_visible_edges(m, kCamera, facing_at(400.0), {}, points, facing, verts);
+  otrack::VisibleEdgeScratch scratch;
+  otrack::sample_visible_edges(m, kCamera, facing_at(400.0), {}, points, scratch);
   REQUIRE(!points.empty());
   for (const otrack::ControlPoint& cp : points) CHECK(cp.p_tool.z() == Approx(20.0));  // the face toward the camera
   // Turned 30 deg about y, three faces show and the far edges still hide.
   Eigen::Isometry3d T = facing_at(400.0);
   T.linear() = T.linear() * Eigen::AngleAxisd(0.5, Eigen::Vector3d::UnitY()).toRotationMatrix();
-  otrack::sample_visible_edges(m, kCamera, T, {}, points, facing, verts);
+  otrack::sample_visible_edges(m, kCamera, T, {}, points, scratch);
   // The side face that turned toward the camera: x = +20 or x = -20.
   const double side = (T.linear() * Eigen::Vector3d::UnitX()).dot(T * Eigen::Vector3d(20.0, 0.0, 0.0)) < 0.0 ? 20.0 : -20.0;
   REQUIRE(!points.empty());
@@ -62,6 +62,40 @@ TEST_CASE("a cube seen face-on shows its front square only: the back edges are h
     const bool front = cp.p_tool.z() == Approx(20.0), on_side = cp.p_tool.x() == Approx(side);
     CHECK((front || on_side));
   }
+}
+
+TEST_CASE("a box behind another is hidden by it: hidden-line removal against the other faces", "[edges]") {
+  // A 40 mm cube at the tool origin and a 20 mm cube 80 mm behind it (tool -z, away from
+  // the camera), wholly inside the first one's outline as the camera sees them.
+  std::vector<Eigen::Vector3d> v;
+  std::vector<std::array<int, 3>> t;
+  const int q[6][4] = {{0, 4, 6, 2}, {1, 3, 7, 5}, {0, 1, 5, 4}, {2, 6, 7, 3}, {0, 2, 3, 1}, {4, 5, 7, 6}};
+  for (const auto& [half, z] : {std::pair{20.0, 0.0}, std::pair{10.0, -80.0}}) {
+    const int base = static_cast<int>(v.size());
+    for (int i = 0; i < 8; ++i) v.emplace_back((i & 1) ? half : -half, (i & 2) ? half : -half, z + ((i & 4) ? half : -half));
+    for (const auto& f : q) {
+      t.push_back({base + f[0], base + f[1], base + f[2]});
+      t.push_back({base + f[0], base + f[2], base + f[3]});
+    }
+  }
+  const otrack::EdgeModel m = otrack::edge_model_from_mesh(v, t);
+  std::vector<otrack::ControlPoint> points;
+  otrack::VisibleEdgeScratch scratch;
+  Eigen::Isometry3d T = facing_at(400.0);
+  // Turned a little (0.05 rad: the small box moves 4 mm sideways, still inside the outline).
+  T.linear() = T.linear() * Eigen::AngleAxisd(0.05, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  otrack::sample_visible_edges(m, kCamera, T, {}, points, scratch);
+  REQUIRE(!points.empty());
+  for (const otrack::ControlPoint& cp : points) CHECK(cp.p_tool.z() > -60.0);  // none on the box behind
+  // Alone, the small box's front edges show.
+  otrack::EdgeModel alone = otrack::edge_model_from_mesh(std::vector<Eigen::Vector3d>(v.begin() + 8, v.end()), [&] {
+    std::vector<std::array<int, 3>> u(t.begin() + 12, t.end());
+    for (auto& tri : u)
+      for (int& i : tri) i -= 8;
+    return u;
+  }());
+  otrack::sample_visible_edges(alone, kCamera, T, {}, points, scratch);
+  CHECK(!points.empty());
 }
 
 TEST_CASE("moving edges place a straight step to a tenth of a pixel, with the expected polarity", "[edges]") {
@@ -100,9 +134,8 @@ TEST_CASE("the edge pose recovers the true pose from exact edges, through outlie
   start.translation() += Eigen::Vector3d(1.5, -1.0, 2.0);
   start.linear() = otrack::so3_exp(Eigen::Vector3d(0.01, -0.008, 0.01)) * start.linear();
   std::vector<otrack::ControlPoint> points;
-  std::vector<signed char> facing;
-  std::vector<Eigen::Vector3d> verts;
-  otrack::sample_visible_edges(tool.model, kCamera, start, {}, points, facing, verts);
+  otrack::VisibleEdgeScratch scratch;
+  otrack::sample_visible_edges(tool.model, kCamera, start, {}, points, scratch);
   REQUIRE(points.size() > 100);
   // Where each control point's normal meets the true edge, plus 0.2 px noise; every fifth
   // point a wrong edge 4 to 8 px away.
@@ -232,4 +265,38 @@ TEST_CASE("hidden whole, the instrument is lost, then found again", "[edges][seq
   CHECK(back >= 12);  // found again within a few frames of the occluder's leaving
   CHECK(s.false_poses == 0);
   CHECK(s.median() <= 0.5);
+}
+
+namespace {
+
+// A stand-in marker method: the true pose on the frames it "sees" the markers (every
+// frame from `from` on), lost before.
+struct TruthMarkers {
+  otrack::InstrumentScene scene;
+  std::uint64_t from = 0;
+  otrack::ToolPose process(const otrack::Frame<otrack::Bgr8>& frame) const {
+    if (frame.stamp.sequence < from) return otrack::ToolPose::lost(frame.stamp, otrack::LostReason::no_markers);
+    const otrack::Trajectory trajectory = scene.trajectory();
+    return otrack::ToolPose::tracked_pose(frame.stamp, trajectory.T_ref_tool(frame.stamp.timestamp), scene.tool().tip, 4);
+  }
+};
+
+}  // namespace
+
+TEST_CASE("a marker method's pose starts the edge tracker, and starts it again after a loss", "[edges][sequence]") {
+  otrack::InstrumentScene scene = otrack::instrument_preset("instrument");
+  scene.frame_count = 20;
+  otrack::InstrumentSource source(scene);
+  otrack::EdgesWithMarkers stage{TruthMarkers{scene, 5}, otrack::EdgeTracker{scene.tool(), scene.camera}};
+  int tracked = 0;
+  for (std::uint64_t f = 0; f < scene.frame_count; ++f) {
+    const auto frame = source.next();
+    const otrack::ToolPose p = stage.process(*frame);
+    if (f < 5) CHECK_FALSE(p.tracked());  // no markers yet, no initial pose: nothing to start from
+    if (!p.tracked()) continue;
+    ++tracked;
+    CHECK((p.tip_camera - source.truth().tools[0].tip_camera).norm() < 2.0);
+  }
+  CHECK(tracked >= 13);  // from frame 6 on (frame 5's start is held back)
+  CHECK(stage.edges().stats().initialisations >= 1);
 }

@@ -89,7 +89,7 @@ class EdgeTracker {
   // The pose to start from, and to start again from after a loss. Throws when no edge of
   // the model shows from it (nothing could confirm a pose there).
   void initialize(const Eigen::Isometry3d& T_camera_tool) {
-    sample_visible_edges(tool_.model, camera_, T_camera_tool, o_.sample, points_, facing_, verts_);
+    sample_visible_edges(tool_.model, camera_, T_camera_tool, o_.sample, points_, visible_);
     if (points_.empty())
       throw std::invalid_argument("otrack::EdgeTracker: no edge of tool '" + tool_.name +
                                   "' is in view from the initial pose (is it in front of the camera, inside the image?)");
@@ -283,7 +283,7 @@ class EdgeTracker {
   }
 
   EdgeFit fit_edges(const cv::Mat& image, const Eigen::Isometry3d& T, const MovingEdgeOptions& search) {
-    sample_visible_edges(tool_.model, camera_, T, o_.sample, points_, facing_, verts_);
+    sample_visible_edges(tool_.model, camera_, T, o_.sample, points_, visible_);
     if (points_.empty()) {
       EdgeFit none;
       none.why = LostReason::no_markers;
@@ -333,8 +333,7 @@ class EdgeTracker {
   std::vector<ControlPoint> points_;
   std::vector<EdgeMatch> matches_;
   std::vector<std::uint8_t> inlier_;
-  std::vector<signed char> facing_;
-  std::vector<Eigen::Vector3d> verts_;
+  VisibleEdgeScratch visible_;
   cv::Mat gray_;
   EdgeTrackerStats stats_;
 };

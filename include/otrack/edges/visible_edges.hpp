@@ -63,11 +63,19 @@ inline bool hides(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eige
 
 }  // namespace detail
 
+// What sample_visible_edges works out per call, kept by the caller (no allocation once warm).
+struct VisibleEdgeScratch {
+  std::vector<signed char> facing;              // per triangle: toward the camera
+  std::vector<Eigen::Vector3d> camera_vertices; // the model's vertices, camera frame
+  std::vector<Eigen::Vector4d> bounds;          // per triangle: its image bounds (x0, y0, x1, y1)
+};
+
 // The control points of the edges that show at T_camera_tool, into `out` (cleared).
-// `facing` and `camera_vertices` are scratch (kept by the caller: no allocation once warm).
 inline void sample_visible_edges(const EdgeModel& model, const CameraModel& camera, const Eigen::Isometry3d& T,
                                  const VisibleEdgeOptions& options, std::vector<ControlPoint>& out,
-                                 std::vector<signed char>& facing, std::vector<Eigen::Vector3d>& camera_vertices) {
+                                 VisibleEdgeScratch& scratch) {
+  std::vector<signed char>& facing = scratch.facing;
+  std::vector<Eigen::Vector3d>& camera_vertices = scratch.camera_vertices;
   out.clear();
   camera_vertices.resize(model.vertices.size());
   for (std::size_t i = 0; i < model.vertices.size(); ++i) camera_vertices[i] = T * model.vertices[i];
@@ -77,6 +85,25 @@ inline void sample_visible_edges(const EdgeModel& model, const CameraModel& came
     const Eigen::Vector3d& a = camera_vertices[static_cast<std::size_t>(t[0])];
     const Eigen::Vector3d n = (camera_vertices[static_cast<std::size_t>(t[1])] - a).cross(camera_vertices[static_cast<std::size_t>(t[2])] - a);
     facing[f] = n.dot(a) < 0.0 ? 1 : 0;
+  }
+  // Each triangle's image bounds, so that the hidden-line test casts a ray only against the
+  // triangles whose bounds hold the point (a few of them, not all). A margin for the lens's
+  // bending of straight edges; a triangle reaching behind the camera is always tested.
+  const double margin = camera.has_distortion() ? 4.0 : 1.0;
+  scratch.bounds.resize(model.triangles.size());
+  for (std::size_t f = 0; f < model.triangles.size(); ++f) {
+    const auto& t = model.triangles[f];
+    Eigen::Vector4d b(1e18, 1e18, -1e18, -1e18);
+    for (int k = 0; k < 3; ++k) {
+      const Eigen::Vector3d& v = camera_vertices[static_cast<std::size_t>(t[static_cast<std::size_t>(k)])];
+      if (v.z() <= 1.0) {
+        b = Eigen::Vector4d(-1e18, -1e18, 1e18, 1e18);
+        break;
+      }
+      const Eigen::Vector2d q = camera.project(v);
+      b = Eigen::Vector4d(std::min(b[0], q.x()), std::min(b[1], q.y()), std::max(b[2], q.x()), std::max(b[3], q.y()));
+    }
+    scratch.bounds[f] = b + Eigen::Vector4d(-margin, -margin, margin, margin);
   }
   // Projected lengths first, so that the step can grow to respect the cap.
   double total_px = 0.0;
@@ -133,6 +160,8 @@ inline void sample_visible_edges(const EdgeModel& model, const CameraModel& came
       bool hidden = false;
       for (std::size_t f = 0; f < model.triangles.size() && !hidden; ++f) {
         if (static_cast<int>(f) == e.face0 || static_cast<int>(f) == e.face1) continue;
+        const Eigen::Vector4d& b = scratch.bounds[f];
+        if (cp.pixel.x() < b[0] || cp.pixel.x() > b[2] || cp.pixel.y() < b[1] || cp.pixel.y() > b[3]) continue;
         const auto& t = model.triangles[f];
         hidden = detail::hides(camera_vertices[static_cast<std::size_t>(t[0])], camera_vertices[static_cast<std::size_t>(t[1])],
                                camera_vertices[static_cast<std::size_t>(t[2])], pc);
