@@ -129,18 +129,27 @@ inline double median_abs(std::vector<double>& v) {
 
 }  // namespace detail
 
+// What fit_edge_pose works with, kept by the caller (no allocation per frame once warm).
+struct EdgeFitScratch {
+  std::vector<int> use;                // the found points fitted (indices into the control points)
+  std::vector<Eigen::Vector2d> found;  // where their edges were found
+  std::vector<double> w, r, abs_r;     // weights, residuals, |residuals| (for the median)
+};
+
 // Fits T_camera_tool from T0 to the matches of `points`; `inlier` receives 1 for the points
 // that agree. The tip (tool frame) sets the looseness check.
 inline EdgeFit fit_edge_pose(const CameraModel& camera, const Eigen::Isometry3d& T0, std::span<const ControlPoint> points,
                              std::span<const EdgeMatch> matches, const Eigen::Vector3d& tip_tool, const EdgePoseOptions& o,
-                             std::vector<std::uint8_t>& inlier) {
+                             std::vector<std::uint8_t>& inlier, EdgeFitScratch& s) {
   EdgeFit fit;
   fit.T_camera_tool = T0;
   fit.points = static_cast<int>(points.size());
   inlier.assign(points.size(), 0);
   // The found points, at most kMaxEdgeResiduals (evenly thinned).
-  std::vector<int> use;
-  std::vector<Eigen::Vector2d> found;
+  std::vector<int>& use = s.use;
+  std::vector<Eigen::Vector2d>& found = s.found;
+  use.clear();
+  found.clear();
   for (std::size_t i = 0; i < points.size(); ++i)
     if (matches[i].found) ++fit.found;
   const std::size_t stride = std::max<std::size_t>(1, (static_cast<std::size_t>(fit.found) + kMaxEdgeResiduals - 1) / kMaxEdgeResiduals);
@@ -155,7 +164,11 @@ inline EdgeFit fit_edge_pose(const CameraModel& camera, const Eigen::Isometry3d&
     fit.why = LostReason::too_few_markers;
     return fit;
   }
-  std::vector<double> w(static_cast<std::size_t>(n), 1.0), r(static_cast<std::size_t>(n), 0.0), scratch;
+  std::vector<double>& w = s.w;
+  std::vector<double>& r = s.r;
+  std::vector<double>& scratch = s.abs_r;
+  w.assign(static_cast<std::size_t>(n), 1.0);
+  r.assign(static_cast<std::size_t>(n), 0.0);
   const auto residuals_at = [&](const Eigen::Isometry3d& T) {
     for (int k = 0; k < n; ++k)
       if (!detail::edge_residual(camera, T, points[static_cast<std::size_t>(use[static_cast<std::size_t>(k)])],
@@ -230,6 +243,14 @@ inline EdgeFit fit_edge_pose(const CameraModel& camera, const Eigen::Isometry3d&
   else if (!(fit.tip_sigma_mm <= o.max_tip_sigma_mm))
     fit.why = LostReason::uncertain;
   return fit;
+}
+
+// The same for a single fit (tests, one-off use): its own scratch.
+inline EdgeFit fit_edge_pose(const CameraModel& camera, const Eigen::Isometry3d& T0, std::span<const ControlPoint> points,
+                             std::span<const EdgeMatch> matches, const Eigen::Vector3d& tip_tool, const EdgePoseOptions& o,
+                             std::vector<std::uint8_t>& inlier) {
+  EdgeFitScratch s;
+  return fit_edge_pose(camera, T0, points, matches, tip_tool, o, inlier, s);
 }
 
 }  // namespace otrack

@@ -240,7 +240,7 @@ class EdgeTracker {
         ++stats_.klt_restarts;
       }
     }
-    update_polarity(points_, matches_, inlier_, tool_.model.edges.size(), polarity_);
+    update_polarity(points_, matches_, inlier_, tool_.model.edges.size(), polarity_, votes_, searched_);
     if (o_.klt) klt_.refresh(image, camera_, tool_.model, pose.T_camera_tool);
     // The velocity for the next start pose (when no feedback gives one).
     if (last_ && frame.stamp.timestamp > last_time_) {
@@ -308,7 +308,7 @@ class EdgeTracker {
     }
     cv::cvtColor(image(r), gray_, cv::COLOR_BGR2GRAY);
     search_moving_edges(gray_, Eigen::Vector2d(r.x, r.y), points_, polarity_, search, matches_);
-    return fit_edge_pose(camera_, T, points_, matches_, tool_.tip, o_.pose, inlier_);
+    return fit_edge_pose(camera_, T, points_, matches_, tool_.tip, o_.pose, inlier_, fit_scratch_);
   }
 
   // (a - b)^T (Sa + Sb)^-1 (a - b) in the tangent at b.
@@ -334,6 +334,8 @@ class EdgeTracker {
   std::vector<EdgeMatch> matches_;
   std::vector<std::uint8_t> inlier_;
   VisibleEdgeScratch visible_;
+  EdgeFitScratch fit_scratch_;
+  std::vector<std::array<int, kEdgeBins>> votes_, searched_;
   cv::Mat gray_;
   EdgeTrackerStats stats_;
 };

@@ -122,12 +122,13 @@ inline void search_moving_edges(const cv::Mat& gray, const Eigen::Vector2d& orig
 // each bin replaces what was there, and a bin that was searched but kept no match forgets
 // its sign (the background behind an outline changed, or another face now looks at the
 // camera): a wrong polarity would otherwise never find its edge again.
+// `votes` and `searched` are scratch, kept by the caller (no allocation per frame once warm).
 inline void update_polarity(std::span<const ControlPoint> points, std::span<const EdgeMatch> matches,
-                            std::span<const std::uint8_t> inlier, std::size_t edges, EdgePolarity& polarity) {
+                            std::span<const std::uint8_t> inlier, std::size_t edges, EdgePolarity& polarity,
+                            std::vector<std::array<int, kEdgeBins>>& votes, std::vector<std::array<int, kEdgeBins>>& searched) {
   polarity.resize(edges);
-  std::vector<std::array<int, kEdgeBins>> votes(edges), searched(edges);
-  for (auto& v : votes) v.fill(0);
-  for (auto& v : searched) v.fill(0);
+  votes.assign(edges, {});
+  searched.assign(edges, {});
   for (std::size_t i = 0; i < points.size(); ++i) {
     const auto e = static_cast<std::size_t>(points[i].edge), b = static_cast<std::size_t>(points[i].bin);
     ++searched[e][b];

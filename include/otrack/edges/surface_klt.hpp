@@ -233,7 +233,10 @@ class SurfaceKlt {
 
   std::optional<KltFit> fit(const CameraModel& camera, const Eigen::Isometry3d& T_start) {
     const int n = static_cast<int>(std::min<std::size_t>(points_.size(), kMaxKltFeatures));
-    std::vector<double> w(static_cast<std::size_t>(n), 1.0), err(static_cast<std::size_t>(n), 0.0);
+    std::vector<double>& w = w_;
+    std::vector<double>& err = err_;
+    w.assign(static_cast<std::size_t>(n), 1.0);
+    err.assign(static_cast<std::size_t>(n), 0.0);
     Eigen::Isometry3d T = T_start;
     Eigen::Matrix<double, 6, 6> JtJ;
     LevenbergMarquardtOptions lm;
@@ -253,7 +256,8 @@ class SurfaceKlt {
       const LevenbergMarquardtResult res = levenberg_marquardt(T, problem, JtJ, lm);
       if (!std::isfinite(res.cost) || !errors_at(T)) return std::nullopt;
       // Tukey weights on the robust scale of the point errors.
-      std::vector<double> sorted = err;
+      std::vector<double>& sorted = sorted_;
+      sorted = err;
       std::nth_element(sorted.begin(), sorted.begin() + n / 2, sorted.end());
       const double sigma = std::max(0.5, 1.4826 * sorted[static_cast<std::size_t>(n / 2)]);
       for (int i = 0; i < n; ++i) {
@@ -285,6 +289,7 @@ class SurfaceKlt {
   std::vector<std::uint8_t> status_;
   std::vector<float> error_;
   std::vector<Eigen::Vector3d> verts_;
+  std::vector<double> w_, err_, sorted_;  // fit()'s weights, point errors and their sorted copy
 };
 
 }  // namespace otrack

@@ -49,18 +49,21 @@ struct InstrumentMesh {
 
 namespace detail {
 
+// A box's corners by bits (1: +x, 2: +y, 4: +z) and its six faces, counter-clockwise from
+// outside: -x, +x, -y, +y, -z, +z.
+inline constexpr int kBoxQuads[6][4] = {{0, 4, 6, 2}, {1, 3, 7, 5}, {0, 1, 5, 4}, {2, 6, 7, 3}, {0, 2, 3, 1}, {4, 5, 7, 6}};
+
+inline Eigen::Vector3d box_corner(const Eigen::Isometry3d& T, int i, double x0, double x1, double hy, double hz) {
+  return T * Eigen::Vector3d((i & 1) ? x1 : x0, (i & 2) ? hy : -hy, (i & 4) ? hz : -hz);
+}
+
 // A box as 8 corners (T * [±x, ±y, ±z] / 2 + offset along x from `x0`) and 12 triangles,
 // counter-clockwise from outside.
 inline void add_box(InstrumentMesh& m, const Eigen::Isometry3d& T, double x0, double x1, double hy, double hz,
                     InstrumentPart part) {
   const int base = static_cast<int>(m.model.vertices.size());
-  for (int i = 0; i < 8; ++i) {
-    const Eigen::Vector3d p((i & 1) ? x1 : x0, (i & 2) ? hy : -hy, (i & 4) ? hz : -hz);
-    m.model.vertices.push_back(T * p);
-  }
-  // Faces by corner bits: -x 0,4,6,2 ; +x 1,3,7,5 ; -y 0,1,5,4 ; +y 2,6,7,3 ; -z 0,2,3,1 ; +z 4,5,7,6
-  static constexpr int kQuads[6][4] = {{0, 4, 6, 2}, {1, 3, 7, 5}, {0, 1, 5, 4}, {2, 6, 7, 3}, {0, 2, 3, 1}, {4, 5, 7, 6}};
-  for (const auto& q : kQuads) {
+  for (int i = 0; i < 8; ++i) m.model.vertices.push_back(box_corner(T, i, x0, x1, hy, hz));
+  for (const auto& q : kBoxQuads) {
     m.model.triangles.push_back({base + q[0], base + q[1], base + q[2]});
     m.model.triangles.push_back({base + q[0], base + q[2], base + q[3]});
     m.part.push_back(part);
@@ -152,10 +155,8 @@ inline std::string instrument_cao(const InstrumentShape& s) {
   std::vector<std::array<int, 4>> faces;
   const auto box = [&](const Eigen::Isometry3d& T, double x0, double x1, double hy, double hz) {
     const int base = static_cast<int>(points.size());
-    for (int i = 0; i < 8; ++i)
-      points.push_back(T * Eigen::Vector3d((i & 1) ? x1 : x0, (i & 2) ? hy : -hy, (i & 4) ? hz : -hz));
-    static constexpr int kQuads[6][4] = {{0, 4, 6, 2}, {1, 3, 7, 5}, {0, 1, 5, 4}, {2, 6, 7, 3}, {0, 2, 3, 1}, {4, 5, 7, 6}};
-    for (const auto& q : kQuads) faces.push_back({base + q[0], base + q[1], base + q[2], base + q[3]});
+    for (int i = 0; i < 8; ++i) points.push_back(detail::box_corner(T, i, x0, x1, hy, hz));
+    for (const auto& q : detail::kBoxQuads) faces.push_back({base + q[0], base + q[1], base + q[2], base + q[3]});
   };
   const double x0 = -s.shaft_length;
   box(Eigen::Isometry3d::Identity(), x0 - s.handle_size.x(), x0, 0.5 * s.handle_size.y(), 0.5 * s.handle_size.z());
