@@ -16,7 +16,8 @@
 // (libapriltag: --detector apriltag, and the default where otrack::planar_detector_for says
 // so, for tools whose markers are all AprilTag families, which OpenCV 4.6 decodes poorly).
 // A tool without markers (its file gives an edge model: formats.md) runs the edge method
-// (otrack::edge_tracker, docs/edges.md) from --init-pose. --pipeline NAME picks one by name
+// (otrack::edge_tracker, docs/edges.md) from --init-pose, or from a learned detector's boxes
+// (--init-detector, with --init-pose as the pose prior). --pipeline NAME picks one by name
 // (otrack::PipelineMenu: one dispatch per run).
 //
 // Parameters by name (docs/runtime.md): --list-params prints the method's for a camera and
@@ -361,6 +362,7 @@ struct MonoSetup {
   Input input;
   std::optional<Eigen::Isometry3d> init_pose;  // --init-pose: where the edge method starts
   bool listing = false;                        // --list-params: nothing will be tracked
+  std::optional<otrack::HogModel> init_detector;  // --init-detector: its boxes start the edge method
 
   [[nodiscard]] otrack::VideoSource source() const {
     otrack::VideoSource s = !input.device.empty() ? otrack::VideoSource::camera(input.device, input.request)
@@ -412,15 +414,24 @@ auto mono_pipelines() {
                                   "\"tx ty tz qx qy qz qw\" (T_camera_tool, mm, TUM's order) or a TUM file");
     return otrack::edge_tracker(s.source(), s.camera, s.tool, s.init_pose, s.options<otrack::EdgeMethodOptions>());
   };
+  auto edges_detector = [](const MonoSetup& s) {
+    if (!s.init_detector || !s.init_pose)
+      throw std::invalid_argument("tool '" + s.tool.name + "': the edges-detector pipeline needs --init-detector MODEL "
+                                  "and --init-pose (the pose prior)");
+    return otrack::edge_tracker_with_detector(s.source(), s.camera, s.tool, *s.init_pose, *s.init_detector,
+                                              s.options<otrack::EdgeMethodOptions>());
+  };
 #ifdef OTRACK_HAS_APRILTAG
   auto apriltag = [](const MonoSetup& s) {
     return otrack::apriltag_tracker(s.source(), s.camera, s.tool, s.options<otrack::AprilTagMethodOptions>());
   };
   return otrack::pipeline_menu(otrack::named("spheres", spheres), otrack::named("spheres-whole-frame", spheres_whole_frame),
-                               otrack::named("aruco", aruco), otrack::named("apriltag", apriltag), otrack::named("edges", edges));
+                               otrack::named("aruco", aruco), otrack::named("apriltag", apriltag), otrack::named("edges", edges),
+                               otrack::named("edges-detector", edges_detector));
 #else
   return otrack::pipeline_menu(otrack::named("spheres", spheres), otrack::named("spheres-whole-frame", spheres_whole_frame),
-                               otrack::named("aruco", aruco), otrack::named("edges", edges));
+                               otrack::named("aruco", aruco), otrack::named("edges", edges),
+                               otrack::named("edges-detector", edges_detector));
 #endif
 }
 
@@ -539,6 +550,11 @@ int main(int argc, char** argv) {
   app.add_option("--init-pose", init_pose_text,
                  "a tool without markers (edge method): the pose to start from, \"tx ty tz qx qy qz qw\" (T_camera_tool, mm, "
                  "TUM's order) or a TUM file whose first pose is taken; a lost track starts from it again");
+  std::string init_detector_path;
+  app.add_option("--init-detector", init_detector_path,
+                 "a tool without markers: a learned detector (otrack-train-detector's model) whose boxes start the edge "
+                 "method and restart it after a loss; --init-pose is then the pose prior (the tool's rough turn; its "
+                 "position need not be near)");
   bool no_windows = false;
   app.add_flag("--no-windows", no_windows,
                "spheres: search every frame whole (default: only windows around the predicted spheres while tracked)");
@@ -698,7 +714,7 @@ int main(int argc, char** argv) {
     }
     if (pipeline.empty()) {
       if (tool.kind == otrack::MarkerKind::none) {
-        pipeline = "edges";
+        pipeline = init_detector_path.empty() ? "edges" : "edges-detector";
       } else if (tool.kind == otrack::MarkerKind::spheres) {
         pipeline = no_windows ? "spheres-whole-frame" : "spheres";
       } else {
@@ -718,7 +734,9 @@ int main(int argc, char** argv) {
     Input input{inputs.empty() ? std::string() : inputs[0], parameters.list ? std::string() : device, request, fps};
     if (tune) outputs.tune = camera;
     outputs.record = record;
-    auto method = menu.make(pipeline, MonoSetup{camera, tool, range, input, init_pose, parameters.list});
+    std::optional<otrack::HogModel> init_detector;
+    if (!init_detector_path.empty()) init_detector = otrack::load_hog_model(init_detector_path);
+    auto method = menu.make(pipeline, MonoSetup{camera, tool, range, input, init_pose, parameters.list, init_detector});
     otrack_examples::install_stop_on_signal();
     return std::visit([&](auto& m) { return track(std::move(m), tool, pipeline.c_str(), outputs, max_frames); }, method);
   } catch (const std::exception& e) {

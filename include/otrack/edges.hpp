@@ -5,7 +5,9 @@
 #include <otrack/edges/edge_method.hpp>
 #include <otrack/edges/edge_pose.hpp>
 #include <otrack/edges/edge_tracker.hpp>
+#include <otrack/edges/edges_with_detector.hpp>
 #include <otrack/edges/edges_with_markers.hpp>
 #include <otrack/edges/moving_edges.hpp>
+#include <otrack/edges/pose_in_box.hpp>
 #include <otrack/edges/surface_klt.hpp>
 #include <otrack/edges/visible_edges.hpp>

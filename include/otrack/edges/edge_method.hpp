@@ -32,11 +32,11 @@ struct EdgeMethodOptions {
   EdgeTrackerOptions tracker{};  // its min/max_depth_mm are taken from `range`
 };
 
-// T_start: where to start (throws if no edge is in view from it); nothing: a tracker that
-// reports every frame lost until initialize() is called on it (for listing its parameters).
-template <Source S>
-auto edge_tracker(S source, const CameraModel& camera, const Tool& tool, const std::optional<Eigen::Isometry3d>& T_start,
-                  EdgeMethodOptions options = {}) {
+// The edge tracker of the method (its working range checked and applied). T_start: where
+// to start (throws if no edge is in view from it); nothing: a tracker that reports every
+// frame lost until it is given a start (for listing its parameters).
+inline EdgeTracker edge_method_tracker(const CameraModel& camera, const Tool& tool,
+                                       const std::optional<Eigen::Isometry3d>& T_start, EdgeMethodOptions options = {}) {
   if (tool.model.empty())
     throw std::invalid_argument("otrack::edge_tracker: tool '" + tool.name + "' has no edge model (formats.md, \"Edge model\")");
   options.range.check();
@@ -44,7 +44,13 @@ auto edge_tracker(S source, const CameraModel& camera, const Tool& tool, const s
   options.tracker.max_depth_mm = options.range.max_mm;
   EdgeTracker edges(tool, camera, options.tracker);
   if (T_start) edges.initialize(*T_start);
-  return std::move(source) | std::move(edges);
+  return edges;
+}
+
+template <Source S>
+auto edge_tracker(S source, const CameraModel& camera, const Tool& tool, const std::optional<Eigen::Isometry3d>& T_start,
+                  EdgeMethodOptions options = {}) {
+  return std::move(source) | edge_method_tracker(camera, tool, T_start, options);
 }
 
 }  // namespace otrack

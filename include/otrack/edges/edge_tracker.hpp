@@ -14,8 +14,9 @@
 // The edges must support every pose given out: without an edge fit that passes its checks
 // the frame is lost, whatever KLT says.
 //
-// Initialisation: initialize(T) with a pose the user gives (otrack-track --init-pose), or
-// the pose of a marker method when the tool also carries markers. Until the first frame is
+// Initialisation: initialize(T) with a pose the user gives (otrack-track --init-pose), the
+// pose of a marker method when the tool also carries markers (edges/edges_with_markers.hpp),
+// or poses placed in a learned detector's box (edges/edges_with_detector.hpp). Until the first frame is
 // tracked, and after a track is lost, each frame starts from that pose again, with a
 // wider search: a lost track re-initialises by the same means (for half a second after a
 // loss, the last pose moved on by its velocity is tried first). The frame a (re-)start
@@ -66,6 +67,7 @@ struct EdgeTrackerOptions {
   int init_range_px = 24;          // the search range while (re-)initialising
   double max_disagreement = 25.0;  // Mahalanobis^2 between KLT's pose and the edges': above, KLT starts over
   double max_jump_mm = 40.0;       // a pose this far from the start pose is no track of it
+  int settle_rounds = 4;           // a (re-)start's fit is searched again from where it ended, until it stays put (edges/edge_tracker.hpp)
   double recover_s = 0.5;          // after a loss, the last pose moved on (all, half, none of its velocity) is tried this long, then the initial pose alone
   double min_depth_mm = 100.0;     // the working range: the tool origin's depth (implausible outside)
   double max_depth_mm = 2000.0;
@@ -93,7 +95,7 @@ class EdgeTracker {
     if (points_.empty())
       throw std::invalid_argument("otrack::EdgeTracker: no edge of tool '" + tool_.name +
                                   "' is in view from the initial pose (is it in front of the camera, inside the image?)");
-    init_ = T_camera_tool;
+    starts_.assign(1, T_camera_tool);
     lose();
     lost_pose_.reset();
   }
@@ -101,13 +103,22 @@ class EdgeTracker {
   // has gone astray: the next frame starts from it.
   void reinitialize(const ToolPose& pose) {
     if (!pose.tracked()) return;
-    init_ = pose.T_camera_tool;
+    starts_.assign(1, pose.T_camera_tool);
     lose();
     lost_pose_.reset();
   }
-  [[nodiscard]] bool initialized() const { return init_.has_value(); }
+  // Poses to start from, in order, when the tracker is not tracking (a detector's guesses,
+  // edges/edges_with_detector.hpp): they replace the initial pose, and each is tried on the
+  // next frame after the last pose moved on; the first whose fit passes its checks wins.
+  // Unlike reinitialize(), the track (if any) and the memory of the last loss are kept.
+  void set_starts(std::span<const Eigen::Isometry3d> starts) { starts_.assign(starts.begin(), starts.end()); }
+  [[nodiscard]] bool initialized() const { return !starts_.empty(); }
   [[nodiscard]] bool tracking() const { return last_.has_value(); }
+  // The last pose tracked (while tracking, or before the last loss), for a prior.
+  [[nodiscard]] std::optional<Eigen::Isometry3d> last_known_pose() const { return last_ ? last_ : lost_pose_; }
   [[nodiscard]] const EdgeTrackerStats& stats() const { return stats_; }
+  [[nodiscard]] const EdgeModel& model() const { return tool_.model; }
+  [[nodiscard]] const CameraModel& camera() const { return camera_; }
   [[nodiscard]] const std::vector<ControlPoint>& control_points() const { return points_; }
   [[nodiscard]] const std::vector<EdgeMatch>& matches() const { return matches_; }
   [[nodiscard]] const std::vector<std::uint8_t>& inliers() const { return inlier_; }
@@ -162,7 +173,7 @@ class EdgeTracker {
     if (frame.stamp.bad_frame || frame.image.empty() || frame.image.width() != camera_.width() ||
         frame.image.height() != camera_.height())
       return ToolPose::lost(frame.stamp, LostReason::bad_frame);
-    if (!init_ && !last_) return ToolPose::lost(frame.stamp, LostReason::no_markers);
+    if (starts_.empty() && !last_) return ToolPose::lost(frame.stamp, LostReason::no_markers);
     const cv::Mat image = frame.image.mat();
     const bool cold = !last_;
     const double t = frame.stamp.timestamp;
@@ -174,17 +185,17 @@ class EdgeTracker {
     EdgeFit fit;
     if (cold) {
       // (Re-)initialising: the last pose moved on for a short while after a loss, then the
-      // initial pose (the user's, or a marker method's).
+      // start poses (the user's, a marker method's, a detector's).
       ++stats_.initialisations;
-      std::array<Eigen::Isometry3d, 4> tries;
-      std::size_t count = 0;
+      tries_.clear();
       if (lost_pose_ && t >= lost_time_ && t - lost_time_ <= o_.recover_s)
         for (const double share : {1.0, 0.5, 0.0})  // the motion may have slowed since
-          tries[count++] = apply_increment(lost_velocity_ * (share * (t - lost_time_)), *lost_pose_);
-      if (init_) tries[count++] = *init_;
-      for (std::size_t k = 0; k < count; ++k) {
-        start = tries[k];
+          tries_.push_back(apply_increment(lost_velocity_ * (share * (t - lost_time_)), *lost_pose_));
+      tries_.insert(tries_.end(), starts_.begin(), starts_.end());
+      for (const Eigen::Isometry3d& T : tries_) {
+        start = T;
         fit = fit_edges(image, start, search);
+        if (fit.ok() && plausible(fit.T_camera_tool)) fit = settle(image, fit);
         if (fit.ok() && plausible(fit.T_camera_tool)) break;
       }
     } else {
@@ -262,6 +273,22 @@ class EdgeTracker {
     return pose;
   }
 
+  // A fit from a start far off is made with the edges seen from there: searched again from
+  // where it ended (the edges seen from there, the usual range) until it stays put. It
+  // must pass every time: a start that drifts or fails on its own image was a wrong one.
+  EdgeFit settle(const cv::Mat& image, EdgeFit fit) {
+    for (int round = 0; round < o_.settle_rounds; ++round) {
+      const EdgeFit again = fit_edges(image, fit.T_camera_tool, o_.search);
+      if (!again.ok() || !plausible(again.T_camera_tool)) return again;
+      const double moved_mm = (again.T_camera_tool.translation() - fit.T_camera_tool.translation()).norm();
+      const double turned = so3_log(again.T_camera_tool.linear() * fit.T_camera_tool.linear().transpose()).norm();
+      fit = again;
+      if (moved_mm < 0.2 && turned < 0.002) return fit;
+    }
+    fit.why = LostReason::uncertain;  // still moving: not settled on anything
+    return fit;
+  }
+
   // RMS distance of the last fit's agreeing points to the model edges at T.
   [[nodiscard]] double inlier_rms(const Eigen::Isometry3d& T) const {
     double ss = 0.0;
@@ -324,7 +351,8 @@ class EdgeTracker {
   CameraModel camera_;
   EdgeTrackerOptions o_;
   SurfaceKlt klt_;
-  std::optional<Eigen::Isometry3d> init_, last_, lost_pose_;
+  std::optional<Eigen::Isometry3d> last_, lost_pose_;
+  std::vector<Eigen::Isometry3d> starts_, tries_;  // the poses a cold start tries (the last pose moved on, then starts_)
   double last_time_ = 0.0, lost_time_ = 0.0;
   int since_start_ = 0;  // frames tracked since the last (re-)initialisation
   PoseIncrement lost_velocity_ = PoseIncrement::Zero();
