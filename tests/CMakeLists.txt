@@ -163,11 +163,12 @@ if(TARGET otrack-track AND TARGET otrack-make-scene AND TARGET otrack-evaluate)
   if(TARGET otrack-visp-track)
     set(visp_track $<TARGET_FILE:otrack-visp-track>)
   endif()
-  add_test(NAME "otrack-track: a tool without markers by its edges, beside ViSP's model-based trackers, and bad inputs"
+  add_test(NAME "otrack-track: a tool without markers by its edges, beside ViSP's model-based trackers, started by a learned detector, and bad inputs"
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/track_edges.sh $<TARGET_FILE:otrack-make-scene>
-                   $<TARGET_FILE:otrack-track> $<TARGET_FILE:otrack-evaluate> ${CMAKE_CURRENT_BINARY_DIR}/track_edges
+                   $<TARGET_FILE:otrack-track> $<TARGET_FILE:otrack-evaluate> $<TARGET_FILE:otrack-train-detector>
+                   ${CMAKE_CURRENT_BINARY_DIR}/track_edges
                    ${visp_track})
-  set_tests_properties("otrack-track: a tool without markers by its edges, beside ViSP's model-based trackers, and bad inputs"
+  set_tests_properties("otrack-track: a tool without markers by its edges, beside ViSP's model-based trackers, started by a learned detector, and bad inputs"
                        PROPERTIES COST 800)
   if(TARGET otrack-calibrate)
   add_test(NAME "otrack-calibrate --rig on rendered ChArUco views, then tracking with the calibrated cameras"

@@ -5,9 +5,11 @@
 # initial pose, ViSP's vpMbEdgeTracker and vpMbEdgeKltTracker (otrack-visp-track, when
 # this build has ViSP), scored the same way and printed side by side. Then the bad inputs:
 # no --init-pose, a malformed one, one from which no edge is in view, a mesh that does not load.
-# usage: track_edges.sh OTRACK_MAKE_SCENE OTRACK_TRACK OTRACK_EVALUATE WORK_DIR [OTRACK_VISP_TRACK]
+# Started by the learned detector (--init-detector, trained with otrack-train-detector on
+# another rendering) from a prior far off.
+# usage: track_edges.sh OTRACK_MAKE_SCENE OTRACK_TRACK OTRACK_EVALUATE OTRACK_TRAIN_DETECTOR WORK_DIR [OTRACK_VISP_TRACK]
 set -u
-make_scene=$1 track=$2 evaluate=$3 work=$4 visp=${5:-}
+make_scene=$1 track=$2 evaluate=$3 train=$4 work=$5 visp=${6:-}
 fail() { echo "FAILED: $*"; exit 1; }
 rm -rf "$work" && mkdir -p "$work"
 s=$work/scene
@@ -49,6 +51,36 @@ if [ -n "$visp" ]; then
 else
   echo "(no ViSP in this build: apt-get install libvisp-mbt-dev for the comparison)"
 fi
+
+echo "--- started by the learned detector, from a prior 88 mm and 10 degrees off"
+# A detector trained on another rendering (another motion, over a photograph), the prior
+# the true first pose moved (+60, -40, +50) mm and turned 10 degrees about the camera's x.
+"$make_scene" --preset instrument --seed 11 --frames 40 --background /usr/share/doc/opencv-doc/examples/data/building.jpg \
+  --out "$work/train" >/dev/null || fail "the detector's training scene"
+"$train" --boxes "$work/train/boxes.csv" --out "$work/detector.yaml" >/dev/null 2>&1 || fail "otrack-train-detector"
+prior=$(awk '{ h = 5 * atan2(0, -1) / 180; s = sin(h); c = cos(h)  # q = (sin h, 0, 0, cos h) * q_first
+               printf "%.4f %.4f %.4f %.9f %.9f %.9f %.9f", $1 + 60, $2 - 40, $3 + 50,
+                      c*$4 + s*$7, c*$5 - s*$6, c*$6 + s*$5, c*$7 - s*$4 }' <<<"$first")
+out=$("$track" --camera "$s/camera.yaml" --tool "$s/tool.yaml" --input "$s/frames/frame_%05d.png" \
+      --init-pose "$prior" --tum "$work/plain.tum" 2>&1)
+grep -q '^tracked  0 ' <<<"$out" || fail "from the prior alone the edges should find nothing: $out"
+out=$("$track" --camera "$s/camera.yaml" --tool "$s/tool.yaml" --input "$s/frames/frame_%05d.png" \
+      --init-pose "$prior" --init-detector "$work/detector.yaml" --tum "$work/detector.tum" 2>&1)
+rc=$?
+echo "$out"
+[ $rc -eq 0 ] || fail "otrack-track --init-detector: exit $rc"
+grep -q 'grasper, edges-detector: ' <<<"$out" || fail "the edges-detector pipeline is not named"
+score "otrack from detector" "$work/detector.tum"
+"$evaluate" --estimate "$work/detector.tum" --truth "$s/groundtruth.tum" --tip "$tip" \
+  --min-matched $((frames * 85 / 100)) --max-tip-median 0.5 --max-tip-max 2 >/dev/null ||
+  fail "from the detector: fewer than 85 % of the frames (it starts within a few), a tip median above 0.5 mm, or a pose more than 2 mm off"
+printf '%%YAML:1.0\nwindow: [64, 64]\n' > "$work/not_a_model.yaml"
+msg=$("$track" --camera "$s/camera.yaml" --tool "$s/tool.yaml" --input "$s/frames/frame_%05d.png" --init-pose "$prior" \
+      --init-detector "$work/not_a_model.yaml" 2>&1)
+[ $? -eq 2 ] && grep -q 'otrack_hog_model' <<<"$msg" || fail "a detector file that is not a model: $msg"
+msg=$("$track" --camera "$s/camera.yaml" --tool "$s/tool.yaml" --input "$s/frames/frame_%05d.png" \
+      --init-detector "$work/detector.yaml" 2>&1)
+[ $? -eq 2 ] && grep -q 'needs --init-detector MODEL and --init-pose' <<<"$msg" || fail "a detector without a prior: $msg"
 
 echo "--- bad inputs"
 msg=$("$track" --camera "$s/camera.yaml" --tool "$s/tool.yaml" --input "$s/frames/frame_%05d.png" 2>&1)
