@@ -98,6 +98,32 @@ TEST_CASE("a box behind another is hidden by it: hidden-line removal against the
   CHECK(!points.empty());
 }
 
+TEST_CASE("a box and a turn give back the pose whose image fills the box", "[edges][detector]") {
+  const otrack::EdgeModel m = cube();
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = (Eigen::AngleAxisd(0.4, Eigen::Vector3d::UnitY()) * Eigen::AngleAxisd(2.6, Eigen::Vector3d::UnitX())).toRotationMatrix();
+  T.translation() = Eigen::Vector3d(60.0, -35.0, 420.0);
+  // The box of the model's image, as a detector that fits it exactly would report it.
+  double u0 = 1e9, v0 = 1e9, u1 = -1e9, v1 = -1e9;
+  for (const Eigen::Vector3d& v : m.vertices) {
+    const Eigen::Vector2d px = kCamera.project(T * v);
+    u0 = std::min(u0, px.x()), v0 = std::min(v0, px.y()), u1 = std::max(u1, px.x()), v1 = std::max(v1, px.y());
+  }
+  const otrack::Box box{u0, v0, u1 - u0, v1 - v0};
+  for (const double start_depth : {150.0, 420.0, 1500.0}) {  // wherever the search begins
+    const auto placed = otrack::pose_in_box(m, kCamera, T.linear(), box, start_depth);
+    REQUIRE(placed);
+    CHECK((placed->translation() - T.translation()).norm() < 0.05);
+  }
+  // Nearer by a tenth along the same ray: the centre's pixel stays.
+  const Eigen::Isometry3d nearer = otrack::scale_depth(m, T, 0.9);
+  CHECK((kCamera.project(nearer.translation()) - kCamera.project(T.translation())).norm() < 1e-6);
+  CHECK(nearer.translation().z() == Approx(0.9 * 420.0));
+  // No placement from an empty box or a depth that is none.
+  CHECK_FALSE(otrack::pose_in_box(m, kCamera, T.linear(), otrack::Box{10, 10, 0, 20}, 400.0));
+  CHECK_FALSE(otrack::pose_in_box(m, kCamera, T.linear(), box, 0.0));
+}
+
 TEST_CASE("moving edges place a straight step to a tenth of a pixel, with the expected polarity", "[edges]") {
   // A dark-to-bright vertical step at x = 300.3 (area-sampled), seen through control points
   // predicted at x = 297 whose normal points +x.
