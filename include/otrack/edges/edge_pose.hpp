@@ -30,7 +30,7 @@
 namespace otrack {
 
 struct EdgePoseOptions {
-  int irls_rounds = 4;             // weights re-estimated this often
+  int irls_rounds = 3;             // weights re-estimated this often
   double tukey_c = 4.685;          // in robust sigmas
   double min_sigma_px = 0.5;       // the robust scale's floor (below it, noise is not the error)
   double inlier_px = 2.0;          // a point agrees with the pose within this (and 2.5 sigma)
@@ -196,6 +196,7 @@ inline EdgeFit fit_edge_pose(const CameraModel& camera, const Eigen::Isometry3d&
   reweigh();
   LevenbergMarquardtOptions lm;
   lm.max_iterations = 10;
+  lm.relative_tolerance = 1e-6;  // each round is reweighted anyway: 1e-10 cost 8 % of a frame for no change in the poses
   lm.hessian_at_solution = true;
   const detail::EdgePoseProblem problem{camera, points, use, found, w};
   for (int round = 0; round < o.irls_rounds; ++round) {
