@@ -73,7 +73,7 @@ int main(int argc, char** argv) {
     camera.set_image_size(w, h);
   };
   try {
-    if (preset.starts_with("instrument")) {  // a tool without markers (synth/instrument_source.hpp)
+    if (preset.starts_with("instrument")) {  // an edge model (synth/instrument_source.hpp), a marker or none
       auto scene = otrack::instrument_preset(preset);
       if (!dictionary.empty() || marker_id >= 0 || imu_rate || board_views.shots > 0 || options.video)
         throw std::invalid_argument("--dictionary, --marker-id, --imu-rate, --calibration-views and --video do not apply to '" +
@@ -86,9 +86,10 @@ int main(int argc, char** argv) {
         scale_camera(scene.camera, w, h);
       }
       otrack::write_instrument_scene(scene, out, options.max_frames);
-      std::printf("otrack-make-scene: '%s' written to %s (a tool without markers: tool.yaml, instrument.obj, model.cao; "
+      std::printf("otrack-make-scene: '%s' written to %s (%s: tool.yaml, instrument.obj, model.cao; "
                   "%llu frames at %.0f fps)\n",
                   preset.c_str(), out.c_str(),
+                  scene.marker ? "an instrument with its edge model and an ArUco marker" : "a tool without markers",
                   static_cast<unsigned long long>(options.max_frames ? std::min(options.max_frames, scene.frame_count) : scene.frame_count),
                   scene.fps);
       return 0;

@@ -17,7 +17,9 @@
 // so, for tools whose markers are all AprilTag families, which OpenCV 4.6 decodes poorly).
 // A tool without markers (its file gives an edge model: formats.md) runs the edge method
 // (otrack::edge_tracker, docs/edges.md) from --init-pose, or from a learned detector's boxes
-// (--init-detector, with --init-pose as the pose prior). --pipeline NAME picks one by name
+// (--init-detector, with --init-pose as the pose prior). A tool with an ArUco marker and an
+// edge model runs both: the marker starts the edges, which track (otrack::EdgesWithMarkers,
+// the aruco-edges pipeline). --pipeline NAME picks one by name
 // (otrack::PipelineMenu: one dispatch per run).
 //
 // Parameters by name (docs/runtime.md): --list-params prints the method's for a camera and
@@ -414,6 +416,18 @@ auto mono_pipelines() {
                                   "\"tx ty tz qx qy qz qw\" (T_camera_tool, mm, TUM's order) or a TUM file");
     return otrack::edge_tracker(s.source(), s.camera, s.tool, s.init_pose, s.options<otrack::EdgeMethodOptions>());
   };
+  // A tool with an ArUco marker and an edge model: the marker method starts the edges and
+  // restarts them after a loss; the edges (with KLT) track, also where the marker is hidden.
+  auto aruco_edges = [](const MonoSetup& s) {
+    const auto marker_options = s.options<otrack::ArucoMethodOptions>();
+    otrack::PlanarPoseOptions pose = marker_options.pose;
+    pose.min_depth_mm = marker_options.range.min_mm;
+    pose.max_depth_mm = marker_options.range.max_mm;
+    return s.source() |
+           otrack::EdgesWithMarkers{otrack::chain(otrack::ArucoExtract{s.tool, s.camera, marker_options.extract},
+                                                  otrack::PlanarPose{s.tool, s.camera, pose}),
+                                    otrack::edge_method_tracker(s.camera, s.tool, s.init_pose, s.options<otrack::EdgeMethodOptions>())};
+  };
   auto edges_detector = [](const MonoSetup& s) {
     if (!s.init_detector || !s.init_pose)
       throw std::invalid_argument("tool '" + s.tool.name + "': the edges-detector pipeline needs --init-detector MODEL "
@@ -427,11 +441,11 @@ auto mono_pipelines() {
   };
   return otrack::pipeline_menu(otrack::named("spheres", spheres), otrack::named("spheres-whole-frame", spheres_whole_frame),
                                otrack::named("aruco", aruco), otrack::named("apriltag", apriltag), otrack::named("edges", edges),
-                               otrack::named("edges-detector", edges_detector));
+                               otrack::named("edges-detector", edges_detector), otrack::named("aruco-edges", aruco_edges));
 #else
   return otrack::pipeline_menu(otrack::named("spheres", spheres), otrack::named("spheres-whole-frame", spheres_whole_frame),
                                otrack::named("aruco", aruco), otrack::named("edges", edges),
-                               otrack::named("edges-detector", edges_detector));
+                               otrack::named("edges-detector", edges_detector), otrack::named("aruco-edges", aruco_edges));
 #endif
 }
 
@@ -720,7 +734,7 @@ int main(int argc, char** argv) {
       } else {
         const bool apriltag = detector == "apriltag" || (detector == "auto" && otrack::planar_detector_for(tool) ==
                                                                                    otrack::PlanarDetector::apriltag);
-        pipeline = apriltag ? "apriltag" : "aruco";
+        pipeline = apriltag ? "apriltag" : (tool.model.empty() ? "aruco" : "aruco-edges");
       }
     }
     const auto menu = mono_pipelines();

@@ -6,7 +6,8 @@
 # this build has ViSP), scored the same way and printed side by side. Then the bad inputs:
 # no --init-pose, a malformed one, one from which no edge is in view, a mesh that does not load.
 # Started by the learned detector (--init-detector, trained with otrack-train-detector on
-# another rendering) from a prior far off.
+# another rendering) from a prior far off; and by an ArUco marker on the handle, the edges
+# keeping the pose while the marker is hidden.
 # usage: track_edges.sh OTRACK_MAKE_SCENE OTRACK_TRACK OTRACK_EVALUATE OTRACK_TRAIN_DETECTOR WORK_DIR [OTRACK_VISP_TRACK]
 set -u
 make_scene=$1 track=$2 evaluate=$3 train=$4 work=$5 visp=${6:-}
@@ -18,9 +19,9 @@ frames=60
 tip=$(sed -n 's/^tip: \[\(.*\)\]/\1/p' "$s/tool.yaml" | tr -d ',')
 first=$(grep -v '^#' "$s/groundtruth.tum" | head -1 | cut -d' ' -f2-)
 
-score() {  # name estimate: the evaluation's tip line, and the share of frames it paired
+score() {  # name estimate [truth]: the evaluation's tip line, and the share of frames it paired
   local out
-  out=$("$evaluate" --estimate "$2" --truth "$s/groundtruth.tum" --tip "$tip" --json "$work/$1.json" 2>&1) || true
+  out=$("$evaluate" --estimate "$2" --truth "${3:-$s/groundtruth.tum}" --tip "$tip" --json "$work/$1.json" 2>&1) || true
   printf '%-22s %s | %s\n' "$1" "$(grep -E '^matched' <<<"$out" | tr -s ' ')" "$(grep -E '^tip' <<<"$out" | tr -s ' ')"
 }
 
@@ -81,6 +82,27 @@ msg=$("$track" --camera "$s/camera.yaml" --tool "$s/tool.yaml" --input "$s/frame
 msg=$("$track" --camera "$s/camera.yaml" --tool "$s/tool.yaml" --input "$s/frames/frame_%05d.png" \
       --init-detector "$work/detector.yaml" 2>&1)
 [ $? -eq 2 ] && grep -q 'needs --init-detector MODEL and --init-pose' <<<"$msg" || fail "a detector without a prior: $msg"
+
+echo "--- an ArUco marker on the handle starts the edges, which keep the pose while it is hidden"
+a=$work/aruco
+"$make_scene" --preset instrument_aruco --frames 75 --out "$a" >/dev/null || fail "otrack-make-scene --preset instrument_aruco"
+grep -q 'DICT_4X4_50' "$a/tool.yaml" && grep -q 'instrument.obj' "$a/tool.yaml" || fail "the tool file lacks the marker or the model"
+out=$("$track" --camera "$a/camera.yaml" --tool "$a/tool.yaml" --input "$a/frames/frame_%05d.png" --tum "$work/aruco_edges.tum" 2>&1)
+rc=$?
+echo "$out"
+[ $rc -eq 0 ] || fail "otrack-track (aruco-edges): exit $rc"
+grep -q 'grasper, aruco-edges: 75 frames' <<<"$out" || fail "the aruco-edges pipeline is not named"
+"$evaluate" --estimate "$work/aruco_edges.tum" --truth "$a/groundtruth.tum" --tip "$tip" \
+  --min-matched $((75 * 95 / 100)) --max-tip-median 0.5 --max-tip-max 2 >/dev/null ||
+  fail "marker + edges: fewer than 95 % of the frames (the marker is hidden in 60-74), a tip median above 0.5 mm, or a pose more than 2 mm off"
+"$track" --camera "$a/camera.yaml" --tool "$a/tool.yaml" --input "$a/frames/frame_%05d.png" --pipeline aruco \
+  --tum "$work/aruco_alone.tum" >/dev/null 2>&1 || fail "otrack-track --pipeline aruco"
+alone=$(grep -vc '^#' "$work/aruco_alone.tum")
+[ "$alone" -le 60 ] || fail "the marker alone gave $alone poses: it should be hidden from frame 60"
+printf '%-22s %s poses of 75 (its marker hidden in frames 60-74)\n' "ArUco alone" "$alone"
+score "ArUco + edges" "$work/aruco_edges.tum" "$a/groundtruth.tum"
+params=$("$track" --camera "$a/camera.yaml" --tool "$a/tool.yaml" --list-params 2>&1)
+grep -q '^edges.range_px' <<<"$params" && grep -q '^pose\.' <<<"$params" || fail "--list-params lacks the edges' or the marker pose's: $params"
 
 echo "--- bad inputs"
 msg=$("$track" --camera "$s/camera.yaml" --tool "$s/tool.yaml" --input "$s/frames/frame_%05d.png" 2>&1)

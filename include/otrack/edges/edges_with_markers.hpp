@@ -9,6 +9,7 @@
 //                                                                  otrack::PlanarPose{tool, camera}),
 //                                                    otrack::EdgeTracker{tool, camera}};
 
+#include <string_view>
 #include <utility>
 
 #include <otrack/core/frame.hpp>
@@ -28,6 +29,13 @@ class EdgesWithMarkers {
       if (m.tracked()) edges_.reinitialize(m);
     }
     return edges_.process(frame);
+  }
+
+  // The marker chain's parameters and the edge tracker's (edges.*), at this level.
+  template <class F>
+  void for_each_part(F&& f) {
+    f(std::string_view{}, markers_);
+    f(std::string_view{}, edges_);
   }
 
   [[nodiscard]] const EdgeTracker& edges() const { return edges_; }

@@ -148,6 +148,19 @@ inline Tool instrument_tool(const InstrumentShape& s, std::string name = "graspe
   return tool;
 }
 
+// A printed ArUco marker on the handle's top face (+z, toward the camera at rest), centred,
+// its x along the tool's: for an instrument that carries a marker as well as its edge model
+// (edges/edges_with_markers.hpp). 18 mm with its one-cell white rim fills 24 of the face's 26 mm.
+inline ArucoMarker instrument_handle_marker(const InstrumentShape& s, std::string dictionary = "DICT_4X4_50", int id = 7,
+                                            double size_mm = 18.0) {
+  ArucoMarker m;
+  m.dictionary = std::move(dictionary);
+  m.id = id;
+  m.size = size_mm;
+  m.T_tool_marker.translation() = Eigen::Vector3d(-s.shaft_length - 0.5 * s.handle_size.x(), 0.0, 0.5 * s.handle_size.z());
+  return m;
+}
+
 // The same shape as a ViSP CAO (V1) model: the handle and the jaws as polygons, the shaft
 // as ViSP's cylinder primitive (whose two limb lines ViSP tracks).
 inline std::string instrument_cao(const InstrumentShape& s) {

@@ -35,6 +35,7 @@
 #include <otrack/io/errors.hpp>
 #include <otrack/io/tool_yaml.hpp>
 #include <otrack/io/tum_writer.hpp>
+#include <otrack/synth/detail/aruco_texture.hpp>
 #include <otrack/synth/detail/background.hpp>
 #include <otrack/synth/instrument.hpp>
 #include <otrack/synth/mesh_raster.hpp>
@@ -64,13 +65,23 @@ struct InstrumentScene {
   MotionBlur motion_blur{true, 4, 0.5};
   TrajectoryConfig motion{};
   std::vector<InstrumentOccluder> occluders;
+  // A printed marker on the handle (instrument_handle_marker): the tool then carries it, and
+  // its file lists it beside the edge model.
+  std::optional<ArucoMarker> marker;
   Background background;
   // The background's brightness: below 1, a darker field (tissue in shadow) than the
   // sphere scenes' mid grey, so that the instrument's outline is a clear step.
   double background_gain = 0.7;
   int supersample = 3;  // rays per pixel side
 
-  [[nodiscard]] Tool tool() const { return instrument_tool(shape, tool_name); }
+  [[nodiscard]] Tool tool() const {
+    Tool t = instrument_tool(shape, tool_name);
+    if (marker) {
+      t.kind = MarkerKind::aruco;
+      t.aruco = {*marker};
+    }
+    return t;
+  }
   [[nodiscard]] Trajectory trajectory() const {
     TrajectoryConfig tc = motion;
     if (tc.view.half_tan_x <= 0.0 || tc.view.half_tan_y <= 0.0) tc.view = view_cone(camera);
@@ -135,6 +146,10 @@ class InstrumentSource {
                                                             : detail::load_background(scene_.background.image_path, w, h);
     bg.convertTo(background_, CV_32FC3, scene_.background_gain);
     tool_ = scene_.tool();
+    if (scene_.marker) {
+      marker_texture_ = detail::make_aruco_texture(*scene_.marker, 1.0);
+      T_marker_tool_ = scene_.marker->T_tool_marker.inverse();
+    }
   }
 
   std::optional<Frame<Bgr8>> next() {
@@ -257,6 +272,13 @@ class InstrumentSource {
         case InstrumentPart::handle: albedo = {165.0f, 125.0f, 85.0f}; cell = 2.0; break;
         case InstrumentPart::jaw: albedo = {205.0f, 205.0f, 200.0f}; cell = 0.9; break;
       }
+      if (part == InstrumentPart::handle && scene_.marker) {  // the printed marker: matte paper, no texture
+        const Eigen::Vector3d q = T_marker_tool_ * p_tool;
+        if (std::abs(q.z()) < 1e-3 && std::abs(q.x()) <= marker_texture_.half && std::abs(q.y()) <= marker_texture_.half) {
+          const float grey = static_cast<float>(25.0 + 200.0 * marker_texture_.sample(q.x(), q.y()));
+          return Eigen::Vector3f::Constant(grey * static_cast<float>(0.72 + 0.28 * lambert));
+        }
+      }
       const float tex = 0.7f + 0.6f * detail::surface_texture(p_tool, cell, 17);
       // Diffuse theatre light besides the ring light: the shading falls off gently toward a
       // round part's outline, so the outline, not the shading, is the strongest step.
@@ -273,6 +295,8 @@ class InstrumentSource {
   cv::Mat background_, accum_, noise_, image_;
   std::vector<RasterTriangle> triangles_;
   RasterScratch scratch_;
+  detail::ArucoTexture marker_texture_;
+  Eigen::Isometry3d T_marker_tool_ = Eigen::Isometry3d::Identity();
   FrameTruth truth_;
   std::uint64_t next_frame_ = 0;
 };
@@ -282,8 +306,12 @@ static_assert(Source<InstrumentSource>);
 // The instrument scenes by name (otrack-make-scene --preset):
 //   instrument           150 frames at 30 fps, brisk motion with motion blur;
 //   instrument_occluded  the same, with a disc held over the middle of the shaft (frames
-//                        40-59) and one that hides the whole instrument (frames 95-104).
-inline std::vector<std::string_view> instrument_preset_names() { return {"instrument", "instrument_occluded"}; }
+//                        40-59) and one that hides the whole instrument (frames 95-104);
+//   instrument_aruco     the same motion, with a printed ArUco marker on the handle's top
+//                        (DICT_4X4_50 id 7, 18 mm) and a disc that hides it in frames 60-84.
+inline std::vector<std::string_view> instrument_preset_names() {
+  return {"instrument", "instrument_occluded", "instrument_aruco"};
+}
 
 inline InstrumentScene instrument_preset(std::string_view name) {
   InstrumentScene s;
@@ -296,8 +324,14 @@ inline InstrumentScene instrument_preset(std::string_view name) {
     s.occluders.push_back({{95, 105}, {-70.0, 0.0, 0.0}, 170.0, 50.0});
     return s;
   }
+  if (name == "instrument_aruco") {
+    s.marker = instrument_handle_marker(s.shape);
+    const Eigen::Vector3d handle_top = s.marker->T_tool_marker.translation();
+    s.occluders.push_back({{60, 85}, handle_top, 16.0, 40.0});  // the marker hidden, the rest of the tool not
+    return s;
+  }
   throw std::invalid_argument("otrack::instrument_preset: unknown scene '" + std::string(name) +
-                              "'; expected instrument or instrument_occluded");
+                              "'; expected instrument, instrument_occluded or instrument_aruco");
 }
 
 // The instrument's mesh as Wavefront OBJ text (vertices and triangles, 1-based), for the
