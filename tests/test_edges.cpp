@@ -161,7 +161,9 @@ TEST_CASE("the edge pose recovers the true pose from exact edges, through outlie
   start.linear() = otrack::so3_exp(Eigen::Vector3d(0.01, -0.008, 0.01)) * start.linear();
   std::vector<otrack::ControlPoint> points;
   otrack::VisibleEdgeScratch scratch;
-  otrack::sample_visible_edges(tool.model, kCamera, start, {}, points, scratch);
+  otrack::VisibleEdgeOptions dense;
+  dense.step_px = 5.0;  // the bound below is for this many points (the error goes as 1/sqrt of them)
+  otrack::sample_visible_edges(tool.model, kCamera, start, dense, points, scratch);
   REQUIRE(points.size() > 100);
   // Where each control point's normal meets the true edge, plus 0.2 px noise; every fifth
   // point a wrong edge 4 to 8 px away.

@@ -67,7 +67,8 @@ struct EdgeTrackerOptions {
   int init_range_px = 24;          // the search range while (re-)initialising
   double max_disagreement = 25.0;  // Mahalanobis^2 between KLT's pose and the edges': above, KLT starts over
   double max_jump_mm = 40.0;       // a pose this far from the start pose is no track of it
-  int settle_rounds = 4;           // a (re-)start's fit is searched again from where it ended, until it stays put (edges/edge_tracker.hpp)
+  double start_step_px = 5.0;      // control points' spacing while (re-)starting (start_sample())
+  int settle_rounds = 5;           // a (re-)start's fit is searched again from where it ended, until it stays put (settle())
   double recover_s = 0.5;          // after a loss, the last pose moved on (all, half, none of its velocity) is tried this long, then the initial pose alone
   double min_depth_mm = 100.0;     // the working range: the tool origin's depth (implausible outside)
   double max_depth_mm = 2000.0;
@@ -96,6 +97,7 @@ class EdgeTracker {
       throw std::invalid_argument("otrack::EdgeTracker: no edge of tool '" + tool_.name +
                                   "' is in view from the initial pose (is it in front of the camera, inside the image?)");
     starts_.assign(1, T_camera_tool);
+    starts_given_ = true;
     lose();
     lost_pose_.reset();
   }
@@ -104,6 +106,7 @@ class EdgeTracker {
   void reinitialize(const ToolPose& pose) {
     if (!pose.tracked()) return;
     starts_.assign(1, pose.T_camera_tool);
+    starts_given_ = true;
     lose();
     lost_pose_.reset();
   }
@@ -111,7 +114,10 @@ class EdgeTracker {
   // edges/edges_with_detector.hpp): they replace the initial pose, and each is tried on the
   // next frame after the last pose moved on; the first whose fit passes its checks wins.
   // Unlike reinitialize(), the track (if any) and the memory of the last loss are kept.
-  void set_starts(std::span<const Eigen::Isometry3d> starts) { starts_.assign(starts.begin(), starts.end()); }
+  void set_starts(std::span<const Eigen::Isometry3d> starts) {
+    starts_.assign(starts.begin(), starts.end());
+    starts_given_ = false;  // guesses: a fit from them must come to rest (settle())
+  }
   [[nodiscard]] bool initialized() const { return !starts_.empty(); }
   [[nodiscard]] bool tracking() const { return last_.has_value(); }
   // The last pose tracked (while tracking, or before the last loss), for a prior.
@@ -191,11 +197,12 @@ class EdgeTracker {
       if (lost_pose_ && t >= lost_time_ && t - lost_time_ <= o_.recover_s)
         for (const double share : {1.0, 0.5, 0.0})  // the motion may have slowed since
           tries_.push_back(apply_increment(lost_velocity_ * (share * (t - lost_time_)), *lost_pose_));
+      const std::size_t guesses = tries_.size();
       tries_.insert(tries_.end(), starts_.begin(), starts_.end());
-      for (const Eigen::Isometry3d& T : tries_) {
-        start = T;
-        fit = fit_edges(image, start, search);
-        if (fit.ok() && plausible(fit.T_camera_tool)) fit = settle(image, fit);
+      for (std::size_t k = 0; k < tries_.size(); ++k) {
+        start = tries_[k];
+        fit = fit_edges(image, start, search, start_sample());
+        if (fit.ok() && plausible(fit.T_camera_tool)) fit = settle(image, fit, starts_given_ && k >= guesses);
         if (fit.ok() && plausible(fit.T_camera_tool)) break;
       }
     } else {
@@ -274,16 +281,27 @@ class EdgeTracker {
   }
 
   // A fit from a start far off is made with the edges seen from there: searched again from
-  // where it ended (the edges seen from there, the usual range) until it stays put. It
-  // must pass every time: a start that drifts or fails on its own image was a wrong one.
-  EdgeFit settle(const cv::Mat& image, EdgeFit fit) {
+  // where it ended (the edges seen from there, the usual range) until it stays put, by the
+  // moves of the tool's origin and tip from round to round. A guessed start (a detector's,
+  // the last pose moved on) must come to rest: a move under 0.2 mm. A given one (the
+  // user's, a marker method's) may also swing about its place: a move within twice the
+  // tip's standard deviation that goes back against the one before (each search samples
+  // other points: 0.5 mm back and forth on the instrument with points 7 px apart). Rest
+  // alone let no wrong guess through in docs/results.md's trials, where the swing let one
+  // settle 5 mm off. A start that fails its checks on the way was wrong.
+  EdgeFit settle(const cv::Mat& image, EdgeFit fit, bool given) {
+    Eigen::Matrix<double, 6, 1> last_move = Eigen::Matrix<double, 6, 1>::Zero();
     for (int round = 0; round < o_.settle_rounds; ++round) {
-      const EdgeFit again = fit_edges(image, fit.T_camera_tool, o_.search);
+      const EdgeFit again = fit_edges(image, fit.T_camera_tool, o_.search, start_sample());
       if (!again.ok() || !plausible(again.T_camera_tool)) return again;
-      const double moved_mm = (again.T_camera_tool.translation() - fit.T_camera_tool.translation()).norm();
-      const double turned = so3_log(again.T_camera_tool.linear() * fit.T_camera_tool.linear().transpose()).norm();
+      Eigen::Matrix<double, 6, 1> move;
+      move.head<3>() = again.T_camera_tool.translation() - fit.T_camera_tool.translation();
+      move.tail<3>() = again.T_camera_tool * tool_.tip - fit.T_camera_tool * tool_.tip;
+      const double moved_mm = std::max(move.head<3>().norm(), move.tail<3>().norm());
+      const bool swings_back = given && round > 0 && move.dot(last_move) < 0.0 && moved_mm < 2.0 * again.tip_sigma_mm;
       fit = again;
-      if (moved_mm < 0.2 && turned < 0.002) return fit;
+      if (moved_mm < 0.2 || swings_back) return fit;
+      last_move = move;
     }
     fit.why = LostReason::uncertain;  // still moving: not settled on anything
     return fit;
@@ -309,8 +327,20 @@ class EdgeTracker {
     return z >= o_.min_depth_mm && z <= o_.max_depth_mm;
   }
 
+  // (Re-)starts sample the edges more densely than tracking does: points 8 px apart let
+  // wrong starts settle 5 to 30 mm off in docs/results.md's trials, 5 px apart none.
+  [[nodiscard]] VisibleEdgeOptions start_sample() const {
+    VisibleEdgeOptions s = o_.sample;
+    s.step_px = std::min(s.step_px, o_.start_step_px);
+    return s;
+  }
+
   EdgeFit fit_edges(const cv::Mat& image, const Eigen::Isometry3d& T, const MovingEdgeOptions& search) {
-    sample_visible_edges(tool_.model, camera_, T, o_.sample, points_, visible_);
+    return fit_edges(image, T, search, o_.sample);
+  }
+  EdgeFit fit_edges(const cv::Mat& image, const Eigen::Isometry3d& T, const MovingEdgeOptions& search,
+                    const VisibleEdgeOptions& sample) {
+    sample_visible_edges(tool_.model, camera_, T, sample, points_, visible_);
     if (points_.empty()) {
       EdgeFit none;
       none.why = LostReason::no_markers;
@@ -333,8 +363,16 @@ class EdgeTracker {
       none.why = LostReason::no_markers;
       return none;
     }
-    cv::cvtColor(image(r), gray_, cv::COLOR_BGR2GRAY);
-    search_moving_edges(gray_, Eigen::Vector2d(r.x, r.y), points_, polarity_, search, matches_);
+    // KLT's crop of this frame holds it as a rule: read from there rather than convert again
+    // (a view of KLT's buffer, never written; gray_ stays our own).
+    cv::Mat grey;
+    if (const auto view = klt_.grey_of(r)) {
+      grey = *view;
+    } else {
+      cv::cvtColor(image(r), gray_, cv::COLOR_BGR2GRAY);
+      grey = gray_;
+    }
+    search_moving_edges(grey, Eigen::Vector2d(r.x, r.y), points_, polarity_, search, matches_);
     return fit_edge_pose(camera_, T, points_, matches_, tool_.tip, o_.pose, inlier_, fit_scratch_);
   }
 
@@ -352,6 +390,7 @@ class EdgeTracker {
   EdgeTrackerOptions o_;
   SurfaceKlt klt_;
   std::optional<Eigen::Isometry3d> last_, lost_pose_;
+  bool starts_given_ = false;  // starts_ from initialize()/reinitialize(), not guesses
   std::vector<Eigen::Isometry3d> starts_, tries_;  // the poses a cold start tries (the last pose moved on, then starts_)
   double last_time_ = 0.0, lost_time_ = 0.0;
   int since_start_ = 0;  // frames tracked since the last (re-)initialisation

@@ -8,7 +8,7 @@
 // starts them over when the two disagree).
 //
 // Only a crop around the tool is converted and searched, so the cost does not grow with the
-// image.
+// image; it is converted once a frame, and the edges read their pixels from it (grey_of).
 
 #include <algorithm>
 #include <cmath>
@@ -65,6 +65,13 @@ class SurfaceKlt {
     pixels_.clear();
     points_.clear();
     prev_.release();
+    cur_valid_ = false;
+  }
+  // This frame's grey over r, as a view, when track() has converted a crop that holds it
+  // (so that the edges need not convert the same pixels again); nothing otherwise.
+  [[nodiscard]] std::optional<cv::Mat> grey_of(const cv::Rect& r) const {
+    if (!cur_valid_ || (r & rect_) != r) return std::nullopt;
+    return cur_(r - rect_.tl());
   }
   [[nodiscard]] std::size_t features() const { return points_.size(); }
   [[nodiscard]] const SurfaceKltOptions& options() const { return o_; }
@@ -76,6 +83,7 @@ class SurfaceKlt {
     if (prev_.empty() || static_cast<int>(points_.size()) < std::max(o_.min_features, 6)) return std::nullopt;
     if ((rect_ & cv::Rect(0, 0, frame_bgr.cols, frame_bgr.rows)) != rect_) return std::nullopt;  // not the last frame's size
     crop_gray(frame_bgr, rect_, cur_);
+    cur_valid_ = true;
     prev_px_.clear();
     for (const cv::Point2f& p : pixels_) prev_px_.emplace_back(p.x - static_cast<float>(rect_.x), p.y - static_cast<float>(rect_.y));
     next_px_.clear();
@@ -112,6 +120,8 @@ class SurfaceKlt {
     }
     pixels_.resize(kept);
     points_.resize(kept);
+    const bool have_cur = cur_valid_;
+    cur_valid_ = false;
     // The crop: the projected model and a margin for the next frame's motion.
     verts_.resize(model.vertices.size());
     double x0 = 1e18, y0 = 1e18, x1 = -1e18, y1 = -1e18;
@@ -127,14 +137,24 @@ class SurfaceKlt {
       x1 = std::max(x1, q.x());
       y1 = std::max(y1, q.y());
     }
-    rect_ = cv::Rect(cv::Point(static_cast<int>(x0 - o_.margin_px), static_cast<int>(y0 - o_.margin_px)),
-                     cv::Point(static_cast<int>(x1 + o_.margin_px), static_cast<int>(y1 + o_.margin_px))) &
-            cv::Rect(0, 0, frame_bgr.cols, frame_bgr.rows);
-    if (rect_.area() < 16) {
-      reset();
-      return;
+    const cv::Rect frame_rect(0, 0, frame_bgr.cols, frame_bgr.rows);
+    const auto around = [&](double m) {
+      return cv::Rect(cv::Point(static_cast<int>(x0 - m), static_cast<int>(y0 - m)),
+                      cv::Point(static_cast<int>(x1 + m), static_cast<int>(y1 + m))) &
+             frame_rect;
+    };
+    // The crop stays while the tool keeps three quarters of the margin inside it: this
+    // frame's grey crop, converted by track(), is then the next frame's previous one.
+    if (const cv::Rect needed = around(0.75 * o_.margin_px); have_cur && (needed & rect_) == needed) {
+      std::swap(prev_, cur_);
+    } else {
+      rect_ = around(o_.margin_px);
+      if (rect_.area() < 16) {
+        reset();
+        return;
+      }
+      crop_gray(frame_bgr, rect_, prev_);
     }
-    crop_gray(frame_bgr, rect_, prev_);
     if (static_cast<int>(points_.size()) >= o_.reseed_below) return;
     // Where new features may be: the faces toward the camera, shrunk away from the outline,
     // and not too near a feature already tracked.
@@ -241,6 +261,7 @@ class SurfaceKlt {
     Eigen::Matrix<double, 6, 6> JtJ;
     LevenbergMarquardtOptions lm;
     lm.max_iterations = 10;
+    lm.relative_tolerance = 1e-6;  // each round is reweighted anyway (as the edge fit's)
     lm.hessian_at_solution = true;
     const auto errors_at = [&](const Eigen::Isometry3d& X) {
       for (int i = 0; i < n; ++i) {
@@ -285,6 +306,7 @@ class SurfaceKlt {
   std::vector<Eigen::Vector3d> points_;    // its point on the model, tool frame
   cv::Mat prev_, cur_, mask_;
   cv::Rect rect_;
+  bool cur_valid_ = false;  // cur_ holds this frame's crop (between track() and refresh())
   std::vector<cv::Point2f> prev_px_, next_px_, corners_;
   std::vector<std::uint8_t> status_;
   std::vector<float> error_;

@@ -36,7 +36,10 @@ struct ControlPoint {
 inline constexpr int kEdgeBins = 16;
 
 struct VisibleEdgeOptions {
-  double step_px = 5.0;         // between control points along an edge
+  // Between control points along an edge. 8 px (ViSP's vpMe samples every 10): on the
+  // instrument scenes, against 5 px, the tip's p95 error 0.49 instead of 0.78 mm and a
+  // fifth less time a frame (docs/results.md); nearer points add little but correlated noise.
+  double step_px = 8.0;
   double min_length_px = 8.0;   // shorter projections carry no direction worth fitting
   double image_margin_px = 16.0; // points nearer the border are dropped: their search would leave the image
   std::size_t max_points = 480; // a cap: the step grows so that a close tool stays cheap
