@@ -17,6 +17,17 @@ if(otrack_top_level AND NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
 
+# otrack's own programs, tests and benchmarks (some 70 executables) link with GNU gold where
+# the toolchain has it: half the time of ld.bfd for each (1.1 -> 0.5 s for test_edges).
+# Nothing of it reaches a project that uses otrack.
+if(otrack_top_level)
+  include(CheckLinkerFlag)
+  check_linker_flag(CXX "-fuse-ld=gold" OTRACK_LINKER_GOLD)
+  if(OTRACK_LINKER_GOLD)
+    add_link_options(-fuse-ld=gold)
+  endif()
+endif()
+
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(OpenCV 4.6 REQUIRED COMPONENTS core imgproc imgcodecs videoio video calib3d objdetect ml aruco)
 find_package(yaml-cpp REQUIRED)

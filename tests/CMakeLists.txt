@@ -3,6 +3,7 @@ include(Catch)
 
 add_library(otrack_catch_main STATIC catch_main.cpp)
 target_link_libraries(otrack_catch_main PUBLIC Catch2::Catch2)
+target_compile_options(otrack_catch_main PRIVATE -O0)  # Catch's runner: 23 s at -O3, and nothing in it is hot
 
 # The settings every test is compiled with. Tests check results, not speed: -O1 compiles
 # these Eigen- and OpenCV-heavy files in about half the time of -O3 and runs them fast
