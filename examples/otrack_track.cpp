@@ -420,12 +420,9 @@ auto mono_pipelines() {
   // restarts them after a loss; the edges (with KLT) track, also where the marker is hidden.
   auto aruco_edges = [](const MonoSetup& s) {
     const auto marker_options = s.options<otrack::ArucoMethodOptions>();
-    otrack::PlanarPoseOptions pose = marker_options.pose;
-    pose.min_depth_mm = marker_options.range.min_mm;
-    pose.max_depth_mm = marker_options.range.max_mm;
     return s.source() |
            otrack::EdgesWithMarkers{otrack::chain(otrack::ArucoExtract{s.tool, s.camera, marker_options.extract},
-                                                  otrack::PlanarPose{s.tool, s.camera, pose}),
+                                                  otrack::PlanarPose{s.tool, s.camera, otrack::planar_pose_options(marker_options)}),
                                     otrack::edge_method_tracker(s.camera, s.tool, s.init_pose, s.options<otrack::EdgeMethodOptions>())};
   };
   auto edges_detector = [](const MonoSetup& s) {

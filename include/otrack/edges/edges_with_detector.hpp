@@ -11,10 +11,11 @@
 //   auto tracker = otrack::edge_tracker_with_detector(source, camera, tool, T_prior,
 //                                                     otrack::load_hog_model("detector.yaml"));
 //
-// is  source | EdgesWithDetector{HogDetector, EdgeTracker, T_prior}.//
+// is  source | EdgesWithDetector{HogDetector, EdgeTracker, T_prior}.
+//
 // The prior is a pose the tool is roughly in (the user's --init-pose): its rotation must be
-// within the edges' reach of the tool's (some 10-15 degrees on the instrument scenes);
-// its position need not be anything like.
+// near the tool's (every prior 10 degrees off started on the instrument scenes, five of
+// six 20 degrees off: docs/results.md); its position need not be anything like.
 
 #include <array>
 #include <cstdint>

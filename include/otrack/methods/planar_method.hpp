@@ -53,16 +53,23 @@ struct PlanarMethodOptions {
 };
 using ArucoMethodOptions = PlanarMethodOptions<ArucoExtractOptions>;
 
+// The pose stage's settings of the method: its own, with the working range's depths
+// (the range checked first).
+template <class ExtractOptions>
+PlanarPoseOptions planar_pose_options(const PlanarMethodOptions<ExtractOptions>& options) {
+  options.range.check();
+  PlanarPoseOptions pose = options.pose;
+  pose.min_depth_mm = options.range.min_mm;
+  pose.max_depth_mm = options.range.max_mm;
+  return pose;
+}
+
 // source | Extract | PlanarPose | Kalman, for any planar-marker extractor (ArucoExtract,
 // AprilTagExtract) constructible from (tool, camera, options.extract).
 template <class Extract, Source S, class ExtractOptions>
 auto planar_tracker(S source, const CameraModel& camera, const Tool& tool,
                     const PlanarMethodOptions<ExtractOptions>& options) {
-  options.range.check();
-  PlanarPoseOptions pose = options.pose;
-  pose.min_depth_mm = options.range.min_mm;
-  pose.max_depth_mm = options.range.max_mm;
-  return std::move(source) | Extract{tool, camera, options.extract} | PlanarPose{tool, camera, pose} |
+  return std::move(source) | Extract{tool, camera, options.extract} | PlanarPose{tool, camera, planar_pose_options(options)} |
          Kalman{options.filter};
 }
 
