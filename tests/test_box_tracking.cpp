@@ -4,6 +4,8 @@
 // sequences with fast motion, motion blur and partial occlusion.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
+#include <cstdint>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -20,6 +22,8 @@
 #include <otrack/otrack.hpp>
 #include <otrack/synth.hpp>
 #include <otrack/tracking.hpp>
+
+#include "scene_score.hpp"
 
 namespace {
 
@@ -212,6 +216,76 @@ TEST_CASE("box experts on a fast, blurred, partly occluded ArUco sequence: the p
     print(u == otrack::BoxUncertainty::box_size ? "aruco: product, PoTE eq. 4" : "aruco: product, experts' own spread",
           run(otrack::BoxTracker{o, aruco_detector(scene), otrack::KltBox{}, otrack::FlowBox{}}, frames, scene, false));
   }
+}
+
+// Tip errors of a pose run, apart for the frames where the tool is fully visible and those
+// where it is partly hidden.
+struct PoseParts {
+  std::vector<double> visible, partial;
+  std::uint64_t false_poses = 0;
+  static double at(std::vector<double> v, double q) {
+    if (v.empty()) return 0.0;
+    std::sort(v.begin(), v.end());
+    return v[static_cast<std::size_t>(q * static_cast<double>(v.size() - 1))];
+  }
+};
+
+template <class Make>
+PoseParts run_poses(const char* name, Make make, const std::vector<cv::Mat>& frames, const otrack::SceneConfig& scene) {
+  otrack_test::SceneScore score = otrack_test::scene_score(scene);
+  auto p = make(otrack::MemorySource<otrack::Bgr8>{frames, scene.fps});
+  p.run([&](const otrack::ToolPose& pose) { score.consume(pose); });
+  PoseParts parts;
+  parts.false_poses = otrack_test::print_score(score, "pose experts", name).false_poses;
+  for (const otrack::FrameScore& f : score.frames())
+    if (f.tracked && f.has_truth && !f.unseen) (f.fully_visible ? parts.visible : parts.partial).push_back(f.tip_mm);
+  std::printf("[pose experts] %-34s fully visible: %3zu poses, tip median %.3f p95 %.3f mm | partly hidden: %3zu poses, "
+              "tip median %.3f max %.3f mm\n",
+              name, parts.visible.size(), PoseParts::at(parts.visible, 0.5), PoseParts::at(parts.visible, 0.95),
+              parts.partial.size(), PoseParts::at(parts.partial, 0.5), PoseParts::at(parts.partial, 1.0));
+  return parts;
+}
+
+TEST_CASE("pose experts: the ArUco pose and a KLT pose on the marker carry the tool through partial occlusion") {
+  // The ArUco tool twice as fast as the preset, blurred, its marker partly hidden in frames
+  // 30-55 and 95-120: ArUco decodes no partly hidden marker.
+  otrack::SceneConfig scene = hard_aruco_scene();
+  scene.motion.time_scale = 2.0;
+  const std::vector<cv::Mat> frames = render(scene);
+  const auto& tool = scene.tools[0];
+  const auto& cam = scene.rig[0];
+  const auto aruco = [&] { return otrack::chain(otrack::ArucoExtract{tool, cam}, otrack::PlanarPose{tool, cam}); };
+  const PoseParts alone = run_poses("ArUco alone", [&](auto src) { return std::move(src) | aruco() | otrack::Kalman{}; },
+                                    frames, scene);
+  otrack::MarkersWithKltOptions first;
+  first.fusion = otrack::PoseFusion::marker_first;
+  const PoseParts baseline = run_poses(
+      "ArUco first, else KLT", [&](auto src) { return std::move(src) | otrack::MarkersWithKlt{aruco(), tool, cam, first} | otrack::Kalman{}; },
+      frames, scene);
+  const PoseParts product = run_poses(
+      "product (ArUco, KLT)", [&](auto src) { return std::move(src) | otrack::MarkersWithKlt{aruco(), tool, cam} | otrack::Kalman{}; },
+      frames, scene);
+  otrack::MarkersWithKltOptions capped;
+  capped.max_klt_frames = 5;
+  const PoseParts short_leash = run_poses(
+      "product, KLT alone 5 frames at most", [&](auto src) { return std::move(src) | otrack::MarkersWithKlt{aruco(), tool, cam, capped} | otrack::Kalman{}; },
+      frames, scene);
+  CHECK(alone.partial.empty());
+  CHECK(alone.false_poses == 0);
+  // The product carries the tool through most of the hidden frames, within 3 mm at the tip
+  // (features on a 50 mm marker, 100 mm from the tip), with no false pose anywhere, and is as
+  // good as ArUco alone where the marker is seen.
+  CHECK(product.false_poses == 0);
+  CHECK(product.partial.size() >= 20);
+  CHECK(PoseParts::at(product.partial, 1.0) <= 3.0);
+  CHECK(product.visible.size() >= alone.visible.size());
+  CHECK(PoseParts::at(product.visible, 0.5) <= PoseParts::at(alone.visible, 0.5) + 0.15);
+  CHECK(PoseParts::at(product.visible, 0.95) <= PoseParts::at(alone.visible, 0.95) + 0.5);
+  // The baseline carries the hidden frames too (printed beside it: the two are alike here).
+  CHECK(baseline.false_poses == 0);
+  CHECK(baseline.partial.size() >= 20);
+  // KLT alone is held to max_klt_frames in each hidden stretch (the filter coasts a few).
+  CHECK(short_leash.partial.size() < product.partial.size());
 }
 
 TEST_CASE("box experts on a fast, blurred, partly occluded sphere sequence: the product beats detector + KLT and each expert") {

@@ -240,7 +240,7 @@ class EdgeTracker {
     if (klt && !cold) {
       ToolPose klt_pose = ToolPose::tracked_pose(frame.stamp, klt->T_camera_tool, tool_.tip, klt->inliers, klt->rms_px,
                                                  klt->covariance * o_.klt_covariance_scale);
-      if (mahalanobis2(klt_pose, pose) <= o_.max_disagreement) {
+      if (pose_mahalanobis2(klt_pose, pose) <= o_.max_disagreement) {
         const std::array<ToolPose, 2> experts{pose, klt_pose};
         // The fused pose must still be one the edges support: their agreeing points within
         // max_rms_px of it, and inside the working range; else the edges' own pose stands.
@@ -374,15 +374,6 @@ class EdgeTracker {
     }
     search_moving_edges(grey, Eigen::Vector2d(r.x, r.y), points_, polarity_, search, matches_);
     return fit_edge_pose(camera_, T, points_, matches_, tool_.tip, o_.pose, inlier_, fit_scratch_);
-  }
-
-  // (a - b)^T (Sa + Sb)^-1 (a - b) in the tangent at b.
-  static double mahalanobis2(const ToolPose& a, const ToolPose& b) {
-    PoseIncrement d;
-    d.head<3>() = a.T_camera_tool.translation() - b.T_camera_tool.translation();
-    d.tail<3>() = so3_log(a.T_camera_tool.linear() * b.T_camera_tool.linear().transpose());
-    const PoseCovariance S = a.covariance + b.covariance;
-    return d.dot(S.ldlt().solve(d));
   }
 
   Tool tool_;

@@ -44,6 +44,9 @@ struct SurfaceKltOptions {
   int min_features = 12;
   double inlier_px = 2.0;
   double point_noise_px = 0.5;
+  // LK starts each feature where the start pose puts it, not where it was: for fast motion
+  // with a good start (a filter's prediction), which LK's pyramid alone cannot reach.
+  bool flow_from_start = false;
 };
 
 // A KLT pose: the fitted pose, its covariance, how many features agreed.
@@ -89,8 +92,18 @@ class SurfaceKlt {
     next_px_.clear();
     status_.clear();
     error_.clear();
+    int flags = 0;
+    if (o_.flow_from_start) {
+      for (std::size_t i = 0; i < points_.size(); ++i) {
+        const Eigen::Vector3d p = T_start * points_[i];
+        const Eigen::Vector2d q = p.z() > 1.0 ? camera.project(p) : Eigen::Vector2d(pixels_[i].x, pixels_[i].y);
+        next_px_.emplace_back(static_cast<float>(q.x() - rect_.x), static_cast<float>(q.y() - rect_.y));
+      }
+      flags = cv::OPTFLOW_USE_INITIAL_FLOW;
+    }
     cv::calcOpticalFlowPyrLK(prev_, cur_, prev_px_, next_px_, status_, error_, cv::Size(o_.window_px, o_.window_px),
-                             o_.pyramid_levels, cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 20, 0.03));
+                             o_.pyramid_levels, cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 20, 0.03),
+                             flags);
     std::size_t kept = 0;
     for (std::size_t i = 0; i < points_.size(); ++i) {
       if (!status_[i] || !(error_[i] <= o_.max_lk_error)) continue;
@@ -105,9 +118,10 @@ class SurfaceKlt {
   }
 
   // After the frame's final pose T: drops features T does not put where they are, looks for
-  // new ones on the visible faces when few are left, and keeps this frame's crop for the
-  // next track().
-  void refresh(const cv::Mat& frame_bgr, const CameraModel& camera, const EdgeModel& model, const Eigen::Isometry3d& T) {
+  // new ones on the visible faces when few are left (unless `seed` is false: T is KLT's own
+  // and what covers the faces is not known), and keeps this frame's crop for the next track().
+  void refresh(const cv::Mat& frame_bgr, const CameraModel& camera, const EdgeModel& model, const Eigen::Isometry3d& T,
+               bool seed = true) {
     std::size_t kept = 0;
     for (std::size_t i = 0; i < points_.size(); ++i) {
       const Eigen::Vector3d p = T * points_[i];
@@ -155,7 +169,7 @@ class SurfaceKlt {
       }
       crop_gray(frame_bgr, rect_, prev_);
     }
-    if (static_cast<int>(points_.size()) >= o_.reseed_below) return;
+    if (!seed || static_cast<int>(points_.size()) >= o_.reseed_below) return;
     // Where new features may be: the faces toward the camera, shrunk away from the outline,
     // and not too near a feature already tracked.
     mask_.create(rect_.size(), CV_8UC1);

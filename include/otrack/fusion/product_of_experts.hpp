@@ -140,6 +140,16 @@ inline std::optional<ToolPose> fuse_poses(std::span<const ToolPose> poses, int i
   return ToolPose::tracked_pose(first->stamp, T, tip_tool, markers, rms, covariance);
 }
 
+// How far two poses are apart for their uncertainties: (a - b)^T (Sa + Sb)^-1 (a - b) in the
+// tangent at b (chi-square with 6 degrees of freedom when both are right).
+inline double pose_mahalanobis2(const ToolPose& a, const ToolPose& b) {
+  PoseIncrement d;
+  d.head<3>() = a.T_camera_tool.translation() - b.T_camera_tool.translation();
+  d.tail<3>() = so3_log(a.T_camera_tool.linear() * b.T_camera_tool.linear().transpose());
+  const PoseCovariance S = a.covariance + b.covariance;
+  return d.dot(S.ldlt().solve(d));
+}
+
 // The fan-in stage after otrack::Experts (core/branches.hpp): the product of the Gaussians
 // of the experts that answered this frame; nothing when none did.
 //
