@@ -19,7 +19,9 @@
 // (otrack::edge_tracker, docs/edges.md) from --init-pose, or from a learned detector's boxes
 // (--init-detector, with --init-pose as the pose prior). A tool with an ArUco marker and an
 // edge model runs both: the marker starts the edges, which track (otrack::EdgesWithMarkers,
-// the aruco-edges pipeline). --pipeline NAME picks one by name
+// the aruco-edges pipeline). --pipeline aruco-klt fuses an ArUco tool's pose with a KLT pose
+// on its marker (otrack::MarkersWithKlt), which carries it where the marker is partly hidden.
+// --pipeline NAME picks one by name
 // (otrack::PipelineMenu: one dispatch per run).
 //
 // Parameters by name (docs/runtime.md): --list-params prints the method's for a camera and
@@ -55,6 +57,7 @@
 
 #include <otrack/aruco.hpp>
 #include <otrack/edges.hpp>
+#include <otrack/tracking/markers_with_klt.hpp>
 #include <otrack/multiview.hpp>
 #include <otrack/otrack.hpp>
 #include <otrack/viz/tuning_window.hpp>
@@ -425,6 +428,16 @@ auto mono_pipelines() {
                                                   otrack::PlanarPose{s.tool, s.camera, otrack::planar_pose_options(marker_options)}),
                                     otrack::edge_method_tracker(s.camera, s.tool, s.init_pose, s.options<otrack::EdgeMethodOptions>())};
   };
+  // ArUco with KLT on the marker (otrack::MarkersWithKlt): the two poses fused, and KLT's
+  // alone for a while where the marker is partly hidden and cannot be decoded.
+  auto aruco_klt = [](const MonoSetup& s) {
+    const auto o = s.options<otrack::ArucoMethodOptions>();
+    return s.source() |
+           otrack::MarkersWithKlt{otrack::chain(otrack::ArucoExtract{s.tool, s.camera, o.extract},
+                                                otrack::PlanarPose{s.tool, s.camera, otrack::planar_pose_options(o)}),
+                                  s.tool, s.camera} |
+           otrack::Kalman{o.filter};
+  };
   auto edges_detector = [](const MonoSetup& s) {
     if (!s.init_detector || !s.init_pose)
       throw std::invalid_argument("tool '" + s.tool.name + "': the edges-detector pipeline needs --init-detector MODEL "
@@ -438,11 +451,13 @@ auto mono_pipelines() {
   };
   return otrack::pipeline_menu(otrack::named("spheres", spheres), otrack::named("spheres-whole-frame", spheres_whole_frame),
                                otrack::named("aruco", aruco), otrack::named("apriltag", apriltag), otrack::named("edges", edges),
-                               otrack::named("edges-detector", edges_detector), otrack::named("aruco-edges", aruco_edges));
+                               otrack::named("edges-detector", edges_detector), otrack::named("aruco-edges", aruco_edges),
+                               otrack::named("aruco-klt", aruco_klt));
 #else
   return otrack::pipeline_menu(otrack::named("spheres", spheres), otrack::named("spheres-whole-frame", spheres_whole_frame),
                                otrack::named("aruco", aruco), otrack::named("edges", edges),
-                               otrack::named("edges-detector", edges_detector), otrack::named("aruco-edges", aruco_edges));
+                               otrack::named("edges-detector", edges_detector), otrack::named("aruco-edges", aruco_edges),
+                               otrack::named("aruco-klt", aruco_klt));
 #endif
 }
 
@@ -546,7 +561,8 @@ int main(int argc, char** argv) {
   app.add_option("--max-frames", max_frames, "stop after this many frames (0: all)");
   std::string pipeline;
   app.add_option("--pipeline", pipeline,
-                 "one camera: the pipeline to run, by name (spheres, spheres-whole-frame, aruco, apriltag; default: "
+                 "one camera: the pipeline to run, by name (spheres, spheres-whole-frame, aruco, aruco-klt, apriltag, "
+                 "edges, edges-detector, aruco-edges; default: "
                  "the --params file's `pipeline:`, else the tool's: spheres or a planar detector)");
   std::string detector = "auto";
   app.add_option("--detector", detector,

@@ -171,6 +171,9 @@ if(TARGET otrack-track AND TARGET otrack-make-scene AND TARGET otrack-evaluate)
                    ${visp_track})
   set_tests_properties("otrack-track: a tool without markers by its edges, beside ViSP's model-based trackers, started by a learned detector, and bad inputs"
                        PROPERTIES COST 800)
+  add_test(NAME "otrack-track: an ArUco tool partly hidden, by ArUco with KLT on its marker (aruco-klt)"
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/track_klt.sh $<TARGET_FILE:otrack-make-scene>
+                   $<TARGET_FILE:otrack-track> $<TARGET_FILE:otrack-evaluate> ${CMAKE_CURRENT_BINARY_DIR}/track_klt)
   add_test(NAME "otrack-track: ViSP's real cube sequence by its edges, beside ViSP's edge-klt tracker"
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/real_cube.sh $<TARGET_FILE:otrack-track> $<TARGET_FILE:otrack-evaluate>
                    ${CMAKE_CURRENT_BINARY_DIR}/real_cube ${visp_track})

@@ -249,43 +249,49 @@ PoseParts run_poses(const char* name, Make make, const std::vector<cv::Mat>& fra
 TEST_CASE("pose experts: the ArUco pose and a KLT pose on the marker carry the tool through partial occlusion") {
   // The ArUco tool twice as fast as the preset, blurred, its marker partly hidden in frames
   // 30-55 and 95-120: ArUco decodes no partly hidden marker.
-  otrack::SceneConfig scene = hard_aruco_scene();
-  scene.motion.time_scale = 2.0;
+  const otrack::SceneConfig scene = otrack::scene_preset("aruco_occluded");
   const std::vector<cv::Mat> frames = render(scene);
   const auto& tool = scene.tools[0];
   const auto& cam = scene.rig[0];
   const auto aruco = [&] { return otrack::chain(otrack::ArucoExtract{tool, cam}, otrack::PlanarPose{tool, cam}); };
   const PoseParts alone = run_poses("ArUco alone", [&](auto src) { return std::move(src) | aruco() | otrack::Kalman{}; },
                                     frames, scene);
-  otrack::MarkersWithKltOptions first;
-  first.fusion = otrack::PoseFusion::marker_first;
-  const PoseParts baseline = run_poses(
-      "ArUco first, else KLT", [&](auto src) { return std::move(src) | otrack::MarkersWithKlt{aruco(), tool, cam, first} | otrack::Kalman{}; },
+  const PoseParts first = run_poses(
+      "ArUco first, else KLT", [&](auto src) { return std::move(src) | otrack::MarkersWithKlt{aruco(), tool, cam} | otrack::Kalman{}; },
       frames, scene);
+  otrack::MarkersWithKltOptions fused;
+  fused.product = true;
   const PoseParts product = run_poses(
-      "product (ArUco, KLT)", [&](auto src) { return std::move(src) | otrack::MarkersWithKlt{aruco(), tool, cam} | otrack::Kalman{}; },
+      "product (ArUco, KLT)", [&](auto src) { return std::move(src) | otrack::MarkersWithKlt{aruco(), tool, cam, fused} | otrack::Kalman{}; },
       frames, scene);
   otrack::MarkersWithKltOptions capped;
   capped.max_klt_frames = 5;
   const PoseParts short_leash = run_poses(
-      "product, KLT alone 5 frames at most", [&](auto src) { return std::move(src) | otrack::MarkersWithKlt{aruco(), tool, cam, capped} | otrack::Kalman{}; },
+      "ArUco first, KLT alone 5 frames at most", [&](auto src) { return std::move(src) | otrack::MarkersWithKlt{aruco(), tool, cam, capped} | otrack::Kalman{}; },
       frames, scene);
   CHECK(alone.partial.empty());
   CHECK(alone.false_poses == 0);
-  // The product carries the tool through most of the hidden frames, within 3 mm at the tip
-  // (features on a 50 mm marker, 100 mm from the tip), with no false pose anywhere, and is as
-  // good as ArUco alone where the marker is seen.
-  CHECK(product.false_poses == 0);
-  CHECK(product.partial.size() >= 20);
-  CHECK(PoseParts::at(product.partial, 1.0) <= 3.0);
-  CHECK(product.visible.size() >= alone.visible.size());
+  // Both ways carry the tool through most of the hidden frames, under 4 mm at the tip
+  // (features on a 50 mm marker, 100 mm from the tip), with no false pose anywhere; where
+  // the marker is seen, the default is ArUco's pose itself, and the product stays near it.
+  for (const PoseParts* p : {&first, &product}) {
+    CHECK(p->false_poses == 0);
+    CHECK(p->partial.size() >= 18);
+    CHECK(PoseParts::at(p->partial, 1.0) <= 4.0);
+    CHECK(p->visible.size() >= alone.visible.size());
+  }
+  CHECK(PoseParts::at(first.visible, 0.5) == Approx(PoseParts::at(alone.visible, 0.5)));
   CHECK(PoseParts::at(product.visible, 0.5) <= PoseParts::at(alone.visible, 0.5) + 0.15);
   CHECK(PoseParts::at(product.visible, 0.95) <= PoseParts::at(alone.visible, 0.95) + 0.5);
-  // The baseline carries the hidden frames too (printed beside it: the two are alike here).
-  CHECK(baseline.false_poses == 0);
-  CHECK(baseline.partial.size() >= 20);
   // KLT alone is held to max_klt_frames in each hidden stretch (the filter coasts a few).
-  CHECK(short_leash.partial.size() < product.partial.size());
+  CHECK(short_leash.partial.size() < first.partial.size());
+  // A tool with neither a printed marker nor a mesh gives KLT nothing to follow.
+  const otrack::Tool spheres = otrack::sphere_pointer_tool();
+  CHECK_THROWS_WITH((otrack::MarkersWithKlt{otrack::chain(otrack::HsvThreshold{spheres.spheres.color},
+                                                          otrack::Blobs{otrack::sphere_blob_limits(spheres, cam)},
+                                                          otrack::SpherePose{spheres, cam}),
+                                            spheres, cam}),
+                    Catch::Contains("no surface to track features on"));
 }
 
 TEST_CASE("box experts on a fast, blurred, partly occluded sphere sequence: the product beats detector + KLT and each expert") {

@@ -33,6 +33,7 @@
 #include <tbb/task_group.h>
 
 #include <otrack/core/concepts.hpp>
+#include <otrack/core/prediction.hpp>
 #include <otrack/core/static_vector.hpp>
 
 namespace otrack {
@@ -48,7 +49,13 @@ class Chain {
 
   template <class In>
   auto process(const In& in) {
-    return step<0>(in);
+    return step<0>(in, static_cast<const NoPrediction*>(nullptr));
+  }
+  // With feedback (core/prediction.hpp): each stage that takes it gets the predictor, as in a
+  // pipeline (an extractor's search windows, a pose stage's choice between mirror poses).
+  template <class In, Predictor P>
+  auto process(const In& in, const P& predictor) {
+    return step<0>(in, &predictor);
   }
 
   template <std::size_t I>
@@ -74,22 +81,30 @@ class Chain {
     else return false;
   }
 
-  template <std::size_t I, class In>
-  auto step(const In& in) {
+  // `p`: the predictor, or null (a NoPrediction pointer) without feedback.
+  template <std::size_t I, class In, class P>
+  auto step(const In& in, const P* p) {
+    constexpr bool feedback = !std::is_same_v<P, NoPrediction>;
     if constexpr (I == kCount) {
       return In(in);
     } else {
       auto& s = std::get<I>(stages_);
       if constexpr (fuses_at<I, In>()) {
-        return step<I + 2>(std::get<I + 1>(stages_).process_fused(in, s));
+        if constexpr (feedback && FusesWithFeedback<stage_t<I + 1>, stage_t<I>, In, P>)
+          return step<I + 2>(std::get<I + 1>(stages_).process_fused(in, s, *p), p);
+        else
+          return step<I + 2>(std::get<I + 1>(stages_).process_fused(in, s), p);
       } else if constexpr (StageFor<stage_t<I>, In>) {
-        return step<I + 1>(s.process(in));
+        if constexpr (feedback && TakesFeedback<stage_t<I>, In, P>)
+          return step<I + 1>(s.process(in, *p), p);
+        else
+          return step<I + 1>(s.process(in), p);
       } else {
         // To fix this: the stage named below needs process(const In&) or consume(const In&)
         // for the input the stage before it (or the chain's own input) gives it.
         static_assert(Sink<stage_t<I>, In>, "otrack::Chain: a stage cannot take its input");
         s.consume(in);
-        return step<I + 1>(in);
+        return step<I + 1>(in, p);
       }
     }
   }

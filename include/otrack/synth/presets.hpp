@@ -122,18 +122,35 @@ inline SceneConfig spheres_scene() {
 }  // namespace detail
 
 inline std::vector<std::string_view> scene_preset_names() {
-  return {"spheres", "aruco", "occluded", "multi_camera", "jhu_rig", "jhu_colors", "imu"};
+  return {"spheres", "aruco", "aruco_occluded", "occluded", "multi_camera", "jhu_rig", "jhu_colors", "imu"};
 }
 
-// A named scene: "spheres", "aruco", "occluded", "multi_camera", "jhu_rig", "jhu_colors" or
-// "imu" (the sphere pointer moving fast, up to about 0.5 m/s, before a 720p camera, with a
-// 200 Hz IMU on it).
+// A named scene: "spheres", "aruco", "aruco_occluded" (the ArUco pointer twice as fast,
+// blurred, its marker partly hidden by a disc in frames 30-55 and a larger one in 95-120:
+// ArUco decodes no partly hidden marker), "occluded", "multi_camera", "jhu_rig",
+// "jhu_colors" or "imu" (the sphere pointer moving fast, up to about 0.5 m/s, before a 720p
+// camera, with a 200 Hz IMU on it).
 inline SceneConfig scene_preset(std::string_view name) {
   if (name == "spheres") return detail::spheres_scene();
   if (name == "aruco") {
     SceneConfig s = detail::spheres_scene();
     s.tools = {aruco_pointer_tool()};
     s.distractors = {2, 0, 4, true};
+    return s;
+  }
+  if (name == "aruco_occluded") {
+    SceneConfig s = scene_preset("aruco");
+    s.frame_count = 150;
+    s.still.clear();
+    s.motion.time_scale = 2.0;
+    s.motion_blur = {true, 4, 0.5};
+    Occluder disc;
+    disc.frames = {30, 55};
+    disc.radius = 12.0;
+    Occluder larger = disc;
+    larger.frames = {95, 120};
+    larger.radius = 16.0;
+    s.occluders = {disc, larger};
     return s;
   }
   if (name == "occluded") {

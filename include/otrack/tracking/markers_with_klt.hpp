@@ -1,32 +1,35 @@
 #pragma once
-// A marker tool's pose from three experts, fused as a product of Gaussians in the tangent
-// space of SE(3) (Product of Tracking Experts, fusion/product_of_experts.hpp):
+// A marker tool's pose from two experts, and optionally a third (Product of Tracking
+// Experts, fusion/product_of_experts.hpp):
 //
 //   - the marker method's pose (absolute: a sphere or planar chain, core/branches.hpp's
 //     Chain), which abstains when it finds no markers;
 //   - a KLT pose (relative, edges/surface_klt.hpp): features on the tool's surface, tracked
 //     from the last frame and fitted to a pose, which carries the track where the markers
-//     are blurred or partly hidden;
+//     are blurred or partly hidden (ArUco decodes no marker with a corner covered);
 //   - optionally the filter's prediction (a Kalman filter after this stage, fed back), which
-//     is also KLT's start: its features begin where the prediction puts them.
+//     is in any case KLT's start: its features begin where the prediction puts them.
+//
+// By default the marker pose stands wherever there is one and KLT's only where there is
+// none; with `product`, the poses present are fused as a product of Gaussians in the
+// tangent space of SE(3). docs/tracking.md compares the two.
 //
 // The surface KLT tracks on is the tool's edge model when it has one, else its printed
 // markers (marker_surface()). Re-initialisation, as the Fraunhofer KLT + line tracker: KLT
 // starts from the marker pose, and starts over from it whenever the two disagree (their
-// Mahalanobis distance) or KLT has carried the pose alone for max_klt_frames. KLT alone never
-// starts a track, and the prediction never makes a pose by itself: no measurement, no pose.
+// Mahalanobis distance); it carries the pose alone for max_klt_frames at most, and finds
+// new features only on frames the markers confirm. KLT alone never starts a track, and the
+// prediction never makes a pose by itself: no measurement, no pose.
 //
 //   auto tracker = source
 //                | otrack::MarkersWithKlt{otrack::chain(otrack::ArucoExtract{tool, camera},
 //                                                       otrack::PlanarPose{tool, camera}), tool, camera}
 //                | otrack::Kalman{};
-//
-// MarkersWithKltOptions::fusion = marker_first is the baseline the product is measured
-// against: the marker pose when there is one, else KLT's (docs/results.md).
 
 #include <array>
-#include <cstdint>
 #include <optional>
+#include <stdexcept>
+#include <string>
 #include <string_view>
 #include <tuple>
 #include <utility>
@@ -65,22 +68,21 @@ inline EdgeModel marker_surface(const Tool& tool) {
   return m;
 }
 
-enum class PoseFusion : std::uint8_t {
-  product,       // the product of the experts present (PoTE eq. 3 in SE(3))
-  marker_first,  // the marker pose when there is one, else KLT's: the baseline
-};
-
 struct MarkersWithKltOptions {
-  PoseFusion fusion = PoseFusion::product;
-  SurfaceKltOptions klt{.margin_px = 100.0, .min_features = 8, .flow_from_start = true};
-  // KLT's covariance from its point errors leaves out its drift: scaled by this. 30 on the
-  // occluded ArUco scene (docs/results.md); 1 pulls the marker's pose off, 1000 is KLT alone.
+  // true: the product of the experts present (PoTE eq. 3 in SE(3)); false: the marker pose
+  // when there is one, else KLT's. False by default: with a marker seen, fusing KLT's pose
+  // made it no better on the scenes measured (docs/tracking.md).
+  bool product = false;
+  SurfaceKltOptions klt{.reseed_below = 20, .margin_px = 100.0, .min_features = 8, .flow_from_start = true};
+  // KLT's covariance from its point errors leaves out its drift: scaled by this. In the
+  // product on the aruco_occluded scene, 1 pulled the marker's pose off (tip median 0.56
+  // against 0.43 mm); 30 kept it near; at 1000 the product is the marker's pose.
   double klt_covariance_scale = 30.0;
   double max_disagreement = 25.0;  // Mahalanobis^2 between KLT's pose and the markers': above, KLT starts over
   int max_klt_frames = 30;         // frames KLT may carry the pose without a marker pose
   // The fed-back prediction (with its covariance) as a third expert. Off by default: the
-  // filter that gives it fuses it with this stage's pose again, and it helped on one of the
-  // two scenes measured (docs/results.md).
+  // filter that gives it fuses it with this stage's pose again, and it gained nothing on the
+  // scenes measured (docs/tracking.md).
   bool prediction_expert = false;
 };
 
@@ -98,13 +100,24 @@ class MarkersWithKlt {
         tip_(tool.tip),
         camera_(camera),
         o_(options),
-        klt_(options.klt) {}
+        klt_(options.klt) {
+    if (surface_.triangles.empty())
+      throw std::invalid_argument("otrack::MarkersWithKlt: tool '" + tool.name +
+                                  "' has no surface to track features on: no ArUco marker and no edge model");
+  }
 
-  ToolPose process(const Frame<Bgr8>& frame) { return track(frame, std::nullopt); }
+  ToolPose process(const Frame<Bgr8>& frame) { return track(frame, markers_.process(frame), std::nullopt); }
 
+  // With feedback, the marker chain gets it too (its search windows, its choice between
+  // mirror poses), and KLT starts from the prediction.
   template <Predictor P>
   ToolPose process(const Frame<Bgr8>& frame, const P& predictor) {
-    return track(frame, last_ ? predictor.predict(frame.stamp.timestamp) : std::nullopt);
+    ToolPose marker;
+    if constexpr (TakesFeedback<Markers, Frame<Bgr8>, P>)
+      marker = markers_.process(frame, predictor);
+    else
+      marker = markers_.process(frame);
+    return track(frame, marker, last_ ? predictor.predict(frame.stamp.timestamp) : std::nullopt);
   }
 
   [[nodiscard]] const MarkersWithKltStats& stats() const { return stats_; }
@@ -116,6 +129,8 @@ class MarkersWithKlt {
   static constexpr auto parameters() {
     using S = MarkersWithKlt;
     return std::tuple{
+        param<S>("product", [](S& s) -> bool& { return s.o_.product; }, {0, 1},
+                 "fuse KLT's pose with the markers' (false: the markers' when seen, else KLT's)"),
         param<S>("covariance_scale", [](S& s) -> double& { return s.o_.klt_covariance_scale; }, {1.0, 1e6},
                  "KLT's pose covariance is scaled by this before it is fused (its drift)"),
         param<S>("max_disagreement", [](S& s) -> double& { return s.o_.max_disagreement; }, {0.0, 1e9},
@@ -131,10 +146,9 @@ class MarkersWithKlt {
   }
 
  private:
-  ToolPose track(const Frame<Bgr8>& frame, const std::optional<PosePrediction>& prediction) {
+  ToolPose track(const Frame<Bgr8>& frame, const ToolPose& marker, const std::optional<PosePrediction>& prediction) {
     ++stats_.frames;
     const cv::Mat image = frame.image.mat();
-    const ToolPose marker = markers_.process(frame);
     if (marker.tracked()) ++stats_.marker_poses;
     std::optional<ToolPose> klt;
     if (last_ && !image.empty()) {
@@ -155,7 +169,7 @@ class MarkersWithKlt {
 
     StaticVector<ToolPose, 3> experts;
     if (marker.tracked()) experts.push_back(marker);
-    if (klt && (o_.fusion == PoseFusion::product || !marker.tracked())) experts.push_back(*klt);
+    if (klt && (o_.product || !marker.tracked())) experts.push_back(*klt);
     if (experts.empty()) return lose(frame, marker);
     if (o_.prediction_expert && prediction && prediction->has_covariance) {
       const ToolPose p = ToolPose::tracked_pose(frame.stamp, prediction->T_camera_tool, tip_, 0, 0.0, prediction->covariance);
