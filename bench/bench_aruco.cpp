@@ -36,6 +36,7 @@
 
 #include <otrack/aruco.hpp>
 #include <otrack/sources/memory_source.hpp>
+#include <otrack/tracking/markers_with_klt.hpp>
 #ifdef OTRACK_BENCH_APRILTAG
 #include <otrack/apriltag.hpp>
 #endif
@@ -213,6 +214,31 @@ struct OtrackMethodPipeline {
     f.stamp.sequence = i;
     f.stamp.timestamp = static_cast<double>(i) / 30.0;
     tracker.process(f, [](const otrack::ToolPose& p) { benchmark::DoNotOptimize(p); });
+    out.ids.assign(1, 7);
+  }
+};
+// The method with KLT on the marker (otrack::MarkersWithKlt, otrack-track's aruco-klt): what
+// tracking the marker's corners frame to frame costs beside the method above.
+inline auto aruco_with_klt() {
+  return otrack::MemorySource<otrack::Bgr8>{{}} |
+         otrack::MarkersWithKlt{otrack::chain(otrack::ArucoExtract{scene().tool, scene().camera},
+                                              otrack::PlanarPose{scene().tool, scene().camera}),
+                                scene().tool, scene().camera} |
+         otrack::Kalman{};
+}
+struct OtrackMethodWithKlt {
+  static const Scene& data() { return scene(); }
+  static constexpr const char* kName = "otrack method + KLT";
+  decltype(aruco_with_klt()) tracker = aruco_with_klt();
+  bool windowed = false;
+  void run(cv::Mat& frame, std::size_t i, Detected& out) {
+    otrack::Frame<otrack::Bgr8> f{otrack::ImageView<otrack::Bgr8>::from(frame), {}};
+    f.stamp.sequence = i;
+    f.stamp.timestamp = static_cast<double>(i) / 30.0;
+    const auto& extract = tracker.stage<1>().markers().stage<0>();
+    const std::size_t before = extract.window_frames();
+    tracker.process(f, [](const otrack::ToolPose& p) { benchmark::DoNotOptimize(p); });
+    windowed = extract.window_frames() > before;
     out.ids.assign(1, 7);
   }
 };
@@ -411,6 +437,8 @@ class RatioReporter : public RowTimes {
     const double by_pipeline = t("BM_Aruco<OtrackMethodPipeline>"), by_hand = t("BM_Aruco<OtrackMethodByHand>");
     std::printf("  method with feedback: pipeline / by hand  %7.3f   (what the pipeline's feedback costs: the issue asks within 2 %%)\n",
                 ratio(by_pipeline, by_hand));
+    std::printf("  method + KLT on the marker / method        %7.2f   (otrack-track's aruco-klt against aruco)\n",
+                ratio(t("BM_Aruco<OtrackMethodWithKlt>"), by_pipeline));
     const double lib = t("BM_Aruco<LibAprilTag>"), tag_full = t("BM_Aruco<OtrackAprilTagFull>"),
                  tag_window = t("BM_Aruco<OtrackAprilTagWindow>");
     if (lib > 0) {
@@ -436,6 +464,7 @@ BENCHMARK_TEMPLATE(BM_Aruco, OtrackWindow<otrack::CornerRefinement::subpix>)->Ap
 BENCHMARK_TEMPLATE(BM_Aruco, OtrackWindow<otrack::CornerRefinement::edges>)->Apply(rows);
 BENCHMARK_TEMPLATE(BM_Aruco, OtrackMethodByHand)->Apply(rows);
 BENCHMARK_TEMPLATE(BM_Aruco, OtrackMethodPipeline)->Apply(rows);
+BENCHMARK_TEMPLATE(BM_Aruco, OtrackMethodWithKlt)->Apply(rows);
 #ifdef OTRACK_BENCH_APRILTAG
 BENCHMARK_TEMPLATE(BM_Aruco, LibAprilTag)->Apply(rows);
 BENCHMARK_TEMPLATE(BM_Aruco, OtrackAprilTagFull)->Apply(rows);
