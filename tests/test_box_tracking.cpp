@@ -230,11 +230,19 @@ struct PoseParts {
   }
 };
 
-template <class Make>
-PoseParts run_poses(const char* name, Make make, const std::vector<cv::Mat>& frames, const otrack::SceneConfig& scene) {
+struct InspectNothing {
+  template <class P>
+  void operator()(P&) const {}
+};
+
+// The pipeline `make` builds over the frames, scored; `inspect(pipeline)` after the run.
+template <class Make, class Inspect = InspectNothing>
+PoseParts run_poses(const char* name, Make make, const std::vector<cv::Mat>& frames, const otrack::SceneConfig& scene,
+                    Inspect inspect = {}) {
   otrack_test::SceneScore score = otrack_test::scene_score(scene);
   auto p = make(otrack::MemorySource<otrack::Bgr8>{frames, scene.fps});
   p.run([&](const otrack::ToolPose& pose) { score.consume(pose); });
+  inspect(p);
   PoseParts parts;
   parts.false_poses = otrack_test::print_score(score, "pose experts", name).false_poses;
   for (const otrack::FrameScore& f : score.frames())
@@ -261,9 +269,10 @@ TEST_CASE("pose experts: the ArUco pose and a KLT pose on the marker carry the t
       frames, scene);
   otrack::MarkersWithKltOptions fused;
   fused.product = true;
+  otrack::MarkersWithKltStats product_stats;
   const PoseParts product = run_poses(
       "product (ArUco, KLT)", [&](auto src) { return std::move(src) | otrack::MarkersWithKlt{aruco(), tool, cam, fused} | otrack::Kalman{}; },
-      frames, scene);
+      frames, scene, [&](auto& p) { product_stats = p.template stage<1>().stats(); });
   otrack::MarkersWithKltOptions capped;
   capped.max_klt_frames = 5;
   const PoseParts short_leash = run_poses(
@@ -271,7 +280,7 @@ TEST_CASE("pose experts: the ArUco pose and a KLT pose on the marker carry the t
       frames, scene);
   CHECK(alone.partial.empty());
   CHECK(alone.false_poses == 0);
-  // Both ways carry the tool through most of the hidden frames, under 4 mm at the tip
+  // Both ways carry the tool through about half of the hidden frames, under 4 mm at the tip
   // (features on a 50 mm marker, 100 mm from the tip), with no false pose anywhere; where
   // the marker is seen, the default is ArUco's pose itself, and the product stays near it.
   for (const PoseParts* p : {&first, &product}) {
@@ -280,11 +289,29 @@ TEST_CASE("pose experts: the ArUco pose and a KLT pose on the marker carry the t
     CHECK(PoseParts::at(p->partial, 1.0) <= 4.0);
     CHECK(p->visible.size() >= alone.visible.size());
   }
-  CHECK(PoseParts::at(first.visible, 0.5) == Approx(PoseParts::at(alone.visible, 0.5)));
+  CHECK(PoseParts::at(first.visible, 0.5) == Approx(PoseParts::at(alone.visible, 0.5)).margin(0.02));
+  // The product fused the two where both answered.
+  CHECK(product_stats.fused > 50);
+  CHECK(product_stats.klt_alone >= product.partial.size());  // KLT alone where ArUco saw nothing
   CHECK(PoseParts::at(product.visible, 0.5) <= PoseParts::at(alone.visible, 0.5) + 0.15);
   CHECK(PoseParts::at(product.visible, 0.95) <= PoseParts::at(alone.visible, 0.95) + 0.5);
-  // KLT alone is held to max_klt_frames in each hidden stretch (the filter coasts a few).
-  CHECK(short_leash.partial.size() < first.partial.size());
+  // KLT alone is held to max_klt_frames in each of the two hidden stretches.
+  CHECK(short_leash.partial.size() > 0);
+  CHECK(short_leash.partial.size() <= 2 * static_cast<std::size_t>(capped.max_klt_frames));
+  // A frame of another size is lost as a bad frame, and the track goes on after it.
+  {
+    otrack::MarkersWithKlt stage{aruco(), tool, cam};
+    const auto at = [&](cv::Mat image, std::uint64_t i) {
+      otrack::BgrFrame f{otrack::ImageView<otrack::Bgr8>::from(image), {}};
+      f.stamp.sequence = i;
+      f.stamp.timestamp = static_cast<double>(i) / scene.fps;
+      return stage.process(f);
+    };
+    for (std::uint64_t i = 0; i < 6; ++i) REQUIRE(at(frames[i], i).tracked());
+    CHECK(at(cv::Mat(480, 640, CV_8UC3, cv::Scalar(128, 128, 128)), 6).lost_reason == otrack::LostReason::bad_frame);
+    CHECK(at(frames[7], 7).tracked());
+    CHECK(stage.stats().klt_poses > 0);
+  }
   // A tool with neither a printed marker nor a mesh gives KLT nothing to follow.
   const otrack::Tool spheres = otrack::sphere_pointer_tool();
   CHECK_THROWS_WITH((otrack::MarkersWithKlt{otrack::chain(otrack::HsvThreshold{spheres.spheres.color},

@@ -13,6 +13,7 @@
 
 #include <otrack/core/branches.hpp>
 #include <otrack/core/pipeline.hpp>
+#include <otrack/core/prediction.hpp>
 #include <otrack/markers/blobs.hpp>
 #include <otrack/threshold/gray_threshold.hpp>
 
@@ -61,6 +62,36 @@ TEST_CASE("a chain is one stage: threshold and blobs fused inside it, as in a pi
   REQUIRE(obs.blobs.size() == 1);
   CHECK(obs.blobs[0].centroid.x() == Approx(20.0).margin(0.05));
   CHECK(obs.blobs[0].centroid.y() == Approx(30.0).margin(0.05));
+}
+
+// Stages that say whether they were handed feedback.
+struct Doubler {
+  int process(int v) { return 2 * v; }
+};
+struct SeesPrediction {
+  bool fed = false;
+  int process(int v) {
+    fed = false;
+    return v;
+  }
+  template <otrack::Predictor P>
+  int process(int v, const P& p) {
+    fed = true;
+    return p.predict(0.0) ? v + 1000 : v;
+  }
+};
+struct AlwaysPredicts {
+  [[nodiscard]] std::optional<otrack::PosePrediction> predict(double) const { return otrack::PosePrediction{}; }
+};
+
+TEST_CASE("a chain given feedback hands it to each stage that takes it, and without it to none") {
+  auto c = otrack::chain(Doubler{}, SeesPrediction{});
+  CHECK(c.process(3) == 6);
+  CHECK_FALSE(c.stage<1>().fed);
+  CHECK(c.process(3, AlwaysPredicts{}) == 1006);  // Doubler has no feedback form: used as it is
+  CHECK(c.stage<1>().fed);
+  CHECK(c.process(3, otrack::NoPrediction{}) == 6);
+  STATIC_REQUIRE(otrack::TakesFeedback<decltype(c), int, AlwaysPredicts>);
 }
 
 TEST_CASE("branches over a bundle: each camera's part through its own chain, joined as an array") {

@@ -12,12 +12,11 @@ rm -rf "$work" && mkdir -p "$work"
 s=$work/scene
 "$make_scene" --preset aruco_occluded --out "$s" >/dev/null || fail "otrack-make-scene --preset aruco_occluded"
 tip=$(sed -n 's/^tip: \[\(.*\)\]/\1/p' "$s/tool.yaml" | tr -d ',')
-run() {  # pipeline: tracks the scene into $work/<pipeline>.tum, prints otrack-track's summary
-  "$track" --camera "$s/camera.yaml" --tool "$s/tool.yaml" --input "$s/frames/frame_%05d.png" --pipeline "$1" \
-    --tum "$work/$1.tum" 2>&1 || fail "otrack-track --pipeline $1"
-}
-run aruco | grep -E '^tracked|^lost'
-run aruco-klt | grep -E '^tracked|^lost'
+for p in aruco aruco-klt; do  # each into $work/<pipeline>.tum
+  out=$("$track" --camera "$s/camera.yaml" --tool "$s/tool.yaml" --input "$s/frames/frame_%05d.png" --pipeline "$p" \
+        --tum "$work/$p.tum" 2>&1) || fail "otrack-track --pipeline $p: $out"
+  grep -E '^tracked|^lost' <<<"$out"
+done
 alone=$(grep -vc '^#' "$work/aruco.tum")
 klt=$(grep -vc '^#' "$work/aruco-klt.tum")
 printf 'ArUco alone: %s poses of 150; ArUco with KLT: %s (50 frames have the marker partly hidden)\n' "$alone" "$klt"
@@ -25,11 +24,13 @@ printf 'ArUco alone: %s poses of 150; ArUco with KLT: %s (50 frames have the mar
 [ "$klt" -ge $((alone + 18)) ] || fail "aruco-klt gave $klt poses, not 18 more than ArUco alone ($alone)"
 # Every pose within 4 mm at the tip, below the 5 mm of a false pose (a 50 mm marker's
 # features carry a tip 100 mm away), and as good as ArUco's in the median.
-"$evaluate" --estimate "$work/aruco-klt.tum" --truth "$s/groundtruth.tum" --tip "$tip" \
-  --max-tip-median 0.8 --max-tip-max 4 | grep -E '^matched|^tip' || fail "aruco-klt: a tip median above 0.8 mm or a pose more than 4 mm off"
-"$evaluate" --estimate "$work/aruco.tum" --truth "$s/groundtruth.tum" --tip "$tip" | grep -E '^matched|^tip'
+out=$("$evaluate" --estimate "$work/aruco-klt.tum" --truth "$s/groundtruth.tum" --tip "$tip" --max-tip-median 0.8 --max-tip-max 4 2>&1) ||
+  fail "aruco-klt: a tip median above 0.8 mm or a pose more than 4 mm off: $out"
+grep -E '^matched|^tip' <<<"$out"
+out=$("$evaluate" --estimate "$work/aruco.tum" --truth "$s/groundtruth.tum" --tip "$tip" 2>&1) || fail "otrack-evaluate: $out"
+grep -E '^matched|^tip' <<<"$out"
 params=$("$track" --camera "$s/camera.yaml" --tool "$s/tool.yaml" --pipeline aruco-klt --list-params 2>&1)
-grep -q '^klt.product' <<<"$params" && grep -q '^klt.max_klt_frames' <<<"$params" && grep -q '^pose\.' <<<"$params" ||
+grep -q '^klt.product' <<<"$params" && grep -q '^klt.max_frames_alone' <<<"$params" && grep -q '^pose\.' <<<"$params" ||
   fail "--list-params lacks KLT's or the marker pose's parameters: $params"
 # A sphere tool: refused, with the reason.
 "$make_scene" --preset spheres --frames 2 --out "$work/spheres" >/dev/null || fail "otrack-make-scene --preset spheres"

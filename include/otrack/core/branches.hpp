@@ -51,8 +51,9 @@ class Chain {
   auto process(const In& in) {
     return step<0>(in, static_cast<const NoPrediction*>(nullptr));
   }
-  // With feedback (core/prediction.hpp): each stage that takes it gets the predictor, as in a
-  // pipeline (an extractor's search windows, a pose stage's choice between mirror poses).
+  // With feedback (core/prediction.hpp): each stage that takes it gets the predictor (an
+  // extractor's search windows, a pose stage's choice between mirror poses). Unlike a
+  // pipeline's, a stage inside the chain is not a predictor for the stages before it.
   template <class In, Predictor P>
   auto process(const In& in, const P& predictor) {
     return step<0>(in, &predictor);

@@ -6,12 +6,12 @@
 //     Chain), which abstains when it finds no markers;
 //   - a KLT pose (relative, edges/surface_klt.hpp): features on the tool's surface, tracked
 //     from the last frame and fitted to a pose, which carries the track where the markers
-//     are blurred or partly hidden (ArUco decodes no marker with a corner covered);
+//     are blurred or partly hidden (ArUco decodes no marker whose bits are covered);
 //   - optionally the filter's prediction (a Kalman filter after this stage, fed back), which
 //     is in any case KLT's start: its features begin where the prediction puts them.
 //
 // By default the marker pose stands wherever there is one and KLT's only where there is
-// none; with `product`, the poses present are fused as a product of Gaussians in the
+// none (its markers_used is then 0); with `product`, the poses present are fused as a product of Gaussians in the
 // tangent space of SE(3). docs/tracking.md compares the two.
 //
 // The surface KLT tracks on is the tool's edge model when it has one, else its printed
@@ -27,6 +27,7 @@
 //                | otrack::Kalman{};
 
 #include <array>
+#include <cstdint>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -50,9 +51,10 @@
 
 namespace otrack {
 
-// The surface of a tool's printed markers: each ArUco square, grown into its white rim by
-// half a cell of a 4x4 marker (the detector needs a rim of a whole cell), so that features at
-// the square's outer corners lie on it. Both sides, so that it faces the camera either way.
+// The surface of a tool's printed markers: each ArUco square, grown into its white rim by a
+// twelfth of its side (half a cell of a 4x4 marker, two thirds of a 6x6's; the detector needs
+// a rim of a whole cell), so that features at the square's outer corners lie on it. Both
+// sides, so that it faces the camera either way.
 inline EdgeModel marker_surface(const Tool& tool) {
   EdgeModel m;
   for (const ArucoMarker& a : tool.aruco) {
@@ -106,12 +108,16 @@ class MarkersWithKlt {
                                   "' has no surface to track features on: no ArUco marker and no edge model");
   }
 
-  ToolPose process(const Frame<Bgr8>& frame) { return track(frame, markers_.process(frame), std::nullopt); }
+  ToolPose process(const Frame<Bgr8>& frame) {
+    if (unusable(frame)) return ToolPose::lost(frame.stamp, LostReason::bad_frame);
+    return track(frame, markers_.process(frame), std::nullopt);
+  }
 
   // With feedback, the marker chain gets it too (its search windows, its choice between
   // mirror poses), and KLT starts from the prediction.
   template <Predictor P>
   ToolPose process(const Frame<Bgr8>& frame, const P& predictor) {
+    if (unusable(frame)) return ToolPose::lost(frame.stamp, LostReason::bad_frame);
     ToolPose marker;
     if constexpr (TakesFeedback<Markers, Frame<Bgr8>, P>)
       marker = markers_.process(frame, predictor);
@@ -135,7 +141,7 @@ class MarkersWithKlt {
                  "KLT's pose covariance is scaled by this before it is fused (its drift)"),
         param<S>("max_disagreement", [](S& s) -> double& { return s.o_.max_disagreement; }, {0.0, 1e9},
                  "squared Mahalanobis distance of KLT's pose from the markers': above, KLT starts over"),
-        param<S>("max_klt_frames", [](S& s) -> int& { return s.o_.max_klt_frames; }, {0, 100000},
+        param<S>("max_frames_alone", [](S& s) -> int& { return s.o_.max_klt_frames; }, {0, 100000},
                  "frames KLT may carry the pose without a marker pose"),
         param<S>("prediction", [](S& s) -> bool& { return s.o_.prediction_expert; }, {0, 1},
                  "the filter's prediction as a third expert")};
@@ -146,6 +152,13 @@ class MarkersWithKlt {
   }
 
  private:
+  // A bad frame, or one of another size than the camera's (it would be measured with the
+  // wrong K): lost, and the track kept for the next frame.
+  [[nodiscard]] bool unusable(const Frame<Bgr8>& frame) const {
+    return frame.stamp.bad_frame || frame.image.empty() || frame.image.width() != camera_.width() ||
+           frame.image.height() != camera_.height();
+  }
+
   ToolPose track(const Frame<Bgr8>& frame, const ToolPose& marker, const std::optional<PosePrediction>& prediction) {
     ++stats_.frames;
     const cv::Mat image = frame.image.mat();
@@ -185,6 +198,7 @@ class MarkersWithKlt {
     if (!marker.tracked()) ++stats_.klt_alone;
     fused->stamp = frame.stamp;
     fused->tip_camera = fused->T_camera_tool * tip_;
+    fused->markers_used = marker.tracked() ? marker.markers_used : 0;  // markers, not KLT's corners
     // New features only where the markers confirm the pose: while KLT carries it alone, an
     // occluder over the surface would be taken for it and drag the pose along.
     klt_.refresh(image, camera_, surface_, fused->T_camera_tool, marker.tracked());
@@ -197,7 +211,7 @@ class MarkersWithKlt {
     last_.reset();
     klt_.reset();
     klt_alone_ = 0;
-    return ToolPose::lost(frame.stamp, marker.tracked() ? LostReason::no_markers : marker.lost_reason, marker.markers_used);
+    return ToolPose::lost(frame.stamp, marker.lost_reason, marker.markers_used);
   }
 
   Markers markers_;
