@@ -421,22 +421,21 @@ auto mono_pipelines() {
   };
   // A tool with an ArUco marker and an edge model: the marker method starts the edges and
   // restarts them after a loss; the edges (with KLT) track, also where the marker is hidden.
-  auto aruco_edges = [](const MonoSetup& s) {
-    const auto marker_options = s.options<otrack::ArucoMethodOptions>();
+  // The ArUco method's extractor and pose stage as one stage, for the methods built on it.
+  const auto aruco_chain = [](const MonoSetup& s, const otrack::ArucoMethodOptions& o) {
+    return otrack::chain(otrack::ArucoExtract{s.tool, s.camera, o.extract},
+                         otrack::PlanarPose{s.tool, s.camera, otrack::planar_pose_options(o)});
+  };
+  auto aruco_edges = [aruco_chain](const MonoSetup& s) {
     return s.source() |
-           otrack::EdgesWithMarkers{otrack::chain(otrack::ArucoExtract{s.tool, s.camera, marker_options.extract},
-                                                  otrack::PlanarPose{s.tool, s.camera, otrack::planar_pose_options(marker_options)}),
+           otrack::EdgesWithMarkers{aruco_chain(s, s.options<otrack::ArucoMethodOptions>()),
                                     otrack::edge_method_tracker(s.camera, s.tool, s.init_pose, s.options<otrack::EdgeMethodOptions>())};
   };
   // ArUco with KLT on the marker (otrack::MarkersWithKlt): the two poses fused, and KLT's
   // alone for a while where the marker is partly hidden and cannot be decoded.
-  auto aruco_klt = [](const MonoSetup& s) {
+  auto aruco_klt = [aruco_chain](const MonoSetup& s) {
     const auto o = s.options<otrack::ArucoMethodOptions>();
-    return s.source() |
-           otrack::MarkersWithKlt{otrack::chain(otrack::ArucoExtract{s.tool, s.camera, o.extract},
-                                                otrack::PlanarPose{s.tool, s.camera, otrack::planar_pose_options(o)}),
-                                  s.tool, s.camera} |
-           otrack::Kalman{o.filter};
+    return s.source() | otrack::MarkersWithKlt{aruco_chain(s, o), s.tool, s.camera} | otrack::Kalman{o.filter};
   };
   auto edges_detector = [](const MonoSetup& s) {
     if (!s.init_detector || !s.init_pose)

@@ -28,6 +28,13 @@ struct Frame {
   Stamp stamp;
 };
 
+// A frame a camera of width x height can measure: read, not empty, and of that size (a frame
+// of another size would be measured with the wrong K).
+template <PixelFormat F>
+bool measurable(const Frame<F>& frame, int width, int height) {
+  return !frame.stamp.bad_frame && !frame.image.empty() && frame.image.width() == width && frame.image.height() == height;
+}
+
 using BgrFrame = Frame<Bgr8>;
 using GrayFrame = Frame<Gray8>;
 using MaskFrame = Frame<Mask8>;

@@ -175,10 +175,7 @@ class EdgeTracker {
 
   ToolPose track(const Frame<Bgr8>& frame, const std::optional<PosePrediction>& prediction) {
     ++stats_.frames;
-    // A frame of another size than the camera's would be measured with the wrong K.
-    if (frame.stamp.bad_frame || frame.image.empty() || frame.image.width() != camera_.width() ||
-        frame.image.height() != camera_.height())
-      return ToolPose::lost(frame.stamp, LostReason::bad_frame);
+    if (!measurable(frame, camera_.width(), camera_.height())) return ToolPose::lost(frame.stamp, LostReason::bad_frame);
     if (starts_.empty() && !last_) return ToolPose::lost(frame.stamp, LostReason::no_markers);
     const cv::Mat image = frame.image.mat();
     const bool cold = !last_;

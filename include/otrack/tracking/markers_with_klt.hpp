@@ -11,8 +11,8 @@
 //     is in any case KLT's start: its features begin where the prediction puts them.
 //
 // By default the marker pose stands wherever there is one and KLT's only where there is
-// none (its markers_used is then 0); with `product`, the poses present are fused as a product of Gaussians in the
-// tangent space of SE(3). docs/tracking.md compares the two.
+// none (its markers_used is then 0); with `product`, the poses present are fused as a
+// product of Gaussians in the tangent space of SE(3). docs/tracking.md compares the two.
 //
 // The surface KLT tracks on is the tool's edge model when it has one, else its printed
 // markers (marker_surface()). Re-initialisation, as the Fraunhofer KLT + line tracker: KLT
@@ -108,8 +108,9 @@ class MarkersWithKlt {
                                   "' has no surface to track features on: no ArUco marker and no edge model");
   }
 
+  // A bad frame, or one of another size than the camera's, is lost and the track kept.
   ToolPose process(const Frame<Bgr8>& frame) {
-    if (unusable(frame)) return ToolPose::lost(frame.stamp, LostReason::bad_frame);
+    if (!measurable(frame, camera_.width(), camera_.height())) return ToolPose::lost(frame.stamp, LostReason::bad_frame);
     return track(frame, markers_.process(frame), std::nullopt);
   }
 
@@ -117,7 +118,7 @@ class MarkersWithKlt {
   // mirror poses), and KLT starts from the prediction.
   template <Predictor P>
   ToolPose process(const Frame<Bgr8>& frame, const P& predictor) {
-    if (unusable(frame)) return ToolPose::lost(frame.stamp, LostReason::bad_frame);
+    if (!measurable(frame, camera_.width(), camera_.height())) return ToolPose::lost(frame.stamp, LostReason::bad_frame);
     ToolPose marker;
     if constexpr (TakesFeedback<Markers, Frame<Bgr8>, P>)
       marker = markers_.process(frame, predictor);
@@ -152,19 +153,12 @@ class MarkersWithKlt {
   }
 
  private:
-  // A bad frame, or one of another size than the camera's (it would be measured with the
-  // wrong K): lost, and the track kept for the next frame.
-  [[nodiscard]] bool unusable(const Frame<Bgr8>& frame) const {
-    return frame.stamp.bad_frame || frame.image.empty() || frame.image.width() != camera_.width() ||
-           frame.image.height() != camera_.height();
-  }
-
   ToolPose track(const Frame<Bgr8>& frame, const ToolPose& marker, const std::optional<PosePrediction>& prediction) {
     ++stats_.frames;
     const cv::Mat image = frame.image.mat();
     if (marker.tracked()) ++stats_.marker_poses;
     std::optional<ToolPose> klt;
-    if (last_ && !image.empty()) {
+    if (last_) {
       const Eigen::Isometry3d start = prediction ? prediction->T_camera_tool : *last_;
       if (const auto fit = klt_.track(image, camera_, start)) {
         klt = ToolPose::tracked_pose(frame.stamp, fit->T_camera_tool, tip_, fit->inliers, fit->rms_px,
@@ -191,20 +185,19 @@ class MarkersWithKlt {
         ++stats_.predictions;
       }
     }
-    std::optional<ToolPose> fused = experts.size() == 1 ? experts[0]
-                                                         : fuse_poses(experts.span());
-    if (!fused) return lose(frame, marker);
+    // (every expert is tracked, so the product is never empty)
+    ToolPose pose = experts.size() == 1 ? experts[0] : *fuse_poses(experts.span());
     if (experts.size() > 1) ++stats_.fused;
     if (!marker.tracked()) ++stats_.klt_alone;
-    fused->stamp = frame.stamp;
-    fused->tip_camera = fused->T_camera_tool * tip_;
-    fused->markers_used = marker.tracked() ? marker.markers_used : 0;  // markers, not KLT's corners
+    pose.stamp = frame.stamp;
+    pose.tip_camera = pose.T_camera_tool * tip_;
+    pose.markers_used = marker.tracked() ? marker.markers_used : 0;  // markers, not KLT's corners
     // New features only where the markers confirm the pose: while KLT carries it alone, an
     // occluder over the surface would be taken for it and drag the pose along.
-    klt_.refresh(image, camera_, surface_, fused->T_camera_tool, marker.tracked());
-    last_ = fused->T_camera_tool;
+    klt_.refresh(image, camera_, surface_, pose.T_camera_tool, marker.tracked());
+    last_ = pose.T_camera_tool;
     ++stats_.tracked;
-    return *fused;
+    return pose;
   }
 
   ToolPose lose(const Frame<Bgr8>& frame, const ToolPose& marker) {
