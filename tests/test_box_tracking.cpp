@@ -380,7 +380,7 @@ std::vector<otrack::HogTrainingImage> training_images(const otrack::SceneConfig&
 
 }  // namespace
 
-TEST_CASE("learned detector (HOG + linear SVM): trained over two photographs, over a third the product beats each expert alone and stays within 5 points of detector + KLT") {
+TEST_CASE("learned detector (HOG + linear SVM): trained over two photographs, over a third the product beats each expert alone and matches detector + KLT") {
   std::vector<otrack::HogTrainingImage> train = training_images(photo_scene("building.jpg", 21, false), 2);
   for (auto& im : training_images(photo_scene("home.jpg", 22, false), 2)) train.push_back(std::move(im));
   otrack::HogTrainReport report;
@@ -394,9 +394,9 @@ TEST_CASE("learned detector (HOG + linear SVM): trained over two photographs, ov
   const std::vector<cv::Mat> frames = render(scene);
   const Comparison c = compare("HOG", SharedHogDetector{std::make_shared<otrack::HogDetector>(model)}, frames, scene);
   CHECK(c.detector.summary.iou_rate > 0.8);
-  // Not the tracking issue's "beats detector + KLT": with this detector the product stays
-  // within a few frames of the baseline (docs/tracking.md says why); this keeps it there.
-  CHECK(c.product.summary.iou_rate >= c.baseline.summary.iou_rate - 0.05);
+  // Detector + KLT is perfect on this sequence, so the product can only match it (the tool
+  // without markers, where it beats it, is in docs/results.md).
+  CHECK(c.product.summary.iou_rate >= c.baseline.summary.iou_rate);
   CHECK(c.product.summary.iou_rate > c.detector.summary.iou_rate);
   CHECK(c.product.summary.iou_rate > c.klt.summary.iou_rate);
   CHECK(c.product.summary.iou_rate > c.flow.summary.iou_rate);
@@ -486,7 +486,7 @@ std::vector<otrack::TrackedBox> play(Tracker& t, std::size_t frames) {
 
 }  // namespace
 
-TEST_CASE("BoxTracker's rules: start, gate, re-gate, outlier followers, re-seeding, lost") {
+TEST_CASE("BoxTracker's rules: start, gate, re-gate, outlier followers, outvoted detections, split followers, re-seeding, lost") {
   using std::nullopt;
   int reseeds = 0;
   SECTION("a track starts only from a detection; the product weighs by covariance") {
@@ -529,6 +529,59 @@ TEST_CASE("BoxTracker's rules: start, gate, re-gate, outlier followers, re-seedi
     CHECK(r[1].box->cx() == Approx(110.0));
     CHECK(r[1].answered == 0b01u);
     CHECK(reseeds == 2);
+  }
+  SECTION("two followers that agree outvote a detection that jumps away from both, while the track is gated") {
+    std::vector<std::optional<otrack::BoxAnswer>> det(10), k1(10), k2(10);
+    det[0] = at(100, 60);
+    for (std::size_t i = 1; i < 10; ++i) {
+      det[i] = at(130, 60, 0.5);  // overlaps the followed box, but 30 px off both followers
+      k1[i] = at(100, 60, 0.5);
+      k2[i] = at(101, 60, 0.5);
+    }
+    otrack::BoxTrackerOptions o;
+    o.uncertainty = otrack::BoxUncertainty::expert;
+    otrack::BoxTracker t{o, ScriptedDetector{det}, ScriptedFollower{k1, &reseeds}, ScriptedFollower{k2, &reseeds}};
+    const auto r = play(t, 7);
+    for (std::size_t i = 1; i <= 5; ++i) {
+      CHECK_FALSE(r[i].detected);
+      CHECK(r[i].box->cx() == Approx(100.5));
+      CHECK(r[i].answered == 0b110u);
+    }
+    CHECK(t.outvoted() == 5);
+    CHECK(r[6].detected);  // regate_frames = 5: the detection outranks followers left alone that long
+    CHECK(r[6].box->cx() == Approx(130.0));
+    CHECK(r[6].answered == 0b001u);
+
+    // One follower alone does not outvote a detection, nor do two that disagree.
+    std::vector<std::optional<otrack::BoxAnswer>> far(2);
+    far[1] = at(160, 60, 0.5);
+    otrack::BoxTracker one{o, ScriptedDetector{det}, ScriptedFollower{k1, &reseeds}};
+    CHECK(play(one, 2)[1].detected);
+    otrack::BoxTracker split{o, ScriptedDetector{det}, ScriptedFollower{k1, &reseeds}, ScriptedFollower{far, &reseeds}};
+    CHECK(play(split, 2)[1].detected);
+    o.outvote = false;
+    otrack::BoxTracker off{o, ScriptedDetector{det}, ScriptedFollower{k1, &reseeds}, ScriptedFollower{k2, &reseeds}};
+    CHECK(play(off, 2)[1].detected);
+  }
+  SECTION("without a detection, followers that part ways are not averaged: the more certain one carries the box") {
+    std::vector<std::optional<otrack::BoxAnswer>> det(3), sure(3), unsure(3);
+    det[0] = at(100, 60);
+    sure[1] = at(103, 60, 0.5);
+    unsure[1] = at(140, 60, 1.0);  // 37 px away: far beyond both spreads
+    sure[2] = at(106, 60, 0.5);
+    unsure[2] = at(106.5, 60, 0.5);  // back in agreement: both in the product
+    otrack::BoxTrackerOptions o;
+    o.uncertainty = otrack::BoxUncertainty::expert;
+    otrack::BoxTracker t{o, ScriptedDetector{det}, ScriptedFollower{unsure, &reseeds}, ScriptedFollower{sure, &reseeds}};
+    const auto r = play(t, 3);
+    REQUIRE(r[1].tracked());
+    CHECK(r[1].box->cx() == Approx(103.0));
+    CHECK(r[1].answered == 0b100u);
+    CHECK(r[2].box->cx() == Approx(106.25));
+    CHECK(r[2].answered == 0b110u);
+    o.split_followers = false;  // the plain product: the mean weighted by their covariances
+    otrack::BoxTracker plain{o, ScriptedDetector{det}, ScriptedFollower{unsure, &reseeds}, ScriptedFollower{sure, &reseeds}};
+    CHECK(play(plain, 2)[1].box->cx() == Approx((103.0 * 4 + 140.0) / 5));
   }
   SECTION("lost: no expert answers, or no detection for max_frames_undetected frames; NaN answers are dropped") {
     std::vector<std::optional<otrack::BoxAnswer>> det(8), fol(8);

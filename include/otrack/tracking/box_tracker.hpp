@@ -71,6 +71,8 @@ struct BoxTrackerOptions {
   double reseed_iou = 0.5;         // a follower overlapping the detection less is re-seeded
   int max_frames_undetected = 30;  // a track no detection confirmed for this long is lost (0: no limit)
   int regate_frames = 5;           // ... for this long, it takes a detection that does not overlap it
+  bool outvote = true;             // product: followers that agree among themselves outvote a detection none agrees with
+  bool split_followers = true;     // product, no detection: followers that disagree with the most certain one sit out
 };
 
 // What the tracker says of one frame.
@@ -126,6 +128,10 @@ class BoxTracker {
     });
 
     if (!detection && !last_) return out;  // no track, and nothing to start one
+    if (detection && detection_expert < sizeof...(E) && outvoted(*detection, followed, bf.gated)) {
+      detection.reset();
+      ++outvoted_;
+    }
     std::optional<Box> box;
     if (detection) {
       box = detection->box;
@@ -139,26 +145,23 @@ class BoxTracker {
     }
     if (options_.fusion == BoxFusion::product) {
       StaticVector<Gaussian2, sizeof...(E) + 1> experts;
-      const auto gaussian = [this](const BoxAnswer& a, std::size_t follower) {
-        if (options_.uncertainty == BoxUncertainty::box_size) return box_gaussian(a.box);
-        Gaussian2 g;
-        g.mean = {a.box.cx(), a.box.cy()};
-        g.covariance = a.covariance;
-        if (options_.uncertainty == BoxUncertainty::learned && follower < sizeof...(E))
-          g.covariance += errors_[follower] ? *errors_[follower] : box_gaussian(a.box).covariance;
-        return g;
-      };
-      std::optional<Gaussian2> detected;
-      if (detection) experts.push_back(*(detected = gaussian(*detection, sizeof...(E))));
+      // The reference the followers must agree with: the detection, or without one the most
+      // certain follower (its record included), so that two followers that part ways are
+      // not averaged into a box neither of them saw.
+      std::optional<Gaussian2> reference;
+      if (detection) experts.push_back(*(reference = gaussian(*detection, sizeof...(E))));
+      else if (options_.split_followers)
+        for (std::size_t k = 0; k < followed.size(); ++k)
+          if (followed[k]) {
+            const Gaussian2 g = gaussian(*followed[k], k);
+            if (!reference || g.covariance.determinant() < reference->covariance.determinant()) reference = g;
+          }
       for (std::size_t k = 0; k < followed.size(); ++k)
         if (followed[k]) {
           const Gaussian2 g = gaussian(*followed[k], k);
-          // A follower that the detection contradicts beyond both their uncertainties (99 %
+          // A follower that the reference contradicts beyond both their uncertainties (99 %
           // of a 2-D Gaussian) has lost the tool: it sits this frame out of the product.
-          if (detected) {
-            const Eigen::Vector2d e = g.mean - detected->mean;
-            if (e.dot((g.covariance + detected->covariance).ldlt().solve(e)) > options_.max_disagreement) continue;
-          }
+          if (reference && !agree(g, *reference)) continue;
           experts.push_back(g);
           out.answered |= 1u << k;
         }
@@ -208,9 +211,49 @@ class BoxTracker {
 
   template <std::size_t K>
   auto& expert() { return std::get<K>(experts_); }
-  [[nodiscard]] std::size_t reseeds() const { return reseeds_; }  // followers re-seeded so far
+  [[nodiscard]] std::size_t reseeds() const { return reseeds_; }    // followers re-seeded so far
+  [[nodiscard]] std::size_t outvoted() const { return outvoted_; }  // detections the followers outvoted
 
  private:
+  // An answer as a Gaussian over the box centre (`follower`: its index in the pack, or the
+  // pack's size for a detection), with the covariance options_.uncertainty asks for.
+  Gaussian2 gaussian(const BoxAnswer& a, std::size_t follower) const {
+    if (options_.uncertainty == BoxUncertainty::box_size) return box_gaussian(a.box);
+    Gaussian2 g;
+    g.mean = {a.box.cx(), a.box.cy()};
+    g.covariance = a.covariance;
+    if (options_.uncertainty == BoxUncertainty::learned && follower < sizeof...(E))
+      g.covariance += errors_[follower] ? *errors_[follower] : box_gaussian(a.box).covariance;
+    return g;
+  }
+
+  // Two experts within both their uncertainties of each other (options_.max_disagreement).
+  bool agree(const Gaussian2& a, const Gaussian2& b) const {
+    const Eigen::Vector2d e = a.mean - b.mean;
+    return e.dot((a.covariance + b.covariance).ldlt().solve(e)) <= options_.max_disagreement;
+  }
+
+  // A detection is outvoted when two or more followers answered, all agree with one
+  // another, and none agrees with it: independent trackers that saw the tool move a little
+  // outweigh one detector that saw it jump (a detector fires on the wrong thing or scale).
+  // Only while the track is gated: once no detection has confirmed it for regate_frames,
+  // the followers may have drifted together, and the detection outranks them.
+  bool outvoted(const BoxAnswer& detection, const std::array<std::optional<BoxAnswer>, sizeof...(E)>& followed,
+                bool gated) const {
+    if (options_.fusion != BoxFusion::product || !options_.outvote || !gated) return false;
+    const Gaussian2 d = gaussian(detection, sizeof...(E));
+    StaticVector<Gaussian2, sizeof...(E)> voters;
+    for (std::size_t k = 0; k < followed.size(); ++k)
+      if (followed[k]) {
+        const Gaussian2 g = gaussian(*followed[k], k);
+        if (agree(g, d)) return false;
+        for (const Gaussian2& v : voters)
+          if (!agree(g, v)) return false;
+        voters.push_back(g);
+      }
+    return voters.size() >= 2;
+  }
+
   void drop() {
     last_.reset();
     undetected_ = 0;
@@ -231,6 +274,7 @@ class BoxTracker {
   std::array<std::optional<Eigen::Matrix2d>, sizeof...(E)> errors_{};  // followers' records (learned)
   int undetected_ = 0;
   std::size_t reseeds_ = 0;
+  std::size_t outvoted_ = 0;
 };
 
 }  // namespace otrack
