@@ -4,18 +4,21 @@
 //
 //   otrack-track-box --input frames/frame_%05d.png --detector detector.yaml --csv boxes_out.csv
 //   otrack-track-box --input frames/frame_%05d.png --camera camera.yaml --tool tool.yaml --csv boxes_out.csv
-//                    [--baseline] [--truth boxes.csv]
+//                    [--experts product|baseline|detector|klt|flow] [--truth boxes.csv]
 //
-// --baseline runs detector + KLT (the detection when there is one, else KLT) instead of the
-// product. --truth scores the boxes against an annotated box file (formats.md; a frame is
+// --experts baseline (or --baseline) runs detector + KLT (the detection when there is one,
+// else KLT) instead of the product; detector, klt or flow runs one expert alone (the
+// followers start on --truth's first box), for PoTE's comparison side by side. --truth scores the boxes against an annotated box file (formats.md; a frame is
 // the last number in its image's name; frames up to the file's last one that it does not
 // list count as out of view) and prints PoTE's measure, the IoU > 0.5 rate.
 //
 // The CSV: frame,timestamp,status,x,y,w,h,detected,experts (status tracked, lost, or
 // bad_frame for a frame the source could not read; experts a bit per expert that took
 // part: 1 the detector, 2 KLT, 4 flow).
+#include <algorithm>
 #include <cstdint>
 #include <cstdio>
+#include <iterator>
 #include <exception>
 #include <fstream>
 #include <optional>
@@ -114,14 +117,70 @@ int run(otrack::VideoSource source, Tracker tracker, const Outputs& o, const cha
   return 0;
 }
 
-// One tracker type per detector: --baseline is the same pack fused as detector_first (the
-// flow is then worked out and not used: one instantiation instead of two, for build time).
+// An expert that --experts may leave out: one that is off abstains on every frame. So one
+// tracker type per detector serves every combination (one instantiation: build time).
+template <class E>
+struct Switchable {
+  E expert;
+  bool on = true;
+  std::optional<otrack::BoxAnswer> detect(const otrack::BoxFrame& f)
+    requires otrack::BoxDetector<E>
+  {
+    return on ? expert.detect(f) : std::nullopt;
+  }
+  std::optional<otrack::BoxAnswer> follow(const otrack::BoxFrame& f)
+    requires otrack::BoxFollower<E>
+  {
+    return on ? expert.follow(f) : std::nullopt;
+  }
+  void reseed(const otrack::BoxFrame& f, const otrack::Box& b)
+    requires otrack::BoxFollower<E>
+  {
+    if (on) expert.reseed(f, b);
+  }
+  [[nodiscard]] bool drifting() const
+    requires otrack::BoxFollower<E>
+  {
+    return on && expert.drifting();
+  }
+  void relocate(const otrack::Box& b)
+    requires requires(E& e) { e.relocate(b); }
+  {
+    if (on) expert.relocate(b);
+  }
+};
+
+// The combinations --experts names, as PoTE's Table I sets them side by side.
+struct Experts {
+  const char* name;
+  const char* what;
+  bool detector, klt, flow;
+  otrack::BoxFusion fusion;
+};
+constexpr Experts kExperts[] = {
+    {"product", "product of detector, KLT and flow", true, true, true, otrack::BoxFusion::product},
+    {"baseline", "detector + KLT", true, true, false, otrack::BoxFusion::detector_first},
+    {"detector", "detector alone", true, false, false, otrack::BoxFusion::product},
+    {"klt", "KLT alone", false, true, false, otrack::BoxFusion::product},
+    {"flow", "flow alone", false, false, true, otrack::BoxFusion::product},
+};
+
 template <class Detector>
-int track(otrack::VideoSource source, Detector detector, bool baseline, const Outputs& o) {
+int track(otrack::VideoSource source, Detector detector, const Experts& e, const Outputs& o) {
   otrack::BoxTrackerOptions options;
-  if (baseline) options.fusion = otrack::BoxFusion::detector_first;
-  return run(std::move(source), otrack::BoxTracker{options, std::move(detector), otrack::KltBox{}, otrack::FlowBox{}}, o,
-             baseline ? "detector + KLT" : "product of detector, KLT and flow");
+  options.fusion = e.fusion;
+  if (!e.detector) options.max_frames_undetected = 0;  // followers alone: nothing would ever confirm them
+  otrack::BoxTracker tracker{options, Switchable<Detector>{std::move(detector), e.detector},
+                             Switchable<otrack::KltBox>{otrack::KltBox{}, e.klt}, Switchable<otrack::FlowBox>{otrack::FlowBox{}, e.flow}};
+  if (!e.detector) {  // followers cannot start a track: they start on the truth's first box
+    const std::vector<otrack::FrameTruth> truths = o.truth.empty() ? std::vector<otrack::FrameTruth>{} : truths_from_boxes(o.truth);
+    if (truths.empty() || !truths[0].tools[0].box) {
+      std::fprintf(stderr, "otrack-track-box: --experts %s cannot start a track: give --truth with a box for the first frame\n", e.name);
+      return 2;
+    }
+    tracker.start(*truths[0].tools[0].box);
+  }
+  return run(std::move(source), std::move(tracker), o, e.what);
 }
 
 }  // namespace
@@ -131,6 +190,7 @@ int main(int argc, char** argv) {
   std::string input, model, camera_path, tool_path;
   Outputs o;
   bool baseline = false;
+  std::string experts = "product";
   double fps = 0.0;
   app.add_option("--input", input, "video file, image pattern (frames/frame_%05d.png) or folder")->required();
   app.add_option("--detector", model, "a learned detector (otrack-train-detector's model file)")->check(CLI::ExistingFile);
@@ -138,18 +198,24 @@ int main(int argc, char** argv) {
   app.add_option("--tool", tool_path, "the tool file (spheres or ArUco markers)")->check(CLI::ExistingFile);
   app.add_option("--csv", o.csv, "the boxes, one row per frame")->required();
   app.add_option("--truth", o.truth, "score against this annotated box file (image,x,y,w,h)")->check(CLI::ExistingFile);
-  app.add_flag("--baseline", baseline, "detector + KLT instead of the product");
+  app.add_flag("--baseline", baseline, "detector + KLT instead of the product (--experts baseline)");
+  app.add_option("--experts", experts,
+                 "product (default), baseline (detector + KLT), or one expert alone: detector, klt or flow "
+                 "(klt and flow start on --truth's first box)")
+      ->check(CLI::IsMember({"product", "baseline", "detector", "klt", "flow"}));
   app.add_option("--fps", fps, "frame rate of an image sequence (default 30)");
   CLI11_PARSE(app, argc, argv);
   if (model.empty() == (camera_path.empty() || tool_path.empty())) {
     std::fprintf(stderr, "otrack-track-box: give a detector: --detector model.yaml, or --camera and --tool (not both)\n");
     return 2;
   }
+  if (baseline) experts = "baseline";
+  const Experts& chosen = *std::find_if(std::begin(kExperts), std::end(kExperts), [&](const Experts& x) { return experts == x.name; });
   cv::utils::logging::setLogLevel(cv::utils::logging::LOG_LEVEL_ERROR);
   try {
     otrack::VideoSource source(input, fps);
     otrack_examples::install_stop_on_signal();
-    if (!model.empty()) return track(std::move(source), otrack::HogBoxDetector{otrack::load_hog_model(model)}, baseline, o);
+    if (!model.empty()) return track(std::move(source), otrack::HogBoxDetector{otrack::load_hog_model(model)}, chosen, o);
     const otrack::CameraModel camera = otrack::load_camera(camera_path);
     const otrack::Tool tool = otrack::load_tool(tool_path);
     source.expect_size(camera.width(), camera.height());
@@ -164,12 +230,12 @@ int main(int argc, char** argv) {
                                                            otrack::Blobs{otrack::sphere_blob_limits(tool, camera)},
                                                            otrack::SpherePose{tool, camera}),
                                              camera, tool},
-                   baseline, o);
+                   chosen, o);
     }
     return track(std::move(source),
                  otrack::MarkerBoxDetector{otrack::chain(otrack::ArucoExtract{tool, camera}, otrack::PlanarPose{tool, camera}),
                                            camera, tool},
-                 baseline, o);
+                 chosen, o);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "otrack-track-box: %s\n", e.what());
     return 2;

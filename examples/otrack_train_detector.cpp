@@ -2,7 +2,7 @@
 // with annotated boxes, for tools without markers (PoTE's detector).
 //
 //   otrack-make-scene --preset spheres --background photo.jpg --out scene/   # or your own photos
-//   otrack-train-detector --boxes scene/boxes.csv --out detector.yaml
+//   otrack-train-detector --boxes scene/boxes.csv [more/boxes.csv ...] --out detector.yaml
 //
 // The box file is `image,x,y,w,h` (docs/formats.md), images relative to it. Prints what it
 // trained on and how the model scores its own training boxes; the model file is read back
@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#pragma GCC diagnostic ignored "-Wnull-dereference"  // CLI11 under GCC 12 (see otrack_track.cpp)
 #include <CLI/CLI.hpp>
 
 #include <opencv2/imgcodecs.hpp>
@@ -25,10 +26,11 @@
 
 int main(int argc, char** argv) {
   CLI::App app{"otrack-train-detector: a HOG + linear SVM box detector from annotated images"};
-  std::string boxes, out;
+  std::vector<std::string> boxes;
+  std::string out;
   std::vector<int> window;
   otrack::HogTrainOptions options;
-  app.add_option("--boxes", boxes, "annotated boxes, CSV image,x,y,w,h (images relative to the file)")
+  app.add_option("--boxes", boxes, "annotated boxes, CSV image,x,y,w,h (images relative to the file); several files train one model")
       ->required()
       ->check(CLI::ExistingFile);
   app.add_option("--out", out, "the model file to write (YAML)")->required();
@@ -51,18 +53,20 @@ int main(int argc, char** argv) {
   }
 
   try {
-    const std::vector<otrack::AnnotatedBox> rows = otrack::read_box_csv(boxes);
-    std::map<std::string, std::vector<otrack::Box>> by_image;
-    for (const auto& r : rows) by_image[r.image.string()].push_back(r.box);
     std::vector<otrack::HogTrainingImage> images;
-    for (const auto& [path, list] : by_image) {
-      otrack::HogTrainingImage im;
-      im.image = cv::imread(path, cv::IMREAD_GRAYSCALE);
-      if (im.image.empty()) throw otrack::FileError(path, "cannot read this image (listed in " + boxes + ")");
-      im.boxes = list;
-      images.push_back(std::move(im));
+    for (const std::string& file : boxes) {
+      const std::vector<otrack::AnnotatedBox> rows = otrack::read_box_csv(file);
+      std::map<std::string, std::vector<otrack::Box>> by_image;
+      for (const auto& r : rows) by_image[r.image.string()].push_back(r.box);
+      for (const auto& [path, list] : by_image) {
+        otrack::HogTrainingImage im;
+        im.image = cv::imread(path, cv::IMREAD_GRAYSCALE);
+        if (im.image.empty()) throw otrack::FileError(path, "cannot read this image (listed in " + file + ")");
+        im.boxes = list;
+        images.push_back(std::move(im));
+      }
+      std::printf("%s: %zu boxes in %zu images\n", file.c_str(), rows.size(), by_image.size());
     }
-    std::printf("%s: %zu boxes in %zu images\n", boxes.c_str(), rows.size(), images.size());
     otrack::HogTrainReport report;
     const otrack::HogModel model = otrack::train_hog_detector(images, options, &report);
     otrack::save_hog_model(out, model);
