@@ -308,9 +308,14 @@ TEST_CASE("pose experts: the ArUco pose and a KLT pose on the marker carry the t
       return stage.process(f);
     };
     for (std::uint64_t i = 0; i < 6; ++i) REQUIRE(at(frames[i], i).tracked());
+    const std::uint64_t klt_before = stage.stats().klt_poses, restarts_before = stage.stats().klt_restarts;
+    REQUIRE(klt_before > 0);
     CHECK(at(cv::Mat(480, 640, CV_8UC3, cv::Scalar(128, 128, 128)), 6).lost_reason == otrack::LostReason::bad_frame);
+    CHECK(stage.stats().klt_poses == klt_before);  // nothing measured on the bad frame
     CHECK(at(frames[7], 7).tracked());
-    CHECK(stage.stats().klt_poses > 0);
+    // KLT went on from frame 5 to frame 7: the bad frame did not reset its track.
+    CHECK(stage.stats().klt_poses == klt_before + 1);
+    CHECK(stage.stats().klt_restarts == restarts_before);
   }
   // A tool with neither a printed marker nor a mesh gives KLT nothing to follow.
   const otrack::Tool spheres = otrack::sphere_pointer_tool();
