@@ -491,7 +491,7 @@ std::vector<otrack::TrackedBox> play(Tracker& t, std::size_t frames) {
 
 }  // namespace
 
-TEST_CASE("BoxTracker's rules: start, gate, re-gate, outlier followers, outvoted detections, split followers, re-seeding, lost") {
+TEST_CASE("BoxTracker's rules: start, gate, re-gate, outlier followers, split followers, re-seeding, lost") {
   using std::nullopt;
   int reseeds = 0;
   SECTION("a track starts only from a detection; the product weighs by covariance") {
@@ -534,39 +534,6 @@ TEST_CASE("BoxTracker's rules: start, gate, re-gate, outlier followers, outvoted
     CHECK(r[1].box->cx() == Approx(110.0));
     CHECK(r[1].answered == 0b01u);
     CHECK(reseeds == 2);
-  }
-  SECTION("two followers that agree outvote a detection that jumps away from both, while the track is gated") {
-    std::vector<std::optional<otrack::BoxAnswer>> det(10), k1(10), k2(10);
-    det[0] = at(100, 60);
-    for (std::size_t i = 1; i < 10; ++i) {
-      det[i] = at(130, 60, 0.5);  // overlaps the followed box, but 30 px off both followers
-      k1[i] = at(100, 60, 0.5);
-      k2[i] = at(101, 60, 0.5);
-    }
-    otrack::BoxTrackerOptions o;
-    o.uncertainty = otrack::BoxUncertainty::expert;
-    otrack::BoxTracker t{o, ScriptedDetector{det}, ScriptedFollower{k1, &reseeds}, ScriptedFollower{k2, &reseeds}};
-    const auto r = play(t, 7);
-    for (std::size_t i = 1; i <= 5; ++i) {
-      CHECK_FALSE(r[i].detected);
-      CHECK(r[i].box->cx() == Approx(100.5));
-      CHECK(r[i].answered == 0b110u);
-    }
-    CHECK(t.outvoted() == 5);
-    CHECK(r[6].detected);  // regate_frames = 5: the detection outranks followers left alone that long
-    CHECK(r[6].box->cx() == Approx(130.0));
-    CHECK(r[6].answered == 0b001u);
-
-    // One follower alone does not outvote a detection, nor do two that disagree.
-    std::vector<std::optional<otrack::BoxAnswer>> far(2);
-    far[1] = at(160, 60, 0.5);
-    otrack::BoxTracker one{o, ScriptedDetector{det}, ScriptedFollower{k1, &reseeds}};
-    CHECK(play(one, 2)[1].detected);
-    otrack::BoxTracker split{o, ScriptedDetector{det}, ScriptedFollower{k1, &reseeds}, ScriptedFollower{far, &reseeds}};
-    CHECK(play(split, 2)[1].detected);
-    o.outvote = false;
-    otrack::BoxTracker off{o, ScriptedDetector{det}, ScriptedFollower{k1, &reseeds}, ScriptedFollower{k2, &reseeds}};
-    CHECK(play(off, 2)[1].detected);
   }
   SECTION("without a detection, followers that part ways are not averaged: the more certain one carries the box") {
     std::vector<std::optional<otrack::BoxAnswer>> det(3), sure(3), unsure(3);

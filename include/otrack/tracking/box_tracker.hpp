@@ -19,7 +19,9 @@
 //     box_size: PoTE's eq. 4 for every expert, from the box's size;
 // - a follower farther from the detection than both their covariances allow (a squared
 //   Mahalanobis distance above max_disagreement, 99 % in 2-D) sits the frame out of the
-//   product: the product of Gaussians assumes its experts see the same thing;
+//   product: the product of Gaussians assumes its experts see the same thing. Without a
+//   detection the most certain follower (its record included) is the reference instead:
+//   followers that part ways are not averaged into a box neither saw (split_followers);
 // - on a detection, a follower is re-seeded on the fused box (which, a disagreeing
 //   follower having sat out, is the detection's place) when it disagrees with the
 //   detection (IoU below reseed_iou), drifts (it lost most of what it followed) or did
@@ -71,7 +73,6 @@ struct BoxTrackerOptions {
   double reseed_iou = 0.5;         // a follower overlapping the detection less is re-seeded
   int max_frames_undetected = 30;  // a track no detection confirmed for this long is lost (0: no limit)
   int regate_frames = 5;           // ... for this long, it takes a detection that does not overlap it
-  bool outvote = true;             // product: followers that agree among themselves outvote a detection none agrees with
   bool split_followers = true;     // product, no detection: followers that disagree with the most certain one sit out
 };
 
@@ -128,10 +129,6 @@ class BoxTracker {
     });
 
     if (!detection && !last_) return out;  // no track, and nothing to start one
-    if (detection && detection_expert < sizeof...(E) && outvoted(*detection, followed, bf.gated)) {
-      detection.reset();
-      ++outvoted_;
-    }
     std::optional<Box> box;
     if (detection) {
       box = detection->box;
@@ -211,8 +208,7 @@ class BoxTracker {
 
   template <std::size_t K>
   auto& expert() { return std::get<K>(experts_); }
-  [[nodiscard]] std::size_t reseeds() const { return reseeds_; }    // followers re-seeded so far
-  [[nodiscard]] std::size_t outvoted() const { return outvoted_; }  // detections the followers outvoted
+  [[nodiscard]] std::size_t reseeds() const { return reseeds_; }  // followers re-seeded so far
 
  private:
   // An answer as a Gaussian over the box centre (`follower`: its index in the pack, or the
@@ -231,27 +227,6 @@ class BoxTracker {
   bool agree(const Gaussian2& a, const Gaussian2& b) const {
     const Eigen::Vector2d e = a.mean - b.mean;
     return e.dot((a.covariance + b.covariance).ldlt().solve(e)) <= options_.max_disagreement;
-  }
-
-  // A detection is outvoted when two or more followers answered, all agree with one
-  // another, and none agrees with it: independent trackers that saw the tool move a little
-  // outweigh one detector that saw it jump (a detector fires on the wrong thing or scale).
-  // Only while the track is gated: once no detection has confirmed it for regate_frames,
-  // the followers may have drifted together, and the detection outranks them.
-  bool outvoted(const BoxAnswer& detection, const std::array<std::optional<BoxAnswer>, sizeof...(E)>& followed,
-                bool gated) const {
-    if (options_.fusion != BoxFusion::product || !options_.outvote || !gated) return false;
-    const Gaussian2 d = gaussian(detection, sizeof...(E));
-    StaticVector<Gaussian2, sizeof...(E)> voters;
-    for (std::size_t k = 0; k < followed.size(); ++k)
-      if (followed[k]) {
-        const Gaussian2 g = gaussian(*followed[k], k);
-        if (agree(g, d)) return false;
-        for (const Gaussian2& v : voters)
-          if (!agree(g, v)) return false;
-        voters.push_back(g);
-      }
-    return voters.size() >= 2;
   }
 
   void drop() {
@@ -274,7 +249,6 @@ class BoxTracker {
   std::array<std::optional<Eigen::Matrix2d>, sizeof...(E)> errors_{};  // followers' records (learned)
   int undetected_ = 0;
   std::size_t reseeds_ = 0;
-  std::size_t outvoted_ = 0;
 };
 
 }  // namespace otrack
