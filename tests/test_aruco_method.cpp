@@ -48,6 +48,31 @@ TEST_CASE("aruco at 1080p, noise sigma 2: tip median <= 0.25 mm, p95 <= 0.6 mm, 
               p.stage<1>().full_frames());
 }
 
+TEST_CASE("aruco: a tool 2x and 3x as fast as the preset, motion-blurred: edges found at mid-exposure, no false pose at 2x") {
+  // A blurred edge is a ramp as wide as the streak across it; the corners sit where its
+  // middle is (the edge at mid-exposure, the truth's instant) only if the edge fit reaches
+  // across the ramp. With 3 px profiles alone: at 2x 13 false poses of 150 (tip median
+  // 0.67 mm), at 3x 26 of 123 (1.79 mm); now 0 of 150 (0.028 mm) and 16 of 150 (0.046 mm).
+  for (const double speed : {2.0, 3.0}) {
+    otrack::SceneConfig scene = otrack::scene_preset("aruco");
+    scene.frame_count = 150;
+    scene.still.clear();
+    scene.motion.time_scale = speed;
+    scene.motion_blur = {true, 4, 0.5};
+    auto p = tracker(scene) | scene_score(scene);
+    p.run();
+    const auto s = print_score(p.stage<SceneScore>(), "aruco", speed == 2.0 ? "2x speed, blurred" : "3x speed, blurred");
+    CHECK(s.tip_mm.median <= 0.1);
+    if (speed == 2.0) {
+      CHECK(s.false_poses == 0);
+      CHECK(s.detection_rate >= 0.95);
+    } else {
+      CHECK(s.false_poses <= 20);
+      CHECK(s.detection_rate >= 0.95);
+    }
+  }
+}
+
 TEST_CASE("aruco: OpenCV's own corner refinements, for comparison (printed)") {
   const otrack::SceneConfig scene = otrack::scene_preset("aruco");
   for (const auto r : {otrack::CornerRefinement::subpix, otrack::CornerRefinement::none}) {
