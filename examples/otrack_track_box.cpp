@@ -8,7 +8,7 @@
 //
 // --experts baseline (or --baseline) runs detector + KLT (the detection when there is one,
 // else KLT) instead of the product; detector, klt or flow runs one expert alone (the
-// followers start on --truth's first box), for PoTE's comparison side by side. --truth scores the boxes against an annotated box file (formats.md; a frame is
+// followers start on --truth's box for the first frame), for PoTE's comparison side by side. --truth scores the boxes against an annotated box file (formats.md; a frame is
 // the last number in its image's name; frames up to the file's last one that it does not
 // list count as out of view) and prints PoTE's measure, the IoU > 0.5 rate.
 //
@@ -95,9 +95,8 @@ class BoxCsv {
 };
 
 template <class Tracker>
-int run(otrack::VideoSource source, Tracker tracker, const Outputs& o, const char* what) {
-  std::vector<otrack::FrameTruth> truths;
-  if (!o.truth.empty()) truths = truths_from_boxes(o.truth);
+int run(otrack::VideoSource source, Tracker tracker, const Outputs& o, std::vector<otrack::FrameTruth> truths,
+        const char* what) {
   auto p = std::move(source) | std::move(tracker) | BoxCsv{o.csv} | otrack::BoxMetrics{truths};
   p.run();
   const BoxCsv& csv = p.template stage<BoxCsv>();
@@ -172,15 +171,16 @@ int track(otrack::VideoSource source, Detector detector, const Experts& e, const
   if (!e.detector) options.max_frames_undetected = 0;  // followers alone: nothing would ever confirm them
   otrack::BoxTracker tracker{options, Switchable<Detector>{std::move(detector), e.detector},
                              Switchable<otrack::KltBox>{otrack::KltBox{}, e.klt}, Switchable<otrack::FlowBox>{otrack::FlowBox{}, e.flow}};
-  if (!e.detector) {  // followers cannot start a track: they start on the truth's first box
-    const std::vector<otrack::FrameTruth> truths = o.truth.empty() ? std::vector<otrack::FrameTruth>{} : truths_from_boxes(o.truth);
+  std::vector<otrack::FrameTruth> truths;
+  if (!o.truth.empty()) truths = truths_from_boxes(o.truth);
+  if (!e.detector) {  // followers cannot start a track: they start on the truth's box of frame 0
     if (truths.empty() || !truths[0].tools[0].box) {
       std::fprintf(stderr, "otrack-track-box: --experts %s cannot start a track: give --truth with a box for the first frame\n", e.name);
       return 2;
     }
     tracker.start(*truths[0].tools[0].box);
   }
-  return run(std::move(source), std::move(tracker), o, e.what);
+  return run(std::move(source), std::move(tracker), o, std::move(truths), e.what);
 }
 
 }  // namespace
@@ -198,11 +198,12 @@ int main(int argc, char** argv) {
   app.add_option("--tool", tool_path, "the tool file (spheres or ArUco markers)")->check(CLI::ExistingFile);
   app.add_option("--csv", o.csv, "the boxes, one row per frame")->required();
   app.add_option("--truth", o.truth, "score against this annotated box file (image,x,y,w,h)")->check(CLI::ExistingFile);
-  app.add_flag("--baseline", baseline, "detector + KLT instead of the product (--experts baseline)");
+  auto* baseline_flag = app.add_flag("--baseline", baseline, "detector + KLT instead of the product (--experts baseline)");
   app.add_option("--experts", experts,
                  "product (default), baseline (detector + KLT), or one expert alone: detector, klt or flow "
-                 "(klt and flow start on --truth's first box)")
-      ->check(CLI::IsMember({"product", "baseline", "detector", "klt", "flow"}));
+                 "(klt and flow start on --truth's box for the first frame)")
+      ->check(CLI::IsMember({"product", "baseline", "detector", "klt", "flow"}))
+      ->excludes(baseline_flag);
   app.add_option("--fps", fps, "frame rate of an image sequence (default 30)");
   CLI11_PARSE(app, argc, argv);
   if (model.empty() == (camera_path.empty() || tool_path.empty())) {

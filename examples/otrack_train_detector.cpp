@@ -9,8 +9,10 @@
 // by otrack::load_hog_model and the HogBoxDetector stage.
 #include <cstdio>
 #include <exception>
+#include <filesystem>
 #include <map>
 #include <string>
+#include <utility>
 #include <vector>
 
 #pragma GCC diagnostic ignored "-Wnull-dereference"  // CLI11 under GCC 12 (see otrack_track.cpp)
@@ -53,20 +55,29 @@ int main(int argc, char** argv) {
   }
 
   try {
-    std::vector<otrack::HogTrainingImage> images;
+    // One training image per image file, with every box any of the box files gives it: an
+    // image listed twice with part of its boxes each would take the others for background.
+    std::map<std::string, std::pair<std::vector<otrack::Box>, std::string>> by_image;  // boxes, a file listing it
+    std::size_t listed = 0;
     for (const std::string& file : boxes) {
       const std::vector<otrack::AnnotatedBox> rows = otrack::read_box_csv(file);
-      std::map<std::string, std::vector<otrack::Box>> by_image;
-      for (const auto& r : rows) by_image[r.image.string()].push_back(r.box);
-      for (const auto& [path, list] : by_image) {
-        otrack::HogTrainingImage im;
-        im.image = cv::imread(path, cv::IMREAD_GRAYSCALE);
-        if (im.image.empty()) throw otrack::FileError(path, "cannot read this image (listed in " + file + ")");
-        im.boxes = list;
-        images.push_back(std::move(im));
+      listed += rows.size();
+      for (const auto& r : rows) {
+        auto& [list, listed_in] = by_image[std::filesystem::weakly_canonical(r.image).string()];
+        list.push_back(r.box);
+        listed_in = file;
       }
-      std::printf("%s: %zu boxes in %zu images\n", file.c_str(), rows.size(), by_image.size());
+      std::printf("%s: %zu boxes\n", file.c_str(), rows.size());
     }
+    std::vector<otrack::HogTrainingImage> images;
+    for (const auto& [path, entry] : by_image) {
+      otrack::HogTrainingImage im;
+      im.image = cv::imread(path, cv::IMREAD_GRAYSCALE);
+      if (im.image.empty()) throw otrack::FileError(path, "cannot read this image (listed in " + entry.second + ")");
+      im.boxes = entry.first;
+      images.push_back(std::move(im));
+    }
+    std::printf("%zu boxes in %zu images\n", listed, images.size());
     otrack::HogTrainReport report;
     const otrack::HogModel model = otrack::train_hog_detector(images, options, &report);
     otrack::save_hog_model(out, model);

@@ -52,7 +52,7 @@ TEST_CASE("aruco: a tool 2x and 3x as fast as the preset, motion-blurred: edges 
   // A blurred edge is a ramp as wide as the streak across it; the corners sit where its
   // middle is (the edge at mid-exposure, the truth's instant) only if the edge fit reaches
   // across the ramp. With 3 px profiles alone: at 2x 13 false poses of 150 (tip median
-  // 0.67 mm), at 3x 26 of 123 (1.79 mm); now 0 of 150 (0.028 mm) and 16 of 150 (0.046 mm).
+  // 0.67 mm), at 3x 26 of 123 (1.79 mm); now 0 of 150 (0.028 mm) and 18 of 144 (0.046 mm).
   for (const double speed : {2.0, 3.0}) {
     otrack::SceneConfig scene = otrack::scene_preset("aruco");
     scene.frame_count = 150;
@@ -65,6 +65,7 @@ TEST_CASE("aruco: a tool 2x and 3x as fast as the preset, motion-blurred: edges 
     CHECK(s.tip_mm.median <= 0.1);
     if (speed == 2.0) {
       CHECK(s.false_poses == 0);
+      CHECK(s.tip_mm.p95 <= 0.3);
       CHECK(s.detection_rate >= 0.95);
     } else {
       CHECK(s.false_poses <= 20);

@@ -49,8 +49,10 @@ awk -v r="$rate" 'BEGIN { exit !(r >= 90) }' || fail "the ArUco method as detect
 # the truth's first box. This scene is easy (the detector alone is perfect on it), so the
 # product is held to at least each expert's rate; test_box_tracking's hard sequences hold it
 # to beating them.
-product=$(sed -n 's/.*IoU > 0.5 in \([0-9.]*\) %.*/\1/p' <<<"$(
-  "$track_box" --input "$work/b/frames/frame_%05d.png" --detector "$work/detector.yaml" --csv "$work/p.csv" --truth "$work/b/boxes.csv")")
+out=$("$track_box" --input "$work/b/frames/frame_%05d.png" --detector "$work/detector.yaml" --csv "$work/p.csv" \
+      --truth "$work/b/boxes.csv" 2>&1) || fail "otrack-track-box (the product): exit $?"
+product=$(sed -n 's/.*IoU > 0.5 in \([0-9.]*\) %.*/\1/p' <<<"$out")
+[ -n "$product" ] || fail "the product printed no IoU rate: $out"
 for experts in detector klt flow; do
   out=$("$track_box" --input "$work/b/frames/frame_%05d.png" --detector "$work/detector.yaml" --csv "$work/$experts.csv" \
         --truth "$work/b/boxes.csv" --experts $experts 2>&1)
@@ -59,11 +61,15 @@ for experts in detector klt flow; do
   [ $rc -eq 0 ] || fail "--experts $experts: exit $rc"
   grep -q "^$experts alone" <<<"${out,,}" || fail "--experts $experts is not named"
   rate=$(sed -n 's/.*IoU > 0.5 in \([0-9.]*\) %.*/\1/p' <<<"$out")
+  [ -n "$rate" ] || fail "--experts $experts printed no IoU rate"
   awk -v p="$product" -v r="$rate" 'BEGIN { exit !(p >= r) }' || fail "the product ($product %) is below $experts alone ($rate %)"
 done
 out=$("$track_box" --input "$work/b/frames/frame_%05d.png" --detector "$work/detector.yaml" --csv "$work/y.csv" --experts klt 2>&1) &&
   fail "KLT alone with no box to start from was accepted"
 grep -q 'cannot start a track' <<<"$out" || fail "KLT alone without --truth: $out"
+out=$("$track_box" --input "$work/b/frames/frame_%05d.png" --detector "$work/detector.yaml" --csv "$work/y.csv" \
+      --baseline --experts klt 2>&1) && fail "--baseline with --experts was accepted"
+grep -q 'excludes' <<<"$out" || fail "--baseline with --experts: $out"
 
 # Bad inputs: each a clear message and a non-zero exit.
 printf 'image,x,y,w,h\nframes/frame_00000.png,10,20,30\n' > "$work/broken.csv"

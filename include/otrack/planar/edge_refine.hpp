@@ -1,7 +1,8 @@
 #pragma once
 // Marker corners from the square's four edges: each edge located to a fraction of a pixel
-// along many short profiles, straightened by undoing the lens distortion, fitted with a
-// line; each corner is where two lines meet.
+// along many profiles across it (long ones first, to reach across motion blur, then short
+// ones), straightened by undoing the lens distortion, fitted with a line; each corner is
+// where two lines meet.
 //
 // Why: cornerSubPix (OpenCV's CORNER_REFINE_SUBPIX) pulls a convex corner 0.1-0.2 px toward
 // the inside of the square (test_synth_aruco), so the square looks smaller and the pose
@@ -154,9 +155,9 @@ inline std::optional<std::array<Eigen::Vector2d, 4>> fit_edges(const cv::Mat& im
 // corners; long ones reach its plateaus and find its middle, the edge's place at
 // mid-exposure. The second starts from there with short, dense profiles
 // (profile_half_px), which measure a sharp edge to a few hundredths of a pixel, or long
-// ones again if the first saw a ramp wider than the short profiles. Returns false, leaving
-// the corners as they were, when the edges cannot be measured (too small, too close to the
-// image border).
+// ones again if the first saw an edge's ramp wider than profile_half_px. Returns false,
+// leaving the corners as they were, when the edges cannot be measured (too small, too close
+// to the image border).
 inline bool refine_corners_on_edges(const cv::Mat& image, const CameraModel& camera, int cells,
                                     std::array<Eigen::Vector2d, 4>& corners, const EdgeRefineOptions& o = {}) {
   double min_side = 1e18;
@@ -164,19 +165,22 @@ inline bool refine_corners_on_edges(const cv::Mat& image, const CameraModel& cam
   const double cap = 0.4 * min_side / cells;  // inside the black border cell
   const double R_short = std::min(o.profile_half_px, cap), R_long = std::max(R_short, std::min(o.blurred_half_px, cap));
   if (R_short < 1.0) return false;
-  double ramp = 0.0;
-  std::array<Eigen::Vector2d, 4> start = corners;
-  if (R_long > R_short) {
-    const detail::EdgeFit coarse{R_long, 2.0 * o.profile_step_px, o.blurred_profiles, o.sample_spacing_px, o.max_shift_px + R_long};
-    const auto found = detail::fit_edges(image, camera, corners, coarse, &ramp);
-    if (!found) return false;
-    start = *found;
-  }
   const detail::EdgeFit sharp{R_short, o.profile_step_px, o.max_profiles, o.sample_spacing_px, o.max_shift_px};
-  const detail::EdgeFit blurred{R_long, 2.0 * o.profile_step_px, o.max_profiles, o.sample_spacing_px, o.max_shift_px};
-  const auto fine = detail::fit_edges(image, camera, start, ramp > R_short ? blurred : sharp);
-  if (!fine && R_long <= R_short) return false;
-  corners = fine ? *fine : start;
+  if (R_long > R_short) {
+    double ramp = 0.0;
+    const detail::EdgeFit coarse{R_long, 2.0 * o.profile_step_px, o.blurred_profiles, o.sample_spacing_px, o.max_shift_px + R_long};
+    const detail::EdgeFit blurred{R_long, 2.0 * o.profile_step_px, o.max_profiles, o.sample_spacing_px, o.max_shift_px};
+    if (const auto found = detail::fit_edges(image, camera, corners, coarse, &ramp))
+      if (const auto fine = detail::fit_edges(image, camera, *found, ramp > R_short ? blurred : sharp)) {
+        corners = *fine;
+        return true;
+      }
+  }
+  // No room for long profiles (a small marker, the image border, an occluder), or the second
+  // fit did not confirm the first: the short fit from the detector's corners alone.
+  const auto fine = detail::fit_edges(image, camera, corners, sharp);
+  if (!fine) return false;
+  corners = *fine;
   return true;
 }
 

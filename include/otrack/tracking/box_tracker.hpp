@@ -68,7 +68,7 @@ struct BoxTrackerOptions {
   BoxFusion fusion = BoxFusion::product;
   BoxUncertainty uncertainty = BoxUncertainty::learned;
   double error_memory = 0.2;       // learned: the weight of the newest error in a follower's record
-  double max_disagreement = 9.21;  // squared Mahalanobis distance from the detection beyond which a follower sits out
+  double max_disagreement = 9.21;  // squared Mahalanobis distance from the reference (the detection) beyond which a follower sits out
   double min_score = 0.5;          // PoTE's tau_thresh
   double reseed_iou = 0.5;         // a follower overlapping the detection less is re-seeded
   int max_frames_undetected = 30;  // a track no detection confirmed for this long is lost (0: no limit)
@@ -145,21 +145,20 @@ class BoxTracker {
       // The reference the followers must agree with: the detection, or without one the most
       // certain follower (its record included), so that two followers that part ways are
       // not averaged into a box neither of them saw.
+      std::array<std::optional<Gaussian2>, sizeof...(E)> follower{};
+      for (std::size_t k = 0; k < followed.size(); ++k)
+        if (followed[k]) follower[k] = gaussian(*followed[k], k);
       std::optional<Gaussian2> reference;
       if (detection) experts.push_back(*(reference = gaussian(*detection, sizeof...(E))));
       else if (options_.split_followers)
-        for (std::size_t k = 0; k < followed.size(); ++k)
-          if (followed[k]) {
-            const Gaussian2 g = gaussian(*followed[k], k);
-            if (!reference || g.covariance.determinant() < reference->covariance.determinant()) reference = g;
-          }
-      for (std::size_t k = 0; k < followed.size(); ++k)
-        if (followed[k]) {
-          const Gaussian2 g = gaussian(*followed[k], k);
+        for (const auto& g : follower)  // ties: the first in the pack
+          if (g && (!reference || g->covariance.determinant() < reference->covariance.determinant())) reference = g;
+      for (std::size_t k = 0; k < follower.size(); ++k)
+        if (follower[k]) {
           // A follower that the reference contradicts beyond both their uncertainties (99 %
           // of a 2-D Gaussian) has lost the tool: it sits this frame out of the product.
-          if (reference && !agree(g, *reference)) continue;
-          experts.push_back(g);
+          if (reference && !agree(*follower[k], *reference)) continue;
+          experts.push_back(*follower[k]);
           out.answered |= 1u << k;
         }
       if (const auto g = product_of_experts<2>(std::span<const Gaussian2>(experts.begin(), experts.size()))) {
