@@ -66,7 +66,7 @@ bg rostopic echo -p /otrack/sphere_pointer/pose > replayed.csv 2> echo_replayed.
 wait_for 20 bash -c 'rostopic info /otrack/sphere_pointer/pose | grep -q rostopic' || fail "echo did not subscribe"
 timeout 60 rosbag play -q --wait-for-subscribers poses.bag --topics /otrack/sphere_pointer/pose \
   > play_poses.log 2>&1 || fail "rosbag play poses.bag"
-wait_for 10 bash -c "[ \$(grep -vc '^%' replayed.csv) -ge 90 ]" || fail "rosbag play gave $(lines replayed.csv) of 90 poses"
+wait_for 60 bash -c "[ \$(grep -vc '^%' replayed.csv) -ge 90 ]" || fail "rosbag play gave $(lines replayed.csv) of 90 poses"
 kill -INT "${pids[-1]}"
 wait "${pids[-1]}" 2>/dev/null
 wait_for 10 bash -c '! rostopic info /otrack/sphere_pointer/pose | grep -q rostopic' || fail "the echo did not leave"
@@ -86,11 +86,13 @@ for topic in /otrack/sphere_pointer/pose /otrack/sphere_pointer/pose_with_covari
   wait_for 20 bash -c "rostopic info $topic | grep -q rostopic" || fail "echo did not subscribe to $topic"
 done
 expected=$(grep -vc '^#' track.tum)
+# The waits are long because rostopic echo (Python) lags far behind on a loaded machine; they
+# end as soon as the poses are there.
 for rate in 1 6.6667; do  # the bag's 30 fps, and 200 Hz
   before=$(lines poses.csv)
   timeout 60 rosbag play -q --wait-for-subscribers -r $rate scene.bag > play.log 2>&1 || fail "rosbag play -r $rate"
   hz=$(awk -v r=$rate 'BEGIN { printf "%.0f", 30 * r }')
-  wait_for 10 bash -c "[ \$((\$(grep -vc '^%' poses.csv) - $before)) -ge $expected ]"
+  wait_for 60 bash -c "[ \$((\$(grep -vc '^%' poses.csv) - $before)) -ge $expected ]"
   got=$(($(lines poses.csv) - before))
   echo "at $hz Hz: $got poses of $expected tracked frames reached rostopic echo"
   [ "$got" -eq "$expected" ] || fail "at $hz Hz, $got poses of $expected reached rostopic echo"

@@ -53,7 +53,7 @@ for c in 0 1 2 3; do
 done
 wait_for 20 bash -c 'rostopic info /fusion/sphere_pointer/pose | grep -q rostopic' || fail "echo did not subscribe"
 timeout 120 "$rig_tool" publish "${publish[@]}" --fps 30 --stamps stamps.txt > publish.log 2>&1 || fail "publish"
-wait_for 10 bash -c "[ \$(grep -vc '^%' poses.csv) -ge 60 ]"
+wait_for 60 bash -c "[ \$(grep -vc '^%' poses.csv) -ge 60 ]"
 got=$(grep -vc '^%' poses.csv)
 [ "$got" -eq 60 ] || fail "$got poses of 60 instants came from the fusion"
 
