@@ -113,7 +113,7 @@ inline std::optional<std::array<Eigen::Vector2d, 4>> fit_edges(const cv::Mat& im
       for (int s = 0; s <= m; ++s) {
         const double w = (s == 0 || s == m) ? 0.5 : 1.0;
         integral += w * std::clamp((bright - v[static_cast<std::size_t>(s)]) / (bright - dark), 0.0, 1.0) * ds;
-        if (s >= 1) steepest = std::max(steepest, (v[static_cast<std::size_t>(s)] - v[static_cast<std::size_t>(s - 1)]) / ds);
+        if (ramp_px && s >= 1) steepest = std::max(steepest, (v[static_cast<std::size_t>(s)] - v[static_cast<std::size_t>(s - 1)]) / ds);
       }
       if (steepest > 0.0) ramps[n_ramps++] = (bright - dark) / steepest;
       const double edge = integral - R;
