@@ -291,11 +291,17 @@ class RatioReporter : public RowTimes {
       return cpu(std::string("BM_SphereMethod<") + (windows ? "true" : "false") + ">/" + std::to_string(w) + "/" +
                  std::to_string(h));
     };
-    for (auto [w, h] : {std::pair{640, 480}, {1280, 720}, {1920, 1080}, {3840, 2160}})
-      if (method(true, w, h) > 0)
-        std::printf("%-11s sphere method, whole frames / windows while tracking: %.1fx (%.3f ms against %.3f ms)\n",
-                    (std::to_string(w) + "x" + std::to_string(h)).c_str(), method(false, w, h) / method(true, w, h),
-                    method(false, w, h), method(true, w, h));
+    for (auto [w, h] : {std::pair{640, 480}, {1280, 720}, {1920, 1080}, {3840, 2160}}) {
+      if (method(true, w, h) <= 0) continue;
+      const std::string res = std::to_string(w) + "x" + std::to_string(h);
+      std::printf("%-11s sphere method, whole frames / windows while tracking: %.1fx (%.3f ms against %.3f ms)\n",
+                  res.c_str(), method(false, w, h) / method(true, w, h), method(false, w, h), method(true, w, h));
+      // The same stages reading every pixel of the frame (no coarse grid, no max_rows).
+      const double every = cpu("BM_Spheres<Otrack<Hsv, 1, true>>/" + std::to_string(w) + "/" + std::to_string(h));
+      if (every > 0)
+        std::printf("%-11s   every pixel of the whole frame / windows: %.1fx (%.3f ms)\n", res.c_str(),
+                    every / method(true, w, h), every);
+    }
     if (method(true, 1280, 720) > 0)
       std::printf("windows: 3840x2160 / 1280x720 per frame: %.2f (the issue asks <= 1.3; whole frames: %.2f)\n",
                   method(true, 3840, 2160) / method(true, 1280, 720), method(false, 3840, 2160) / method(false, 1280, 720));

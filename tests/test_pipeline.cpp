@@ -168,6 +168,59 @@ TEST_CASE("the coarse-to-fine fused pass gives the full pass's blobs") {
   }
 }
 
+namespace {
+// Counts the pixels a pass classifies: what the pass costs, without a clock.
+struct CountingThreshold {
+  otrack::GrayThreshold threshold{128, 255};
+  std::uint64_t* count;
+  [[nodiscard]] bool classify(const std::uint8_t* p) const {
+    ++*count;
+    return threshold.classify(p);
+  }
+};
+}  // namespace
+
+TEST_CASE("max_rows: a tall blob is read on every s-th row and pixel, its run ends exact: the pixels read stop growing with its size") {
+  // Discs of radius 30 to 240, centred off the pixel grid; max_rows 64 leaves the smallest whole.
+  std::vector<double> per_disc;
+  for (const int r : {30, 60, 120, 240}) {
+    CAPTURE(r);
+    const int size = 2 * r + 100;
+    cv::Mat img(size, size, CV_8UC1, cv::Scalar(0));
+    const double cx = size / 2.0 + 0.37, cy = size / 2.0 - 0.21;
+    cv::circle(img, {static_cast<int>(cx * 256), static_cast<int>(cy * 256)}, r * 256, cv::Scalar(255), cv::FILLED,
+               cv::LINE_AA, 8);
+    const otrack::GrayFrame frame{otrack::ImageView<otrack::Gray8>::from(img), {}};
+    std::uint64_t exact_count = 0, bounded_count = 0;
+    const auto exact = otrack::Blobs{{.min_area = 20, .decimation = 8}}.process_fused(
+        frame, CountingThreshold{.count = &exact_count});
+    const auto bounded = otrack::Blobs{{.min_area = 20, .decimation = 8, .max_rows = 64}}.process_fused(
+        frame, CountingThreshold{.count = &bounded_count});
+    REQUIRE(exact.blobs.size() == 1);
+    REQUIRE(bounded.blobs.size() == 1);
+    const otrack::Blob& e = exact.blobs[0];
+    const otrack::Blob& b = bounded.blobs[0];
+    CHECK(e.centroid.x() == Approx(cx).margin(0.06));  // the anti-aliased drawing's own error
+    CHECK(e.centroid.y() == Approx(cy).margin(0.06));
+    // Rows are sampled, each run's ends are exact: the centroid moves by a tenth of a pixel
+    // at most (0.08 px at radius 120, every 3rd row; 0.11 px at 240, every 7th).
+    INFO("moved " << (b.centroid - e.centroid).norm() << " px");
+    CHECK((b.centroid - e.centroid).norm() < 0.15);
+    CHECK(b.area == Approx(e.area).epsilon(0.01));
+    CHECK(b.roundness > 0.97);
+    CHECK(b.fill == Approx(1.0).margin(0.03));
+    CHECK(b.kurtosis == Approx(4.0 / 3.0).margin(0.02));
+    // Under 2 x 64 rows tall (r 30, 60): read whole, exactly as without max_rows.
+    if (r <= 60) CHECK(bounded_count == exact_count);
+    if (r <= 60) CHECK(b.centroid == e.centroid);
+    per_disc.push_back(static_cast<double>(bounded_count));
+  }
+  // 64x the disc's area from the first to the last, 49x the pixels read without max_rows;
+  // with it, no disc reads more than the one just under 128 rows (r 60).
+  CHECK(per_disc[2] < per_disc[1]);
+  CHECK(per_disc[3] < per_disc[1]);
+}
+
 TEST_CASE("blob moments: sub-pixel centroid, area and shape of a known disc") {
   cv::Mat mask(200, 200, CV_8UC1, cv::Scalar(0));
   // A disc of radius 30 centred between pixels: pixel centres inside it are set.

@@ -181,3 +181,37 @@ TEST_CASE("windows grow with the predicted uncertainty") {
   p.covariance.topLeftCorner<3, 3>() = Eigen::Matrix3d::Identity() * 400.0 * 400.0;
   CHECK_FALSE(windows.predict(p, cam.width(), cam.height()));
 }
+
+TEST_CASE("at 3840x2160 the spheres are read on every 3rd or 4th row and pixel: windows give the whole-frame poses to 0.01 mm, tip median <= 0.05 mm") {
+  // The "spheres" preset at 4K, same field of view: spheres 160-220 px across, so
+  // sphere_blob_limits' max_rows (48) measures each on every 3rd or 4th row.
+  otrack::SceneConfig scene = otrack::scene_preset("spheres");
+  scene.frame_count = 30;
+  const otrack::CameraModel base = scene.rig.at(0);
+  otrack::CameraModel cam(3840, 2160, 2 * base.fx(), 2 * base.fy(), 2 * base.cx(), 2 * base.cy());
+  cam.set_distortion(base.distortion().data(), base.distortion_count());
+  scene.rig = {cam};
+  const auto& tool = scene.tools[0];
+  REQUIRE(otrack::sphere_blob_limits(tool, cam).max_rows == otrack::kSphereRows);
+  std::vector<cv::Mat> frames;
+  for (otrack::SyntheticSource source(scene); auto f = source.next();) frames.push_back(f->image.mat().clone());
+  auto windowed = otrack::sphere_tracker(otrack::MemorySource<otrack::Bgr8>(frames, scene.fps), cam, tool) |
+                  otrack_test::scene_score(scene) | Collect{};
+  auto whole = otrack::sphere_tracker(otrack::MemorySource<otrack::Bgr8>(frames, scene.fps), cam, tool, whole_frames()) |
+               Collect{};
+  windowed.run();
+  whole.run();
+  const auto s = print_score(windowed.stage<SceneScore>(), "spheres+windows", "3840x2160, every 3rd or 4th row");
+  CHECK(s.detected == 30);
+  CHECK(s.false_poses == 0);
+  CHECK(s.tip_mm.median <= 0.05);
+  const auto& a = windowed.stage<Collect>().poses;
+  const auto& b = whole.stage<Collect>().poses;
+  REQUIRE(a.size() == b.size());
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    INFO("frame " << i);
+    REQUIRE(a[i].tracked() == b[i].tracked());
+    if (a[i].tracked()) CHECK((a[i].tip_camera - b[i].tip_camera).norm() < 0.01);
+  }
+  CHECK(windowed.stage<otrack::WindowedBlobs>().window_frames() >= 25);
+}

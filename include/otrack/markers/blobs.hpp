@@ -10,7 +10,10 @@
 // on a grid of every k-th pixel of every k-th row (1/k^2 of the pixels); only around the
 // components found there is the frame classified at full resolution. Spheres cover many
 // pixels at the working range, so this reads a small share of the frame and gives the
-// same blobs as the full pass for every blob at least k pixels across (tested).
+// same blobs as the full pass for every blob at least k pixels across (tested). With
+// `max_rows`, a blob the coarse pass finds taller than 2 x max_rows is then read on every
+// s-th row and pixel only, each run's ends pixel by pixel: its cost stops growing with its
+// size, for a centroid a few hundredths of a pixel off (tested).
 
 #include <algorithm>
 #include <cmath>
@@ -35,18 +38,20 @@ struct BlobLimits {
   double min_fill = 0.0;          // area / area of the moment ellipse (1: a filled ellipse)
   double max_kurtosis = 1e9;      // Blob::kurtosis (4/3: an ellipse; 1.4: a square)
   int decimation = 1;             // fused form: coarse grid step (1: classify every pixel)
+  // Fused form with decimation > 1: a blob the coarse pass finds h rows tall is measured on
+  // every s-th row of the frame, s = h / max_rows rounded down (so on max_rows to
+  // 2 max_rows - 1 of its rows), so that its cost stops growing with its size; 0: every row.
+  int max_rows = 0;
 };
 
 class Blobs {
-  // Pixel classes on the coarse grid. Not a char type on purpose: a store through a char
-  // may alias anything, which would make the compiler reload the classifier's tables
-  // after every pixel.
-  enum class Cls : std::uint8_t { out = 0, in = 1 };
 
  public:
-  // A rectangle of the frame, half-open: [x0, x1) x [y0, y1).
+  // A rectangle of the frame, half-open: [x0, x1) x [y0, y1); its blobs are measured on the
+  // rows y with y % row_step == 0 (BlobLimits::max_rows).
   struct Region {
     int x0, y0, x1, y1;
+    int row_step = 1;
   };
 
   Blobs() = default;
@@ -71,7 +76,9 @@ class Blobs {
         param<B>("max_kurtosis", [](B& b) -> double& { return b.limits_.max_kurtosis; }, {0.0, 1e9},
                  "kurtosis of the blob, at most (4/3: an ellipse; 1.4: a square)"),
         param<B>("decimation", [](B& b) -> int& { return b.limits_.decimation; }, {1, 64},
-                 "fused with its thresholder: coarse grid step (1: classify every pixel)")};
+                 "fused with its thresholder: coarse grid step (1: classify every pixel)"),
+        param<B>("max_rows", [](B& b) -> int& { return b.limits_.max_rows; }, {0, 100000},
+                 "with decimation: a taller blob is measured on every s-th row only (0: every row)")};
   }
   void parameters_changed() const {
     if (limits_.min_area > limits_.max_area) throw std::invalid_argument("min_area is above max_area");
@@ -105,7 +112,7 @@ class Blobs {
       return out;
     }
     find_regions(img, threshold, k);
-    scan_regions(classify, out);
+    scan_regions(img, threshold, out);
     return out;
   }
 
@@ -130,7 +137,7 @@ class Blobs {
       for (const Region& w : windows_) find_regions_in(img, threshold, k, w);
     }
     sort_regions();
-    scan_regions(classified_runs(img, threshold), out);
+    scan_regions(img, threshold, out);
     return out;
   }
 
@@ -145,6 +152,27 @@ class Blobs {
       if (y + kPrefetchRows < img.height()) prefetch_row(img.row(y + kPrefetchRows), x0 * F::kChannels, x1 * F::kChannels);
       const std::uint8_t* row = img.row(y);
       find_runs(x0, x1, [row, &threshold](int x) { return threshold.classify(row + x * F::kChannels); }, emit);
+    };
+  }
+
+  // The runs of row y in [x0, x1), classified on every step-th pixel of the frame only, then
+  // each run's two ends found pixel by pixel between its outermost samples and the next: the
+  // ends (all a run's moments depend on) as exact as from every pixel, at a step-th of the
+  // cost. A gap narrower than the step inside a run is not seen.
+  template <PixelFormat F, class Threshold>
+  static auto sampled_runs(const ImageView<F>& img, const Threshold& threshold, int step) {
+    return [&img, &threshold, step](int y, int x0, int x1, auto&& emit) {
+      if (const int ahead = y + kPrefetchRows * step; ahead < img.height())
+        prefetch_row(img.row(ahead), x0 * F::kChannels, x1 * F::kChannels);
+      const std::uint8_t* row = img.row(y);
+      const auto in = [row, &threshold](int x) { return threshold.classify(row + x * F::kChannels); };
+      const int g0 = (x0 + step - 1) / step, g1 = (x1 + step - 1) / step;  // samples g * step in [x0, x1)
+      find_runs(g0, g1, [&in, step](int g) { return in(g * step); }, [&](int first, int last) {
+        int a = first * step, b = last * step;
+        while (a - 1 >= x0 && a - 1 > (first - 1) * step && in(a - 1)) --a;
+        while (b + 1 < x1 && b + 1 < (last + 1) * step && in(b + 1)) ++b;
+        emit(a, b);
+      });
     };
   }
 
@@ -196,11 +224,14 @@ class Blobs {
   // Components of the classified pixels in [x0, x1) x [y0, y1): fills runs_ and moments_
   // (frame coordinates; a component's moments sit at its root run). `row_runs(y, x0, x1,
   // emit)` reports the runs of row y.
+  // With step > 1, only the rows y % step == 0 are read (rows of the frame, so that any
+  // region holding a blob reads the same rows of it), each standing for `step` rows in the
+  // moments; runs of consecutive rows read join as neighbouring rows do.
   template <class RowRuns>
-  void scan(int x0, int y0, int x1, int y1, RowRuns&& row_runs) {
+  void scan(int x0, int y0, int x1, int y1, RowRuns&& row_runs, int step = 1) {
     runs_.clear();
     std::size_t prev_begin = 0, prev_end = 0;
-    for (int y = y0; y < y1; ++y) {
+    for (int y = y0 + (step - y0 % step) % step; y < y1; y += step) {
       const std::size_t cur_begin = runs_.size();
       row_runs(y, x0, x1, [&](int first, int last) {
         const int id = static_cast<int>(runs_.size());
@@ -222,12 +253,12 @@ class Blobs {
     for (std::size_t i = 0; i < runs_.size(); ++i) {
       const Run& r = runs_[i];
       Moments& m = moments_[static_cast<std::size_t>(find(static_cast<int>(i)))];
-      const double n = r.x1 - r.x0 + 1, y = r.y;
+      const double w = step, n = w * (r.x1 - r.x0 + 1), y = r.y;
       const double sx = n * (r.x0 + r.x1) / 2.0;
-      const double sxx = sum_sq(r.x1) - sum_sq(r.x0 - 1);
+      const double sxx = w * (sum_sq(r.x1) - sum_sq(r.x0 - 1));
       if (m.n == 0) { m.x_min = r.x0; m.x_max = r.x1; m.y_min = r.y; m.y_max = r.y; }
       m.n += n; m.sx += sx; m.sy += n * y; m.sxx += sxx; m.syy += n * y * y; m.sxy += y * sx;
-      const double s3 = sum_cube(r.x1) - sum_cube(r.x0 - 1), s4 = sum_fourth(r.x1) - sum_fourth(r.x0 - 1);
+      const double s3 = w * (sum_cube(r.x1) - sum_cube(r.x0 - 1)), s4 = w * (sum_fourth(r.x1) - sum_fourth(r.x0 - 1));
       const double yy = y * y;
       m.s30 += s3; m.s21 += y * sxx; m.s12 += yy * sx; m.s03 += n * yy * y;
       m.s40 += s4; m.s31 += y * s3; m.s22 += yy * sxx; m.s13 += yy * y * sx; m.s04 += n * yy * yy;
@@ -272,21 +303,12 @@ class Blobs {
 
   // The coarse pass over one area of the frame (the whole frame, or a search window): adds
   // its regions to regions_.
+  // The grid is the frame's (every k-th pixel from 0), so that a window sees a blob's grid
+  // cells as the whole-frame pass does, and makes the same region of it.
   template <PixelFormat F, class Threshold>
   void find_regions_in(const ImageView<F>& img, const Threshold& threshold, int k, Region area) {
-    const int ox = area.x0, oy = area.y0;
-    const int gw = (area.x1 - ox + k - 1) / k, gh = (area.y1 - oy + k - 1) / k;
-    grid_.resize(static_cast<std::size_t>(gw) * static_cast<std::size_t>(gh));
-    for (int gy = 0; gy < gh; ++gy) {
-      if (oy + (gy + 1) * k < area.y1) prefetch_row(img.row(oy + (gy + 1) * k), ox * F::kChannels, area.x1 * F::kChannels);
-      const std::uint8_t* row = img.row(oy + gy * k) + ox * F::kChannels;
-      Cls* g = grid_.data() + static_cast<std::size_t>(gy) * static_cast<std::size_t>(gw);
-      for (int gx = 0; gx < gw; ++gx) g[gx] = threshold.classify(row + gx * k * F::kChannels) ? Cls::in : Cls::out;
-    }
-    scan(0, 0, gw, gh, [&](int y, int x0, int x1, auto&& emit) {
-      const Cls* g = grid_.data() + static_cast<std::size_t>(y) * static_cast<std::size_t>(gw);
-      find_runs(x0, x1, [g](int x) { return g[x] == Cls::in; }, emit);
-    });
+    const int ox = area.x0 / k * k, oy = area.y0 / k * k;
+    scan_grid(img, threshold, k, area);
     const int margin = k + 1;
     for (std::size_t i = 0; i < runs_.size(); ++i) {
       if (runs_[i].parent != static_cast<int>(i)) continue;
@@ -302,9 +324,28 @@ class Blobs {
       // Clearly no ellipse already on the grid (a square patch of marker colour): sampled
       // ellipses 6+ cells across stay within 4/3 + 0.02, squares reach 1.4 (docs/results.md).
       if (cells >= kKurtosisCells && kurtosis_of(m) > limits_.max_kurtosis + kGridKurtosisSlack) continue;
+      const int height = (m.y_max - m.y_min + 1) * k;
+      const int row_step = limits_.max_rows > 0 ? std::max(1, height / limits_.max_rows) : 1;
       add_region({std::max(0, ox + m.x_min * k - margin), std::max(0, oy + m.y_min * k - margin),
-                  std::min(img.width(), ox + m.x_max * k + margin + 1), std::min(img.height(), oy + m.y_max * k + margin + 1)});
+                  std::min(img.width(), ox + m.x_max * k + margin + 1), std::min(img.height(), oy + m.y_max * k + margin + 1),
+                  row_step});
     }
+  }
+
+  // Classifies the pixels of `area` on the grid of every k-th pixel of every k-th row of the
+  // frame, and finds the grid's components (runs_ and moments_ in grid cells, from the
+  // first grid point of the area).
+  template <PixelFormat F, class Threshold>
+  void scan_grid(const ImageView<F>& img, const Threshold& threshold, int k, Region area) {
+    const int ox = area.x0 / k * k, oy = area.y0 / k * k;
+    const int gw = (area.x1 - ox + k - 1) / k, gh = (area.y1 - oy + k - 1) / k;
+    scan(0, 0, gw, gh, [&](int gy, int x0, int x1, auto&& emit) {
+      const int y = oy + gy * k;
+      if (const int ahead = y + kPrefetchRows * k; ahead < area.y1)
+        prefetch_row(img.row(ahead), ox * F::kChannels, area.x1 * F::kChannels);
+      const std::uint8_t* row = img.row(y) + ox * F::kChannels;
+      find_runs(x0, x1, [row, k, &threshold](int g) { return threshold.classify(row + g * k * F::kChannels); }, emit);
+    });
   }
 
   // Adds a region to regions_, merged with every region it overlaps, repeatedly, until it
@@ -315,7 +356,8 @@ class Blobs {
       for (std::size_t j = 0; j < regions_.size(); ++j) {
         const Region& o = regions_[j];
         if (o.x0 < r.x1 && r.x0 < o.x1 && o.y0 < r.y1 && r.y0 < o.y1) {
-          r = {std::min(r.x0, o.x0), std::min(r.y0, o.y0), std::max(r.x1, o.x1), std::max(r.y1, o.y1)};
+          r = {std::min(r.x0, o.x0), std::min(r.y0, o.y0), std::max(r.x1, o.x1), std::max(r.y1, o.y1),
+               std::min(r.row_step, o.row_step)};
           regions_[j] = regions_.back();
           regions_.pop_back();
           merged = true;
@@ -330,11 +372,15 @@ class Blobs {
     std::sort(regions_.begin(), regions_.end(),
               [](const Region& a, const Region& b) { return a.y0 != b.y0 ? a.y0 < b.y0 : a.x0 < b.x0; });
   }
-  template <class RowRuns>
-  void scan_regions(RowRuns&& row_runs, BlobObservations& out) {
+  template <PixelFormat F, class Threshold>
+  void scan_regions(const ImageView<F>& img, const Threshold& threshold, BlobObservations& out) {
+    const auto row_runs = classified_runs(img, threshold);
     for (std::size_t i = 0; i < regions_.size(); ++i) {
       const Region r = regions_[i];
-      scan(r.x0, r.y0, r.x1, r.y1, row_runs);
+      if (r.row_step > 1)  // a tall blob: every row_step-th row, and on it every row_step-th pixel
+        scan(r.x0, r.y0, r.x1, r.y1, sampled_runs(img, threshold, r.row_step), r.row_step);
+      else
+        scan(r.x0, r.y0, r.x1, r.y1, row_runs);
       emit_blobs(out);
     }
   }
@@ -398,7 +444,6 @@ class Blobs {
   BlobLimits limits_{};
   std::vector<Run> runs_;
   std::vector<Moments> moments_;
-  std::vector<Cls> grid_;
   std::vector<Region> regions_;
   std::vector<Region> windows_;  // process_fused_in's merged windows
 };

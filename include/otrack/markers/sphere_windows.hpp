@@ -1,8 +1,10 @@
 #pragma once
 // Search windows for a tracked tool's spheres: the fused threshold + blob pass reads only
 // the image around where each sphere is expected, so that while the tool is tracked its
-// coarse pass no longer covers the whole frame (the spheres' own pixels are still all read,
-// for exact moments: docs/results.md, "Sphere search windows", for what that saves).
+// coarse pass no longer covers the whole frame. With the spheres themselves read on a
+// bounded number of rows (BlobLimits::max_rows, as sphere_blob_limits sets it), the cost of
+// a tracked frame no longer depends on the image size (docs/results.md, "Sphere search
+// windows").
 //
 // From the prediction (feedback: core/prediction.hpp, the Kalman filter's), each sphere
 // centre is projected; its window is the sphere's predicted disc (1.5x its radius, for
