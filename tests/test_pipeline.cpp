@@ -221,6 +221,38 @@ TEST_CASE("max_rows: a tall blob is read on every s-th row and pixel, its run en
   CHECK(per_disc[3] < per_disc[1]);
 }
 
+TEST_CASE("two spheres a pixel apart, joined on the coarse grid, are still both found; a square patch is still not read") {
+  // The sphere method's shape bounds. On the grid the two discs are one component of
+  // kurtosis about 1.38 and roundness 0.4, which alone would fail those bounds.
+  const otrack::BlobLimits sphere{.min_area = 20, .min_roundness = 0.6, .max_kurtosis = 1.36};
+  cv::Mat img(240, 320, CV_8UC1, cv::Scalar(0));
+  cv::circle(img, {100, 100}, 10, cv::Scalar(255), cv::FILLED);
+  cv::circle(img, {96, 120}, 9, cv::Scalar(255), cv::FILLED);  // a pixel below the first
+  std::uint64_t count = 0;
+  const CountingThreshold threshold{.count = &count};
+  const otrack::GrayFrame frame{otrack::ImageView<otrack::Gray8>::from(img), {}};
+  const auto full = otrack::Blobs{sphere}.process_fused(frame, threshold);
+  REQUIRE(full.blobs.size() == 2);
+  for (int k : {2, 3, 4}) {
+    CAPTURE(k);
+    otrack::BlobLimits limits = sphere;
+    limits.decimation = k;
+    const auto coarse = otrack::Blobs{limits}.process_fused(frame, threshold);
+    REQUIRE(coarse.blobs.size() == 2);
+    for (std::size_t i = 0; i < 2; ++i) CHECK(coarse.blobs[i].centroid == full.blobs[i].centroid);
+    // A square patch of marker colour beside them is dropped on the grid: its 6400 pixels
+    // are not read.
+    cv::Mat with_square = img.clone();
+    cv::rectangle(with_square, {200, 60}, {279, 139}, cv::Scalar(255), cv::FILLED);
+    const otrack::GrayFrame frame2{otrack::ImageView<otrack::Gray8>::from(with_square), {}};
+    std::uint64_t without = 0, with = 0;
+    otrack::Blobs{limits}.process_fused(frame, CountingThreshold{.count = &without});
+    const auto seen = otrack::Blobs{limits}.process_fused(frame2, CountingThreshold{.count = &with});
+    CHECK(seen.blobs.size() == 2);
+    CHECK(static_cast<double>(with - without) < 6400.0 / (k * k) + 1000.0);
+  }
+}
+
 TEST_CASE("blob moments: sub-pixel centroid, area and shape of a known disc") {
   cv::Mat mask(200, 200, CV_8UC1, cv::Scalar(0));
   // A disc of radius 30 centred between pixels: pixel centres inside it are set.

@@ -279,9 +279,7 @@ class Blobs {
       b.radius = std::sqrt(m.n / std::numbers::pi);
       const auto [l_major, l_minor] = axes_of(m);
       b.roundness = l_major > 0 ? std::sqrt(l_minor / l_major) : 1.0;
-      // A uniform ellipse with semi-axes a, b has variances a^2/4, b^2/4: area pi*a*b.
-      const double ellipse_area = 4.0 * std::numbers::pi * std::sqrt(l_major * l_minor);
-      b.fill = ellipse_area > 0 ? m.n / ellipse_area : 1.0;
+      b.fill = fill_of(m);  // a uniform ellipse, semi-axes a, b: variances a^2/4, b^2/4
       b.x_min = m.x_min; b.y_min = m.y_min; b.x_max = m.x_max; b.y_max = m.y_max;
       b.kurtosis = kurtosis_of(m);
       if (b.roundness < limits_.min_roundness || b.fill < limits_.min_fill) continue;
@@ -318,12 +316,17 @@ class Blobs {
       const double cells = m.n, rim = 4.0 * std::sqrt(cells) + 4.0;
       if ((cells + rim) * k * k < limits_.min_area) continue;
       if ((cells - rim) * k * k > limits_.max_area) continue;
+      // The shape tests below judge one patch. Blobs that the grid joins (two spheres a pixel
+      // or two apart: kurtosis up to 1.38, roundness 0.4) do not fill their moment ellipse
+      // (0.73-0.88, where a bar or a square fills 0.95 of it): those are read whole.
+      const bool one_patch = fill_of(m) >= kGridOnePatchFill;
       // Clearly elongated already on the grid (a bar of marker colour): a round marker
       // cannot be in it. Only where the grid sees enough cells to tell, and with slack.
-      if (cells >= 12.0 && limits_.min_roundness > 0.0 && roundness_of(m) < 0.6 * limits_.min_roundness) continue;
+      if (one_patch && cells >= 12.0 && limits_.min_roundness > 0.0 && roundness_of(m) < 0.6 * limits_.min_roundness)
+        continue;
       // Clearly no ellipse already on the grid (a square patch of marker colour): sampled
       // ellipses 6+ cells across stay within 4/3 + 0.02, squares reach 1.4 (docs/results.md).
-      if (cells >= kKurtosisCells && kurtosis_of(m) > limits_.max_kurtosis + kGridKurtosisSlack) continue;
+      if (one_patch && cells >= kKurtosisCells && kurtosis_of(m) > limits_.max_kurtosis + kGridKurtosisSlack) continue;
       const int height = (m.y_max - m.y_min + 1) * k;
       const int row_step = limits_.max_rows > 0 ? std::max(1, height / limits_.max_rows) : 1;
       add_region({std::max(0, ox + m.x_min * k - margin), std::max(0, oy + m.y_min * k - margin),
@@ -393,6 +396,12 @@ class Blobs {
     const double d = std::sqrt(std::max(0.0, half_tr * half_tr - (cxx * cyy - cxy * cxy)));
     return {half_tr + d, std::max(0.0, half_tr - d)};
   }
+  // Area over the area of the moment ellipse (1: a filled ellipse; Blob::fill).
+  static double fill_of(const Moments& m) {
+    const auto [major, minor] = axes_of(m);
+    const double ellipse_area = 4.0 * std::numbers::pi * std::sqrt(major * minor);
+    return ellipse_area > 0 ? m.n / ellipse_area : 1.0;
+  }
   static double roundness_of(const Moments& m) {
     const auto [major, minor] = axes_of(m);
     return major > 0 ? std::sqrt(minor / major) : 1.0;
@@ -439,6 +448,7 @@ class Blobs {
   }
 
   static constexpr double kKurtosisCells = 30.0;
+  static constexpr double kGridOnePatchFill = 0.92;
   static constexpr double kGridKurtosisSlack = 0.015;
 
   BlobLimits limits_{};
