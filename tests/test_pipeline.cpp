@@ -221,7 +221,7 @@ TEST_CASE("max_rows: a tall blob is read on every s-th row and pixel, its run en
   CHECK(per_disc[3] < per_disc[1]);
 }
 
-TEST_CASE("two spheres a pixel apart, joined on the coarse grid, are still both found; a square patch is still not read") {
+TEST_CASE("two spheres a pixel apart, joined on the coarse grid, are still both found, and a square patch is still not read") {
   // The sphere method's shape bounds. On the grid the two discs are one component of
   // kurtosis about 1.38 and roundness 0.4, which alone would fail those bounds.
   const otrack::BlobLimits sphere{.min_area = 20, .min_roundness = 0.6, .max_kurtosis = 1.36};
