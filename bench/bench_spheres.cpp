@@ -236,14 +236,17 @@ void BM_Memcpy(benchmark::State& state) {
 
 // The sphere method as sphere_tracker composes it, with search windows from Kalman's
 // prediction while tracking, or (Windows false) every frame searched whole. The frames are
-// played forward and back, so that the motion stays continuous.
-template <bool Windows>
+// played forward and back, so that the motion stays continuous. EveryRow: the spheres read
+// on every row (max_rows 0), for what the bounded rows save.
+template <bool Windows, bool EveryRow = false>
 void BM_SphereMethod(benchmark::State& state) {
   const Scene& sc = scene(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
   otrack::SphereWindowOptions w;
   w.enabled = Windows;
+  otrack::BlobLimits blob_limits = limits(sc, 0);
+  if (EveryRow) blob_limits.max_rows = 0;
   auto pipeline = otrack::MemorySource<otrack::Bgr8>(std::vector<cv::Mat>{sc.frames.front()}) | Hsv::make(sc) |
-                  otrack::WindowedBlobs{limits(sc, 0), sc.tool, sc.camera, w} |
+                  otrack::WindowedBlobs{blob_limits, sc.tool, sc.camera, w} |
                   otrack::SpherePose{sc.tool, sc.camera, pose_options()} | otrack::Kalman{};
   auto& frames = const_cast<std::vector<cv::Mat>&>(sc.frames);
   const std::uint64_t n = frames.size(), period = 2 * n - 2;
@@ -305,6 +308,10 @@ class RatioReporter : public RowTimes {
     if (method(true, 1280, 720) > 0)
       std::printf("windows: 3840x2160 / 1280x720 per frame: %.2f (the issue asks <= 1.3; whole frames: %.2f)\n",
                   method(true, 3840, 2160) / method(true, 1280, 720), method(false, 3840, 2160) / method(false, 1280, 720));
+    if (const double every = cpu("BM_SphereMethod<true, true>/3840/2160"); every > 0)
+      std::printf("windows, every row of a sphere read (max_rows 0): 3840x2160 %.3f ms (%.2fx the bounded rows), "
+                  "3840x2160 / 1280x720 %.2f\n",
+                  every, every / method(true, 3840, 2160), every / cpu("BM_SphereMethod<true, true>/1280/720"));
     // Parallel branches: wall time per bundle (the rows use real time).
     auto wall = [&](const std::string& name) { return real(name); };
     const double one = wall("BM_TwoBranches<1>"), two = wall("BM_TwoBranches<2>");
@@ -331,6 +338,7 @@ BENCHMARK_TEMPLATE(BM_Spheres, Otrack<Yuv, 0, true>)->Apply(resolutions);
 BENCHMARK_TEMPLATE(BM_HandWritten, Hsv, 0)->Apply(resolutions);
 BENCHMARK_TEMPLATE(BM_SphereMethod, true)->Apply(resolutions);
 BENCHMARK_TEMPLATE(BM_SphereMethod, false)->Apply(resolutions);
+BENCHMARK_TEMPLATE(BM_SphereMethod, true, true)->Args({1280, 720})->Args({3840, 2160})->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_AfterDecode)->Args({1920, 1080})->Unit(benchmark::kMillisecond);
 BENCHMARK_TEMPLATE(BM_TwoBranches, 1)->Args({1280, 720})->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK_TEMPLATE(BM_TwoBranches, 2)->Args({1280, 720})->Unit(benchmark::kMillisecond)->UseRealTime();
