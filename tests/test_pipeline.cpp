@@ -249,8 +249,36 @@ TEST_CASE("two spheres a pixel apart, joined on the coarse grid, are still both 
     otrack::Blobs{limits}.process_fused(frame, CountingThreshold{.count = &without});
     const auto seen = otrack::Blobs{limits}.process_fused(frame2, CountingThreshold{.count = &with});
     CHECK(seen.blobs.size() == 2);
-    CHECK(static_cast<double>(with - without) < 6400.0 / (k * k) + 1000.0);
+    CHECK(static_cast<double>(with - without) < 1000.0);
   }
+  // Two tall spheres (120 rows, max_rows 16: each alone read on every 7th row) one to six
+  // pixels apart, side by side, stacked and diagonal, at every phase of the 7-pixel step:
+  // they share a region (joined on the grid or not), which is read on every row and pixel,
+  // and both are found as the full pass finds them.
+  for (int j = 0; j < 7; ++j)
+  for (int d = 122; d <= 127; ++d)
+  for (const cv::Point offset : {cv::Point{d, 0}, cv::Point{0, d}, cv::Point{d - 40, d - 30}}) {
+    CAPTURE(j, offset.x, offset.y);
+    cv::Mat pair(400, 400, CV_8UC1, cv::Scalar(0));
+    const cv::Point c{100 + j, 100 + j};
+    cv::circle(pair, c, 60, cv::Scalar(255), cv::FILLED);
+    cv::circle(pair, c + offset, 60, cv::Scalar(255), cv::FILLED);
+    const otrack::GrayFrame pair_frame{otrack::ImageView<otrack::Gray8>::from(pair), {}};
+    const auto every_pixel = otrack::Blobs{sphere}.process_fused(pair_frame, threshold);
+    REQUIRE(every_pixel.blobs.size() == 2);
+    otrack::BlobLimits tall = sphere;
+    tall.decimation = 8;
+    tall.max_rows = 16;
+    const auto sampled = otrack::Blobs{tall}.process_fused(pair_frame, threshold);
+    REQUIRE(sampled.blobs.size() == 2);
+    for (std::size_t i = 0; i < 2; ++i) CHECK(sampled.blobs[i].centroid == every_pixel.blobs[i].centroid);
+  }
+}
+
+TEST_CASE("max_rows below 8 is refused: so few rows do not give a blob's shape") {
+  CHECK_THROWS_WITH(otrack::Blobs{{.max_rows = 4}}, Catch::Contains("max_rows is 4"));
+  CHECK_NOTHROW(otrack::Blobs{{.max_rows = 0}});
+  CHECK_NOTHROW(otrack::Blobs{{.max_rows = 8}});
 }
 
 TEST_CASE("blob moments: sub-pixel centroid, area and shape of a known disc") {

@@ -81,6 +81,16 @@ otrack::SphereMethodOptions whole_frames() {
   return o;
 }
 
+// Counts the pixels a pass classifies.
+struct CountingHsv {
+  const otrack::HsvThreshold* threshold;
+  std::uint64_t* count;
+  [[nodiscard]] bool classify(const std::uint8_t* p) const {
+    ++*count;
+    return threshold->classify(p);
+  }
+};
+
 // A Predictor that says what it is told.
 struct FixedPrediction {
   otrack::PosePrediction p;
@@ -192,9 +202,19 @@ TEST_CASE("at 3840x2160 the spheres are read on every 3rd or 4th row and pixel: 
   cam.set_distortion(base.distortion().data(), base.distortion_count());
   scene.rig = {cam};
   const auto& tool = scene.tools[0];
-  REQUIRE(otrack::sphere_blob_limits(tool, cam).max_rows == otrack::kSphereRows);
   std::vector<cv::Mat> frames;
   for (otrack::SyntheticSource source(scene); auto f = source.next();) frames.push_back(f->image.mat().clone());
+  {  // The rows are sampled: the first frame's spheres cost under half the pixels of every row.
+    const otrack::HsvThreshold hsv{tool.spheres.color};
+    const otrack::BgrFrame first{otrack::ImageView<otrack::Bgr8>::from(frames.front()), {}};
+    otrack::BlobLimits limits = otrack::sphere_blob_limits(tool, cam);
+    std::uint64_t bounded = 0, every = 0;
+    const auto a = otrack::Blobs{limits}.process_fused(first, CountingHsv{&hsv, &bounded});
+    limits.max_rows = 0;
+    const auto b = otrack::Blobs{limits}.process_fused(first, CountingHsv{&hsv, &every});
+    CHECK(a.blobs.size() == b.blobs.size());
+    CHECK(2 * bounded < every);
+  }
   auto windowed = otrack::sphere_tracker(otrack::MemorySource<otrack::Bgr8>(frames, scene.fps), cam, tool) |
                   otrack_test::scene_score(scene) | Collect{};
   auto whole = otrack::sphere_tracker(otrack::MemorySource<otrack::Bgr8>(frames, scene.fps), cam, tool, whole_frames()) |

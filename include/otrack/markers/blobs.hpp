@@ -2,24 +2,26 @@
 // Connected components of classified pixels, with moments, from raster passes over runs.
 //
 // A region of the frame is read row by row as runs of classified pixels; runs that touch
-// (8-connected) are joined with a union-find, and each run adds its exact moments to its
-// component. The buffers are kept between frames: after the first frames there is no
+// (8-connected) are joined with a union-find, and each run adds its moments (exact for
+// its pixels) to its component. The buffers are kept between frames: after the first frames there is no
 // heap allocation unless a frame has more runs than any before it.
 //
 // Fused with a thresholder, and with `decimation` k > 1, the frame is first classified
 // on a grid of every k-th pixel of every k-th row (1/k^2 of the pixels); only around the
-// components found there is the frame classified at full resolution. Spheres cover many
+// components found there is the frame classified pixel by pixel. Spheres cover many
 // pixels at the working range, so this reads a small share of the frame and gives the
 // same blobs as the full pass for every blob at least k pixels across (tested). With
-// `max_rows`, a blob the coarse pass finds taller than 2 x max_rows is then read on every
-// s-th row and pixel only, each run's ends pixel by pixel: its cost stops growing with its
-// size, for a centroid a few hundredths of a pixel off (tested).
+// `max_rows`, a blob the coarse pass finds taller than 2 x max_rows (and one patch there)
+// is then read on every s-th row and pixel only, each run's ends pixel by pixel: its cost
+// stops growing with its size, for a centroid about a tenth of a pixel off at most (tested),
+// and a bounding box from the rows read.
 
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <numbers>
 #include <stdexcept>
+#include <string>
 #include <string_view>
 #include <tuple>
 #include <utility>
@@ -57,6 +59,7 @@ class Blobs {
   Blobs() = default;
   explicit Blobs(BlobLimits limits) : limits_(limits) {
     if (limits_.decimation < 1) limits_.decimation = 1;
+    parameters_changed();
   }
 
   [[nodiscard]] const BlobLimits& limits() const { return limits_; }
@@ -78,10 +81,13 @@ class Blobs {
         param<B>("decimation", [](B& b) -> int& { return b.limits_.decimation; }, {1, 64},
                  "fused with its thresholder: coarse grid step (1: classify every pixel)"),
         param<B>("max_rows", [](B& b) -> int& { return b.limits_.max_rows; }, {0, 100000},
-                 "with decimation: a taller blob is measured on every s-th row only (0: every row)")};
+                 "with decimation: a blob 2x as tall is read on every s-th row and pixel (0: every row)")};
   }
   void parameters_changed() const {
     if (limits_.min_area > limits_.max_area) throw std::invalid_argument("min_area is above max_area");
+    if (limits_.max_rows < 0 || (limits_.max_rows > 0 && limits_.max_rows < kMinRows))
+      throw std::invalid_argument("max_rows is " + std::to_string(limits_.max_rows) + ": 0 (every row) or at least " +
+                                  std::to_string(kMinRows) + " (fewer rows do not give a blob's shape)");
   }
 
   // From a written mask (non-zero = classified).
@@ -248,7 +254,7 @@ class Blobs {
       prev_begin = cur_begin;
       prev_end = runs_.size();
     }
-    // Exact moments per component (pixel centres at integer coordinates).
+    // Moments per component (pixel centres at integer coordinates).
     moments_.assign(runs_.size(), Moments{});
     for (std::size_t i = 0; i < runs_.size(); ++i) {
       const Run& r = runs_[i];
@@ -289,7 +295,7 @@ class Blobs {
   }
 
   // Coarse pass: classify every k-th pixel of every k-th row, find components on that
-  // grid, and turn each into a full-resolution region with a margin of k + 1 (a convex
+  // grid, and turn each into a region of the frame with a margin of k + 1 (a convex
   // blob at least k across reaches less than k beyond its outermost sample). Overlapping
   // regions are merged, so no blob is found twice.
   template <PixelFormat F, class Threshold>
@@ -316,9 +322,11 @@ class Blobs {
       const double cells = m.n, rim = 4.0 * std::sqrt(cells) + 4.0;
       if ((cells + rim) * k * k < limits_.min_area) continue;
       if ((cells - rim) * k * k > limits_.max_area) continue;
-      // The shape tests below judge one patch. Blobs that the grid joins (two spheres a pixel
-      // or two apart: kurtosis up to 1.38, roundness 0.4) do not fill their moment ellipse
-      // (0.73-0.88, where a bar or a square fills 0.95 of it): those are read whole.
+      // The shape tests below judge one patch. Blobs that the grid joins (two alike spheres a
+      // pixel apart: kurtosis 1.37-1.39, roundness 0.4) do not fill their moment ellipse
+      // (0.87-0.91 on the grid, where a bar or a square fills 0.95 of it): those are read on
+      // every row and pixel. (A sphere joined to a blob a third its size or less fills 0.93-
+      // 0.95 of it, and is still dropped with it.)
       const bool one_patch = fill_of(m) >= kGridOnePatchFill;
       // Clearly elongated already on the grid (a bar of marker colour): a round marker
       // cannot be in it. Only where the grid sees enough cells to tell, and with slack.
@@ -328,7 +336,7 @@ class Blobs {
       // ellipses 6+ cells across stay within 4/3 + 0.02, squares reach 1.4 (docs/results.md).
       if (one_patch && cells >= kKurtosisCells && kurtosis_of(m) > limits_.max_kurtosis + kGridKurtosisSlack) continue;
       const int height = (m.y_max - m.y_min + 1) * k;
-      const int row_step = limits_.max_rows > 0 ? std::max(1, height / limits_.max_rows) : 1;
+      const int row_step = limits_.max_rows > 0 && one_patch ? std::max(1, height / limits_.max_rows) : 1;
       add_region({std::max(0, ox + m.x_min * k - margin), std::max(0, oy + m.y_min * k - margin),
                   std::min(img.width(), ox + m.x_max * k + margin + 1), std::min(img.height(), oy + m.y_max * k + margin + 1),
                   row_step});
@@ -359,8 +367,9 @@ class Blobs {
       for (std::size_t j = 0; j < regions_.size(); ++j) {
         const Region& o = regions_[j];
         if (o.x0 < r.x1 && r.x0 < o.x1 && o.y0 < r.y1 && r.y0 < o.y1) {
-          r = {std::min(r.x0, o.x0), std::min(r.y0, o.y0), std::max(r.x1, o.x1), std::max(r.y1, o.y1),
-               std::min(r.row_step, o.row_step)};
+          // Blobs close enough to share a region may be a few pixels apart: every row and pixel,
+          // so that sampling cannot miss the gap between them.
+          r = {std::min(r.x0, o.x0), std::min(r.y0, o.y0), std::max(r.x1, o.x1), std::max(r.y1, o.y1), 1};
           regions_[j] = regions_.back();
           regions_.pop_back();
           merged = true;
@@ -448,7 +457,8 @@ class Blobs {
   }
 
   static constexpr double kKurtosisCells = 30.0;
-  static constexpr double kGridOnePatchFill = 0.92;
+  static constexpr double kGridOnePatchFill = 0.93;
+  static constexpr int kMinRows = 8;
   static constexpr double kGridKurtosisSlack = 0.015;
 
   BlobLimits limits_{};

@@ -37,11 +37,12 @@
 
 namespace otrack {
 
-// Blob bounds for spheres of the tool's radius inside the pose stage's working range, and
-// the coarse grid step: a sphere at the far end must still be two grid steps across.
-// The rows a sphere is measured on, at least (BlobLimits::max_rows).
+// The rows a tall sphere is measured on (BlobLimits::max_rows): about 48 to 71 of its rows,
+// as the coarse grid sees its height.
 inline constexpr int kSphereRows = 48;
 
+// Blob bounds for spheres of the tool's radius inside the pose stage's working range, and
+// the coarse grid step: a sphere at the far end must still be two grid steps across.
 inline BlobLimits sphere_blob_limits(const Tool& tool, const CameraModel& camera,
                                      const SpherePoseOptions& options = {}) {
   const double f = std::sqrt(camera.fx() * camera.fy());
@@ -58,7 +59,7 @@ inline BlobLimits sphere_blob_limits(const Tool& tool, const CameraModel& camera
   limits.max_kurtosis = options.max_kurtosis;
   // Capped where the coarse pass no longer gains: its margins grow with the step.
   limits.decimation = std::clamp(static_cast<int>(r_far), 1, 16);
-  // A sphere taller than 2 x 48 rows is measured on every s-th row (48 to 95 of them), so its
+  // A sphere 2 x 48 rows tall or more is measured on every s-th row and pixel, so its
   // cost stops growing with its size: while tracking, a 3840x2160 frame costs 1.1x a 1280x720
   // one, for 3840x2160's accuracy near 1920x1080's (docs/results.md, "Sphere search windows";
   // blobs.max_rows 0 reads every row).
