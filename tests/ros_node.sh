@@ -157,10 +157,10 @@ wait_for 20 bash -c 'rostopic info /bad/camera_info | grep -q "/bad_size "' || f
 timeout 60 rosbag play -q scene.bag /camera/image_raw:=/bad/image_raw > play_bad.log 2>&1 || fail "rosbag play (bad size)"
 timeout 60 rosbag play -q scene.bag /camera/image_raw:=/noinfo/image_raw /camera/camera_info:=/elsewhere/camera_info \
   > play_noinfo.log 2>&1 || fail "rosbag play (no camera_info)"
-wait_for 60 grep -q 'the image is 640x360, camera_info is for 320x240' bad_size_status.txt ||
+wait_for 10 grep -q 'the image is 640x360, camera_info is for 320x240' bad_size_status.txt ||
   fail "no status of the camera_info's other size"
-wait_for 60 grep -q 'no camera_info on /noinfo/camera_info yet' no_info_status.txt || fail "no status of the missing camera_info"
-wait_for 60 grep -q "image encoding '32FC1' cannot be taken" encoding_status.txt || fail "no status of the encoding"
+wait_for 10 grep -q 'no camera_info on /noinfo/camera_info yet' no_info_status.txt || fail "no status of the missing camera_info"
+wait_for 10 grep -q "image encoding '32FC1' cannot be taken" encoding_status.txt || fail "no status of the encoding"
 for n in bad_size no_info encoding; do
   grep -q 'position:' ${n}_poses.txt && fail "$n published a pose from input it cannot take"
   rosnode ping -c 1 /$n > /dev/null 2>&1 || fail "the node $n did not run on"
