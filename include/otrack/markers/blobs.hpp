@@ -59,7 +59,7 @@ class Blobs {
   Blobs() = default;
   explicit Blobs(BlobLimits limits) : limits_(limits) {
     if (limits_.decimation < 1) limits_.decimation = 1;
-    parameters_changed();
+    check_rows();
   }
 
   [[nodiscard]] const BlobLimits& limits() const { return limits_; }
@@ -85,9 +85,7 @@ class Blobs {
   }
   void parameters_changed() const {
     if (limits_.min_area > limits_.max_area) throw std::invalid_argument("min_area is above max_area");
-    if (limits_.max_rows < 0 || (limits_.max_rows > 0 && limits_.max_rows < kMinRows))
-      throw std::invalid_argument("max_rows is " + std::to_string(limits_.max_rows) + ": 0 (every row) or at least " +
-                                  std::to_string(kMinRows) + " (fewer rows do not give a blob's shape)");
+    check_rows();
   }
 
   // From a written mask (non-zero = classified).
@@ -148,6 +146,14 @@ class Blobs {
   }
 
  private:
+  // Only this at construction: limits made for a camera too small for the tool (min_area
+  // above max_area) are taken, and find nothing.
+  void check_rows() const {
+    if (limits_.max_rows < 0 || (limits_.max_rows > 0 && limits_.max_rows < kMinRows))
+      throw std::invalid_argument("max_rows is " + std::to_string(limits_.max_rows) + ": 0 (every row) or at least " +
+                                  std::to_string(kMinRows) + " (fewer rows do not give a blob's shape)");
+  }
+
   // The runs of row y in [x0, x1) as the thresholder classifies its pixels, for scan().
   template <PixelFormat F, class Threshold>
   static auto classified_runs(const ImageView<F>& img, const Threshold& threshold) {
