@@ -18,7 +18,15 @@ live() {  # BUFFERS [CAPS-SIZE]: a test pattern of that many frames at 30 fps
 }
 columns() { cut -d, -f1-3 "$1"; }  # frame, timestamp, status
 
-out=$("$track" "${setup[@]}" --device "$(live 60)" --max-frames 20 --csv "$work/live.csv" --record "$work/rec" 2>&1); rc=$?
+# GStreamer's position query (OpenCV's CAP_PROP_POS_MSEC, opencv#19025) fails now and then
+# on a loaded machine, and then the session rightly falls back on the arrival time: one more
+# session is run before that counts as a failure (seen twice in four loaded ctest runs).
+for attempt in 1 2; do
+  rm -rf "$work/rec"
+  out=$("$track" "${setup[@]}" --device "$(live 60)" --max-frames 20 --csv "$work/live.csv" --record "$work/rec" 2>&1); rc=$?
+  grep -q "timestamps from the driver" <<<"$out" && break
+  echo "track_live.sh: attempt $attempt had no driver timestamps"
+done
 echo "$out"
 [ $rc -eq 0 ] || fail "a live run to --max-frames: exit $rc"
 grep -q "granted ${w}x${h} @ 30 fps (GSTREAMER)" <<<"$out" || fail "what the camera granted is not reported"

@@ -22,7 +22,7 @@ struct Blob {
   // 4/3 for any uniform ellipse (so for any sphere's image), 1.4 for any parallelogram (a
   // square patch, however turned), higher for a disc cut by an edge.
   double kurtosis = 0.0;
-  int x_min = 0, y_min = 0, x_max = 0, y_max = 0;  // bounding box, inclusive
+  int x_min = 0, y_min = 0, x_max = 0, y_max = 0;  // bounding box, inclusive (of the rows read: BlobLimits::max_rows)
   int color = -1;  // which of the tool's colours it was found in (SphereColors), -1: they look alike
 };
 
