@@ -192,9 +192,10 @@ TEST_CASE("windows grow with the predicted uncertainty") {
   CHECK_FALSE(windows.predict(p, cam.width(), cam.height()));
 }
 
-TEST_CASE("at 3840x2160 the spheres are read on every 3rd or 4th row and pixel: windows give the whole-frame poses to 0.01 mm, tip median <= 0.05 mm") {
-  // The "spheres" preset at 4K, same field of view: spheres 160-220 px across, so
-  // sphere_blob_limits' max_rows (48) measures each on every 3rd or 4th row.
+TEST_CASE("at 3840x2160 the spheres are read on sampled rows and pixels: windows give the whole-frame poses to 0.01 mm, tip median <= 0.05 mm") {
+  // The "spheres" preset at 4K, same field of view: sphere_blob_limits' max_rows (48)
+  // measures a sphere on every s-th row, s = its height on the coarse grid / 48; that the rows
+  // are sampled is checked below by the pixels read.
   otrack::SceneConfig scene = otrack::scene_preset("spheres");
   scene.frame_count = 30;
   const otrack::CameraModel base = scene.rig.at(0);
@@ -221,7 +222,7 @@ TEST_CASE("at 3840x2160 the spheres are read on every 3rd or 4th row and pixel: 
                Collect{};
   windowed.run();
   whole.run();
-  const auto s = print_score(windowed.stage<SceneScore>(), "spheres+windows", "3840x2160, every 3rd or 4th row");
+  const auto s = print_score(windowed.stage<SceneScore>(), "spheres+windows", "3840x2160, sampled rows");
   CHECK(s.detected == 30);
   CHECK(s.false_poses == 0);
   CHECK(s.tip_mm.median <= 0.05);

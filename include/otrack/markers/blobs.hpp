@@ -11,7 +11,7 @@
 // components found there is the frame classified pixel by pixel. Spheres cover many
 // pixels at the working range, so this reads a small share of the frame and gives the
 // same blobs as the full pass for every blob at least k pixels across (tested). With
-// `max_rows`, a blob the coarse pass finds taller than 2 x max_rows (and one patch there)
+// `max_rows`, a blob the coarse pass finds at least 2 x max_rows tall (and one patch there)
 // is then read on every s-th row and pixel only, each run's ends pixel by pixel: its cost
 // stops growing with its size, for a centroid about a tenth of a pixel off at most (tested),
 // and a bounding box from the rows read.
@@ -40,9 +40,10 @@ struct BlobLimits {
   double min_fill = 0.0;          // area / area of the moment ellipse (1: a filled ellipse)
   double max_kurtosis = 1e9;      // Blob::kurtosis (4/3: an ellipse; 1.4: a square)
   int decimation = 1;             // fused form: coarse grid step (1: classify every pixel)
-  // Fused form with decimation > 1: a blob the coarse pass finds h rows tall is measured on
-  // every s-th row of the frame, s = h / max_rows rounded down (so on max_rows to
-  // 2 max_rows - 1 of its rows), so that its cost stops growing with its size; 0: every row.
+  // Fused form with decimation > 1: a blob the coarse pass finds h >= 2 max_rows rows tall,
+  // one patch on the grid and in a region of its own, is measured on every s-th row and
+  // pixel of the frame, s = h / max_rows rounded down (so on max_rows to 2 max_rows - 1 of
+  // its rows), so that its cost stops growing with its size; 0: every row.
   int max_rows = 0;
 };
 
