@@ -21,6 +21,7 @@
 #include <iterator>
 #include <exception>
 #include <fstream>
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -165,9 +166,11 @@ constexpr Experts kExperts[] = {
 };
 
 template <class Detector>
-int track(otrack::VideoSource source, Detector detector, const Experts& e, const Outputs& o) {
+int track(otrack::VideoSource source, Detector detector, const Experts& e, otrack::BoxUncertainty uncertainty,
+          const Outputs& o) {
   otrack::BoxTrackerOptions options;
   options.fusion = e.fusion;
+  options.uncertainty = uncertainty;
   if (!e.detector) options.max_frames_undetected = 0;  // followers alone: nothing would ever confirm them
   otrack::BoxTracker tracker{options, Switchable<Detector>{std::move(detector), e.detector},
                              Switchable<otrack::KltBox>{otrack::KltBox{}, e.klt}, Switchable<otrack::FlowBox>{otrack::FlowBox{}, e.flow}};
@@ -205,6 +208,14 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"product", "baseline", "detector", "klt", "flow"}))
       ->excludes(baseline_flag);
   app.add_option("--fps", fps, "frame rate of an image sequence (default 30)");
+  const std::map<std::string, otrack::BoxUncertainty> uncertainties{{"learned", otrack::BoxUncertainty::learned},
+                                                                     {"expert", otrack::BoxUncertainty::expert},
+                                                                     {"box_size", otrack::BoxUncertainty::box_size}};
+  otrack::BoxUncertainty uncertainty = otrack::BoxUncertainty::learned;
+  app.add_option("--uncertainty", uncertainty,
+                 "the experts' covariances: learned (default: each follower's own plus its record against the "
+                 "detections), expert (their own), box_size (PoTE's eq. 4 for all)")
+      ->transform(CLI::CheckedTransformer(uncertainties, CLI::ignore_case));
   CLI11_PARSE(app, argc, argv);
   if (model.empty() == (camera_path.empty() || tool_path.empty())) {
     std::fprintf(stderr, "otrack-track-box: give a detector: --detector model.yaml, or --camera and --tool (not both)\n");
@@ -216,7 +227,7 @@ int main(int argc, char** argv) {
   try {
     otrack::VideoSource source(input, fps);
     otrack_examples::install_stop_on_signal();
-    if (!model.empty()) return track(std::move(source), otrack::HogBoxDetector{otrack::load_hog_model(model)}, chosen, o);
+    if (!model.empty()) return track(std::move(source), otrack::HogBoxDetector{otrack::load_hog_model(model)}, chosen, uncertainty, o);
     const otrack::CameraModel camera = otrack::load_camera(camera_path);
     const otrack::Tool tool = otrack::load_tool(tool_path);
     source.expect_size(camera.width(), camera.height());
@@ -231,12 +242,12 @@ int main(int argc, char** argv) {
                                                            otrack::Blobs{otrack::sphere_blob_limits(tool, camera)},
                                                            otrack::SpherePose{tool, camera}),
                                              camera, tool},
-                   chosen, o);
+                   chosen, uncertainty, o);
     }
     return track(std::move(source),
                  otrack::MarkerBoxDetector{otrack::chain(otrack::ArucoExtract{tool, camera}, otrack::PlanarPose{tool, camera}),
                                            camera, tool},
-                 chosen, o);
+                 chosen, uncertainty, o);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "otrack-track-box: %s\n", e.what());
     return 2;

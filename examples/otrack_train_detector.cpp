@@ -36,8 +36,14 @@ int main(int argc, char** argv) {
       ->required()
       ->check(CLI::ExistingFile);
   app.add_option("--out", out, "the model file to write (YAML)")->required();
-  app.add_option("--window", window, "the SVM's window, width height in pixels (default: the boxes' aspect, 64 on the short side)")
+  app.add_option("--window", window,
+                 "one window for all the boxes, width height in pixels (default: each component's boxes' aspect, 64 on the "
+                 "short side)")
       ->expected(2);
+  CLI::Option* components =
+      app.add_option("--components", options.components,
+                     "windows, each for an equal share of the boxes sorted by aspect (default 3; 1 with --window)")
+          ->check(CLI::Range(1, 8));
   app.add_option("--cell", options.cell, "HOG cell side, px (default 8)")->check(CLI::Range(2, 64));
   app.add_option("--negatives", options.negatives_per_image, "random negatives per image (default 20)")->check(CLI::Range(0, 1000));
   app.add_option("--hard-rounds", options.hard_negative_rounds, "rounds of hard negatives (default 2)")->check(CLI::Range(0, 10));
@@ -52,6 +58,12 @@ int main(int argc, char** argv) {
       return 2;
     }
     options.window = {window[0], window[1]};
+    if (components->count() == 0) options.components = 1;
+    if (options.components > 1) {
+      std::fprintf(stderr, "otrack-train-detector: --window gives one window; it does not go with --components %d\n",
+                   options.components);
+      return 2;
+    }
   }
 
   try {
@@ -101,11 +113,16 @@ int main(int argc, char** argv) {
         if (!near) ++extra;
       }
     }
-    std::printf("trained on %zu positives, %zu negatives, %zu hard negatives; window %dx%d, frames shrunk by %.3f\n",
-                report.positives, report.negatives, report.hard_negatives, model.window.width, model.window.height,
-                model.image_scale);
-    std::printf("min score %.3f (positives' 5th percentile %.3f, highest negative %.3f)\n", model.min_score,
-                report.positive_score_p05, report.negative_score_max);
+    std::printf("trained on %zu positives, %zu negatives, %zu hard negatives; %zu component%s\n", report.positives,
+                report.negatives, report.hard_negatives, model.components.size(), model.components.size() == 1 ? "" : "s");
+    for (std::size_t k = 0; k < model.components.size(); ++k) {
+      const otrack::HogComponent& c = model.components[k];
+      const otrack::HogComponentReport& cr = report.components[k];
+      std::printf("  window %dx%d for aspects %.2f-%.2f: %zu positives, %zu + %zu negatives, frames shrunk by %.3f, min score "
+                  "%.3f (positives' 5th percentile %.3f, highest negative %.3f)\n",
+                  c.window.width, c.window.height, cr.aspect_min, cr.aspect_max, cr.positives, cr.negatives,
+                  cr.hard_negatives, c.image_scale, c.min_score, cr.positive_score_p05, cr.negative_score_max);
+    }
     std::printf("on its own training images: %zu of %zu boxes found (IoU > 0.5), %zu other detections\n", found, total,
                 extra);
     std::printf("wrote %s\n", out.c_str());

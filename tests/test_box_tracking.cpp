@@ -366,7 +366,7 @@ struct SharedHogDetector {
   std::optional<otrack::BoxAnswer> detect(const otrack::BoxFrame& f) {
     auto it = seen->find(f.frame.stamp.sequence);
     if (it == seen->end()) it = seen->emplace(f.frame.stamp.sequence, hog->detect(f.grey)).first;
-    return otrack::HogBoxDetector::answer(it->second, f, hog->model().min_score);
+    return otrack::HogBoxDetector::answer(it->second, f);
   }
 };
 
@@ -390,9 +390,11 @@ TEST_CASE("learned detector (HOG + linear SVM): trained over two photographs, ov
   for (auto& im : training_images(photo_scene("home.jpg", 22, false), 2)) train.push_back(std::move(im));
   otrack::HogTrainReport report;
   const otrack::HogModel model = otrack::train_hog_detector(train, {}, &report);
-  std::printf("[box] HOG model: window %dx%d, image scale %.3f, min score %.3f; %zu positives, %zu negatives, %zu hard negatives\n",
-              model.window.width, model.window.height, model.image_scale, model.min_score, report.positives,
-              report.negatives, report.hard_negatives);
+  std::printf("[box] HOG model: %zu components; %zu positives, %zu negatives, %zu hard negatives\n", model.components.size(),
+              report.positives, report.negatives, report.hard_negatives);
+  for (const otrack::HogComponent& k : model.components)
+    std::printf("[box]   window %dx%d, image scale %.3f, min score %.3f\n", k.window.width, k.window.height, k.image_scale,
+                k.min_score);
   CHECK(report.positives >= 80);
 
   const otrack::SceneConfig scene = photo_scene("aero1.jpg", 23, true);
@@ -433,20 +435,51 @@ TEST_CASE("box files and detector models: read back, and refused with the file, 
     }
   }
   otrack::HogModel m;
-  m.detector.assign(m.feature_count() + 1, 0.25f);
-  m.image_scale = 0.5;
+  m.components.resize(2);
+  m.components[1].window = {128, 64};
+  m.components[1].image_scale = 0.5;
+  m.components[1].min_score = 0.25;
+  for (otrack::HogComponent& k : m.components) k.detector.assign(m.feature_count(k) + 1, 0.25f);
   otrack::save_hog_model(dir / "model.yaml", m);
   const otrack::HogModel back = otrack::load_hog_model(dir / "model.yaml");
-  CHECK(back.window == m.window);
-  CHECK(back.image_scale == 0.5);
-  CHECK(back.detector == m.detector);
-  m.detector.pop_back();
+  REQUIRE(back.components.size() == 2);
+  CHECK(back.components[0].window == cv::Size(64, 64));
+  CHECK(back.components[1].window == cv::Size(128, 64));
+  CHECK(back.components[1].image_scale == 0.5);
+  CHECK(back.components[1].min_score == 0.25);
+  CHECK(back.components[1].detector == m.components[1].detector);
+  m.components[1].detector.pop_back();
   otrack::save_hog_model(dir / "short.yaml", m);
   try {
     (void)otrack::load_hog_model(dir / "short.yaml");
     FAIL("accepted a detector of the wrong length");
   } catch (const otrack::FileError& e) {
-    CHECK(e.key() == "detector");
+    CHECK(e.key() == "components[1].detector");
+  }
+  {  // a version 1 file (one window, at the top level) is a one-component model
+    cv::FileStorage fs((dir / "v1.yaml").string(), cv::FileStorage::WRITE);
+    fs << "otrack_hog_model" << 1 << "window" << std::vector<int>{128, 64} << "cell" << 8 << "bins" << 9;
+    fs << "image_scale" << 0.5 << "min_score" << 0.25 << "detector" << m.components[0].detector;
+  }
+  CHECK_THROWS_AS(otrack::load_hog_model(dir / "v1.yaml"), otrack::FileError);  // 64x64's weights for a 128x64 window
+  {
+    cv::FileStorage fs((dir / "v1.yaml").string(), cv::FileStorage::WRITE);
+    fs << "otrack_hog_model" << 1 << "window" << std::vector<int>{64, 64} << "cell" << 8 << "bins" << 9;
+    fs << "image_scale" << 0.5 << "min_score" << 0.25 << "detector" << m.components[0].detector;
+  }
+  const otrack::HogModel v1 = otrack::load_hog_model(dir / "v1.yaml");
+  REQUIRE(v1.components.size() == 1);
+  CHECK(v1.components[0].image_scale == 0.5);
+  CHECK(v1.components[0].detector == m.components[0].detector);
+  {
+    cv::FileStorage fs((dir / "v3.yaml").string(), cv::FileStorage::WRITE);
+    fs << "otrack_hog_model" << 3;
+  }
+  try {
+    (void)otrack::load_hog_model(dir / "v3.yaml");
+    FAIL("accepted version 3");
+  } catch (const otrack::FileError& e) {
+    CHECK(e.key() == "otrack_hog_model");
   }
   CHECK_THROWS_AS(otrack::load_hog_model(dir / "missing.yaml"), otrack::FileError);
   std::filesystem::remove_all(dir);

@@ -19,7 +19,8 @@ out=$("$train" --boxes "$work/a/boxes.csv" --out "$work/detector.yaml" 2>&1)
 rc=$?
 echo "$out"
 [ $rc -eq 0 ] || fail "otrack-train-detector: exit $rc"
-grep -q '^otrack_hog_model: 1' "$work/detector.yaml" || fail "the model file lacks its tag"
+grep -q '^otrack_hog_model: 2' "$work/detector.yaml" || fail "the model file lacks its tag"
+grep -q '^components:' "$work/detector.yaml" || fail "the model file lacks its components"
 found=$(sed -n 's/^on its own training images: \([0-9]*\) of \([0-9]*\) boxes.*/\1 \2/p' <<<"$out")
 read -r hit total <<<"$found"
 [ -n "$hit" ] && [ "$hit" -ge $((total * 9 / 10)) ] || fail "the model finds under 90 % of its own training boxes"
@@ -79,6 +80,9 @@ printf '%%YAML:1.0\nwindow: [64, 64]\n' > "$work/not_a_model.yaml"
 out=$("$track_box" --input "$work/b/frames/frame_%05d.png" --detector "$work/not_a_model.yaml" --csv "$work/y.csv" 2>&1) &&
   fail "a file that is not a model was accepted"
 grep -q 'otrack_hog_model' <<<"$out" || fail "the missing key is not named: $out"
+out=$("$train" --boxes "$work/a/boxes.csv" --out "$work/x.yaml" --window 64 64 --components 3 2>&1) &&
+  fail "--window with --components 3 was accepted"
+grep -q 'does not go with --components' <<<"$out" || fail "--window with --components: $out"
 out=$("$track_box" --input "$work/b/frames/frame_%05d.png" --csv "$work/y.csv" 2>&1) && fail "no detector was accepted"
 grep -q 'give a detector' <<<"$out" || fail "no detector: $out"
 printf 'not yaml at all {{\n' > "$work/garbage.yaml"

@@ -1,18 +1,22 @@
 #pragma once
 // Training the learned detector (tracking/hog_model.hpp) from images with annotated boxes:
 //
-// - positives: every box not cut by the image border, cropped and resized to the window;
-// - negatives: random windows of the boxes' sizes that barely overlap any box (IoU < 0.2);
-// - a linear SVM (OpenCV's ml::SVM) on their HOG features, then rounds of hard negatives:
-//   what the detector finds in the training images that overlaps no box (IoU < 0.3) is
-//   added to the negatives and the SVM trained again;
-// - the window's aspect is the boxes' median, its short side 64 px (or options.window);
-//   frames are scaled so that the smallest boxes (their 5th percentile) fill the window
-//   (shrunk, as a rule; enlarged at most 4x for boxes smaller than the window).
+// - the boxes not cut by the image border, sorted by aspect, are split into `components`
+//   equal shares, as DPM splits its positives (Felzenszwalb et al.; PoTE's detector): each
+//   share trains one window of the model. Shares whose windows come out the same (aspects
+//   within about a cell of each other) are one component;
+// - per component: positives are its boxes, cropped and resized to its window; negatives
+//   are random windows of its boxes' sizes that barely overlap any box (IoU < 0.2); a
+//   linear SVM (OpenCV's ml::SVM) on their HOG features, then rounds of hard negatives:
+//   what the component finds in the training images that overlaps no box (IoU < 0.3) is
+//   added to its negatives and its SVM trained again;
+// - a window's aspect is its boxes' median, its short side 64 px (or options.window, which
+//   makes one component); frames are scaled so that its smallest boxes (their 5th
+//   percentile) fill it (shrunk, as a rule; enlarged at most 4x for boxes smaller than it).
 //
-// The model's min_score is the lower of the training positives' 5th percentile margin and
-// the highest margin of any training negative under the final SVM (at least 0): above every
-// negative it has seen, where that keeps 95 % of the positives.
+// A component's min_score is the lower of its positives' 5th percentile margin and the
+// highest margin of any of its negatives under its final SVM (at least 0): above every
+// negative it has seen, where that keeps 95 % of its positives.
 
 #include <algorithm>
 #include <cmath>
@@ -39,19 +43,26 @@ struct HogTrainingImage {
 };
 
 struct HogTrainOptions {
-  cv::Size window{0, 0};       // 0: from the boxes (aspect), 64 px on the short side
+  cv::Size window{0, 0};       // 0: from the boxes (aspect), 64 px on the short side; set, one component
+  int components = 3;          // windows, for equal shares of the boxes by aspect
   int cell = 8;
-  int negatives_per_image = 20;
+  int negatives_per_image = 20;  // per component
   int hard_negative_rounds = 2;
   int hard_negatives_per_image = 10;
   double svm_c = 0.1;
   unsigned seed = 1;
 };
 
-struct HogTrainReport {
+struct HogComponentReport {
+  double aspect_min = 0.0, aspect_max = 0.0;  // of its training boxes (w / h)
   std::size_t positives = 0, negatives = 0, hard_negatives = 0;
-  double positive_score_p05 = 0.0;   // margins of the training positives, 5th percentile
-  double negative_score_max = 0.0;   // the highest margin of a training negative (final SVM)
+  double positive_score_p05 = 0.0;   // margins of its training positives, 5th percentile
+  double negative_score_max = 0.0;   // the highest margin of one of its negatives (final SVM)
+};
+
+struct HogTrainReport {
+  std::size_t positives = 0, negatives = 0, hard_negatives = 0;  // over all components
+  std::vector<HogComponentReport> components;
 };
 
 namespace detail {
@@ -76,35 +87,27 @@ inline double percentile(std::vector<double> v, double q) {
 
 }  // namespace detail
 
-inline HogModel train_hog_detector(std::span<const HogTrainingImage> images, HogTrainOptions options = {},
-                                   HogTrainReport* report = nullptr) {
-  std::vector<double> aspects, widths;
-  for (const HogTrainingImage& im : images)
-    for (const Box& b : im.boxes)
-      if (detail::inside_image(b, im.image.size(), 2.0)) {
-        aspects.push_back(b.w / b.h);
-        widths.push_back(b.w);
-      }
-  if (aspects.size() < 5)
-    throw std::invalid_argument("otrack::train_hog_detector: fewer than 5 boxes inside their images (" +
-                                std::to_string(aspects.size()) + ")");
-  HogModel model;
-  model.cell = options.cell;
-  if (options.window.width > 0 && options.window.height > 0) {
-    model.window = options.window;
-  } else {
-    const double aspect = detail::percentile(aspects, 0.5);
-    const auto round_to_cell = [&](double v) { return std::max(2, static_cast<int>(std::lround(v / model.cell))) * model.cell; };
-    const int side = round_to_cell(64.0);
-    model.window = aspect >= 1.0 ? cv::Size(round_to_cell(side * aspect), side) : cv::Size(side, round_to_cell(side / aspect));
-  }
-  if (model.cell < 2 || model.window.width < 2 * model.cell || model.window.height < 2 * model.cell ||
-      model.window.width % model.cell != 0 || model.window.height % model.cell != 0)
-    throw std::invalid_argument("otrack::train_hog_detector: the window (" + std::to_string(model.window.width) + "x" +
-                                std::to_string(model.window.height) + ") must be at least two cells of " +
-                                std::to_string(model.cell) + " px on each side and a whole number of cells");
-  model.image_scale = std::min(4.0, model.window.width / detail::percentile(widths, 0.05));
-  cv::HOGDescriptor hog = model.descriptor();
+namespace detail {
+
+struct HogPositive {
+  std::size_t image;
+  Box box;
+  double aspect;
+};
+
+// One component: its SVM trained on its positives, against random and hard negatives.
+inline HogComponent train_hog_component(const HogModel& mixture, cv::Size window, std::span<const HogPositive> positives,
+                                        std::span<const HogTrainingImage> images, std::span<const cv::Mat> greys,
+                                        const HogTrainOptions& options, std::mt19937& rng, HogComponentReport& r) {
+  HogModel model{mixture.cell, mixture.bins, std::vector<HogComponent>(1)};
+  HogComponent& c = model.components.front();
+  c.window = window;
+  std::vector<double> widths;
+  for (const HogPositive& p : positives) widths.push_back(p.box.w);
+  r.aspect_min = positives.front().aspect;
+  r.aspect_max = positives.back().aspect;
+  c.image_scale = std::min(4.0, c.window.width / percentile(widths, 0.05));
+  cv::HOGDescriptor hog = model.descriptor(c);
   const int features = static_cast<int>(hog.getDescriptorSize());
 
   cv::Mat samples(0, features, CV_32F);
@@ -112,32 +115,29 @@ inline HogModel train_hog_detector(std::span<const HogTrainingImage> images, Hog
   std::vector<float> descriptor;
   cv::Mat patch;
   const auto add = [&](const cv::Mat& grey, const Box& b, int label) {
-    const cv::Rect r = box_pixels(b, grey.size());
-    if (r.width < 4 || r.height < 4) return false;
-    cv::resize(grey(r), patch, model.window, 0, 0, cv::INTER_AREA);
+    const cv::Rect px = box_pixels(b, grey.size());
+    if (px.width < 4 || px.height < 4) return false;
+    cv::resize(grey(px), patch, c.window, 0, 0, cv::INTER_AREA);
     hog.compute(patch, descriptor);
     samples.push_back(cv::Mat(1, features, CV_32F, descriptor.data()));
     labels.push_back(label);
     return true;
   };
 
-  std::mt19937 rng(options.seed);
-  std::vector<cv::Mat> greys;
-  HogTrainReport r;
-  for (const HogTrainingImage& im : images) {
-    greys.push_back(detail::grey_of(im.image));
-    const cv::Mat& grey = greys.back();
-    for (const Box& b : im.boxes)
-      if (detail::inside_image(b, grey.size(), 2.0) && add(grey, b, 1)) ++r.positives;
-    std::uniform_int_distribution<std::size_t> pick(0, widths.size() - 1);
+  for (const HogPositive& p : positives)
+    if (add(greys[p.image], p.box, 1)) ++r.positives;
+  std::uniform_int_distribution<std::size_t> pick(0, widths.size() - 1);
+  for (std::size_t i = 0; i < images.size(); ++i) {
+    const cv::Mat& grey = greys[i];
     for (int n = 0, tries = 0; n < options.negatives_per_image && tries < 50 * options.negatives_per_image; ++tries) {
       const double w = widths[pick(rng)] * std::uniform_real_distribution<double>(0.7, 1.4)(rng);
-      const double h = w * model.window.height / model.window.width;
+      const double h = w * c.window.height / c.window.width;
       if (w >= grey.cols || h >= grey.rows) continue;
-      const Box c{std::uniform_real_distribution<double>(0.0, grey.cols - w)(rng),
+      const Box b{std::uniform_real_distribution<double>(0.0, grey.cols - w)(rng),
                   std::uniform_real_distribution<double>(0.0, grey.rows - h)(rng), w, h};
-      if (std::any_of(im.boxes.begin(), im.boxes.end(), [&](const Box& b) { return iou(b, c) >= 0.2; })) continue;
-      if (!add(grey, c, -1)) continue;
+      if (std::any_of(images[i].boxes.begin(), images[i].boxes.end(), [&](const Box& t) { return iou(t, b) >= 0.2; }))
+        continue;
+      if (!add(grey, b, -1)) continue;
       ++r.negatives;
       ++n;
     }
@@ -158,29 +158,29 @@ inline HogModel train_hog_detector(std::span<const HogTrainingImage> images, Hog
     const cv::Mat sv = svm->getSupportVectors();
     cv::Mat alpha, index;
     const double rho = svm->getDecisionFunction(0, alpha, index);
-    model.detector.assign(sv.ptr<float>(), sv.ptr<float>() + features);
-    model.detector.push_back(static_cast<float>(-rho));
+    c.detector.assign(sv.ptr<float>(), sv.ptr<float>() + features);
+    c.detector.push_back(static_cast<float>(-rho));
     double mean_pos = 0.0;
     int n_pos = 0;
     for (int i = 0; i < samples.rows; ++i)
       if (labels[static_cast<std::size_t>(i)] == 1) {
-        mean_pos += samples.row(i).dot(cv::Mat(1, features, CV_32F, model.detector.data())) + model.detector.back();
+        mean_pos += samples.row(i).dot(cv::Mat(1, features, CV_32F, c.detector.data())) + c.detector.back();
         ++n_pos;
       }
     if (n_pos > 0 && mean_pos < 0.0)
-      for (float& v : model.detector) v = -v;
+      for (float& v : c.detector) v = -v;
   };
   train();
 
   const auto margins_of = [&](int label) {
     std::vector<double> m;
-    const cv::Mat w(1, features, CV_32F, model.detector.data());
+    const cv::Mat w(1, features, CV_32F, c.detector.data());
     for (int i = 0; i < samples.rows; ++i)
-      if (labels[static_cast<std::size_t>(i)] == label) m.push_back(samples.row(i).dot(w) + model.detector.back());
+      if (labels[static_cast<std::size_t>(i)] == label) m.push_back(samples.row(i).dot(w) + c.detector.back());
     return m;
   };
   for (int round = 0; round < options.hard_negative_rounds; ++round) {
-    model.min_score = 0.0;
+    c.min_score = 0.0;
     HogDetector detector(model, HogDetectOptions{.min_score = 0.0});
     std::size_t added = 0;
     for (std::size_t i = 0; i < images.size(); ++i) {
@@ -198,10 +198,73 @@ inline HogModel train_hog_detector(std::span<const HogTrainingImage> images, Hog
     if (added == 0) break;
     train();
   }
-  r.positive_score_p05 = detail::percentile(margins_of(1), 0.05);
+  r.positive_score_p05 = percentile(margins_of(1), 0.05);
   const std::vector<double> negatives = margins_of(-1);
   r.negative_score_max = *std::max_element(negatives.begin(), negatives.end());
-  model.min_score = std::max(0.0, std::min(r.positive_score_p05, r.negative_score_max));
+  c.min_score = std::max(0.0, std::min(r.positive_score_p05, r.negative_score_max));
+  return c;
+}
+
+}  // namespace detail
+
+inline HogModel train_hog_detector(std::span<const HogTrainingImage> images, HogTrainOptions options = {},
+                                   HogTrainReport* report = nullptr) {
+  if (options.components < 1)
+    throw std::invalid_argument("otrack::train_hog_detector: components must be at least 1");
+  const bool fixed_window = options.window.width > 0 && options.window.height > 0;
+  if (fixed_window && options.components > 1)
+    throw std::invalid_argument("otrack::train_hog_detector: a fixed window makes one component (components is " +
+                                std::to_string(options.components) + ")");
+  std::vector<detail::HogPositive> positives;
+  for (std::size_t i = 0; i < images.size(); ++i)
+    for (const Box& b : images[i].boxes)
+      if (detail::inside_image(b, images[i].image.size(), 2.0)) positives.push_back({i, b, b.w / b.h});
+  if (positives.size() < 5)
+    throw std::invalid_argument("otrack::train_hog_detector: fewer than 5 boxes inside their images (" +
+                                std::to_string(positives.size()) + ")");
+  HogModel model;
+  model.cell = options.cell;
+  const auto round_to_cell = [&](double v) { return std::max(2, static_cast<int>(std::lround(v / model.cell))) * model.cell; };
+  const auto window_of = [&](double aspect) {
+    if (fixed_window) return options.window;
+    const int side = round_to_cell(64.0);
+    return aspect >= 1.0 ? cv::Size(round_to_cell(side * aspect), side) : cv::Size(side, round_to_cell(side / aspect));
+  };
+  if (fixed_window && !model.fits_window(options.window))
+    throw std::invalid_argument("otrack::train_hog_detector: the window (" + std::to_string(options.window.width) + "x" +
+                                std::to_string(options.window.height) + ") must be at least two cells of " +
+                                std::to_string(model.cell) + " px on each side and a whole number of cells");
+
+  // Equal shares of the boxes by aspect (each of at least 5), then one component per window.
+  std::stable_sort(positives.begin(), positives.end(),
+                   [](const detail::HogPositive& a, const detail::HogPositive& b) { return a.aspect < b.aspect; });
+  const std::size_t shares = std::min<std::size_t>(static_cast<std::size_t>(options.components), positives.size() / 5);
+  std::vector<std::pair<std::size_t, std::size_t>> ranges;  // [begin, end) of positives
+  std::vector<cv::Size> windows;
+  for (std::size_t k = 0; k < shares; ++k) {
+    const std::size_t begin = positives.size() * k / shares, end = positives.size() * (k + 1) / shares;
+    const cv::Size w = window_of(positives[begin + (end - begin) / 2].aspect);
+    if (!windows.empty() && windows.back() == w) {
+      ranges.back().second = end;
+    } else {
+      ranges.emplace_back(begin, end);
+      windows.push_back(w);
+    }
+  }
+
+  std::vector<cv::Mat> greys;
+  for (const HogTrainingImage& im : images) greys.push_back(detail::grey_of(im.image));
+  std::mt19937 rng(options.seed);
+  HogTrainReport r;
+  for (std::size_t k = 0; k < ranges.size(); ++k) {
+    const std::span<const detail::HogPositive> share(positives.data() + ranges[k].first, ranges[k].second - ranges[k].first);
+    HogComponentReport cr;
+    model.components.push_back(detail::train_hog_component(model, windows[k], share, images, greys, options, rng, cr));
+    r.positives += cr.positives;
+    r.negatives += cr.negatives;
+    r.hard_negatives += cr.hard_negatives;
+    r.components.push_back(cr);
+  }
   if (report) *report = r;
   return model;
 }
