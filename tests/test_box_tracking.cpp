@@ -13,10 +13,12 @@
 #include <map>
 #include <memory>
 #include <optional>
+#include <random>
 #include <string>
 #include <vector>
 
 #include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include <otrack/aruco.hpp>
 #include <otrack/otrack.hpp>
@@ -407,6 +409,72 @@ TEST_CASE("learned detector (HOG + linear SVM): trained over two photographs, ov
   CHECK(c.product.summary.iou_rate > c.detector.summary.iou_rate);
   CHECK(c.product.summary.iou_rate > c.klt.summary.iou_rate);
   CHECK(c.product.summary.iou_rate > c.flow.summary.iou_rate);
+}
+
+namespace {
+
+// A flat white plate with a black rim on a noisy background, 3:1 or 1:1, at a random place
+// and size: two box shapes, as a tool seen side on and end on.
+otrack::HogTrainingImage plate_image(std::mt19937& rng, bool wide) {
+  otrack::HogTrainingImage im;
+  im.image = cv::Mat(360, 480, CV_8UC1);
+  cv::randn(im.image, 110, 25);
+  cv::GaussianBlur(im.image, im.image, cv::Size(5, 5), 1.5);
+  const double h = std::uniform_real_distribution<double>(50, 70)(rng), w = wide ? 3.0 * h : h;
+  const otrack::Box b{std::uniform_real_distribution<double>(10, 470 - w)(rng),
+                      std::uniform_real_distribution<double>(10, 350 - h)(rng), w, h};
+  const cv::Rect r = otrack::box_pixels(b, im.image.size());
+  cv::rectangle(im.image, r, cv::Scalar(20), cv::FILLED);
+  cv::rectangle(im.image, cv::Rect(r.x + 6, r.y + 6, r.width - 12, r.height - 12), cv::Scalar(235), cv::FILLED);
+  im.boxes.push_back(b);
+  return im;
+}
+
+// The share of images whose best detection overlaps the box by IoU > 0.5.
+double found_share(otrack::HogDetector& detector, const std::vector<otrack::HogTrainingImage>& images) {
+  int hits = 0;
+  for (const auto& im : images) {
+    const auto found = detector.detect(im.image);
+    hits += !found.empty() && otrack::iou(found.front().box, im.boxes.front()) > 0.5;
+  }
+  return static_cast<double>(hits) / static_cast<double>(images.size());
+}
+
+}  // namespace
+
+TEST_CASE("learned detector: a mixture of windows finds boxes of two shapes that one window cannot") {
+  std::mt19937 rng(7);
+  std::vector<otrack::HogTrainingImage> train, wide, square;
+  for (int i = 0; i < 40; ++i) train.push_back(plate_image(rng, i % 2 == 0));
+  for (int i = 0; i < 20; ++i) {
+    wide.push_back(plate_image(rng, true));
+    square.push_back(plate_image(rng, false));
+  }
+  otrack::HogTrainReport report;
+  otrack::HogTrainOptions two;
+  two.components = 2;
+  otrack::HogDetector mixture{otrack::train_hog_detector(train, two, &report)};
+  REQUIRE(mixture.model().components.size() == 2);
+  CHECK(mixture.model().components[0].window == cv::Size(64, 64));
+  CHECK(mixture.model().components[1].window == cv::Size(192, 64));
+  REQUIRE(report.components.size() == 2);
+  CHECK(report.components[0].aspect_max < 1.01);
+  CHECK(report.components[1].aspect_min > 2.99);
+  const double mixture_wide = found_share(mixture, wide), mixture_square = found_share(mixture, square);
+  otrack::HogTrainOptions one;
+  one.components = 1;
+  otrack::HogDetector single{otrack::train_hog_detector(train, one)};
+  REQUIRE(single.model().components.size() == 1);
+  const double single_wide = found_share(single, wide), single_square = found_share(single, square);
+  std::printf("[box] plates found, 3:1 and 1:1: mixture %.0f %% and %.0f %%, one window (%dx%d) %.0f %% and %.0f %%\n",
+              100 * mixture_wide, 100 * mixture_square, single.model().components[0].window.width,
+              single.model().components[0].window.height, 100 * single_wide, 100 * single_square);
+  CHECK(mixture_wide >= 0.9);
+  CHECK(mixture_square >= 0.9);
+  CHECK(std::min(single_wide, single_square) < 0.5);  // one window has one shape
+  // A fixed window is one component; asked for two, training says so.
+  two.window = {64, 64};
+  CHECK_THROWS_AS(otrack::train_hog_detector(train, two), std::invalid_argument);
 }
 
 TEST_CASE("box files and detector models: read back, and refused with the file, line or key") {
