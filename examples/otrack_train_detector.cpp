@@ -40,10 +40,9 @@ int main(int argc, char** argv) {
                  "one window for all the boxes, width height in pixels (default: each component's boxes' aspect, 64 on the "
                  "short side)")
       ->expected(2);
-  CLI::Option* components =
-      app.add_option("--components", options.components,
-                     "windows, each for an equal share of the boxes sorted by aspect (default 3; 1 with --window)")
-          ->check(CLI::Range(1, 8));
+  app.add_option("--components", options.components,
+                 "windows, each for an equal share of the boxes sorted by aspect (default 3; 1 with --window)")
+      ->check(CLI::Range(1, 8));
   app.add_option("--cell", options.cell, "HOG cell side, px (default 8)")->check(CLI::Range(2, 64));
   app.add_option("--negatives", options.negatives_per_image, "random negatives per image (default 20)")->check(CLI::Range(0, 1000));
   app.add_option("--hard-rounds", options.hard_negative_rounds, "rounds of hard negatives (default 2)")->check(CLI::Range(0, 10));
@@ -58,7 +57,6 @@ int main(int argc, char** argv) {
       return 2;
     }
     options.window = {window[0], window[1]};
-    if (components->count() == 0) options.components = 1;
     if (options.components > 1) {
       std::fprintf(stderr, "otrack-train-detector: --window gives one window; it does not go with --components %d\n",
                    options.components);

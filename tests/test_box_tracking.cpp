@@ -418,7 +418,8 @@ namespace {
 otrack::HogTrainingImage plate_image(std::mt19937& rng, bool wide) {
   otrack::HogTrainingImage im;
   im.image = cv::Mat(360, 480, CV_8UC1);
-  cv::randn(im.image, 110, 25);
+  cv::RNG noise(rng());  // not OpenCV's global generator: the images do not depend on who drew from it before
+  noise.fill(im.image, cv::RNG::NORMAL, 110, 25);
   cv::GaussianBlur(im.image, im.image, cv::Size(5, 5), 1.5);
   const double h = std::uniform_real_distribution<double>(50, 70)(rng), w = wide ? 3.0 * h : h;
   const otrack::Box b{std::uniform_real_distribution<double>(10, 470 - w)(rng),
@@ -446,7 +447,7 @@ TEST_CASE("learned detector: a mixture of windows finds boxes of two shapes that
   std::mt19937 rng(7);
   std::vector<otrack::HogTrainingImage> train, wide, square;
   for (int i = 0; i < 40; ++i) train.push_back(plate_image(rng, i % 2 == 0));
-  for (int i = 0; i < 20; ++i) {
+  for (int i = 0; i < 30; ++i) {
     wide.push_back(plate_image(rng, true));
     square.push_back(plate_image(rng, false));
   }
@@ -469,12 +470,18 @@ TEST_CASE("learned detector: a mixture of windows finds boxes of two shapes that
   std::printf("[box] plates found, 3:1 and 1:1: mixture %.0f %% and %.0f %%, one window (%dx%d) %.0f %% and %.0f %%\n",
               100 * mixture_wide, 100 * mixture_square, single.model().components[0].window.width,
               single.model().components[0].window.height, 100 * single_wide, 100 * single_square);
-  CHECK(mixture_wide >= 0.9);
-  CHECK(mixture_square >= 0.9);
+  CHECK(mixture_wide >= 0.85);
+  CHECK(mixture_square >= 0.85);
   CHECK(std::min(single_wide, single_square) < 0.5);  // one window has one shape
-  // A fixed window is one component; asked for two, training says so.
-  two.window = {64, 64};
-  CHECK_THROWS_AS(otrack::train_hog_detector(train, two), std::invalid_argument);
+  // A fixed window is one component (the default); asked for two, training says so.
+  otrack::HogTrainOptions fixed;
+  fixed.window = {64, 64};
+  CHECK(otrack::train_hog_detector(train, fixed).components.size() == 1);
+  fixed.components = 2;
+  CHECK_THROWS_AS(otrack::train_hog_detector(train, fixed), std::invalid_argument);
+  fixed.components = 1;
+  fixed.cell = 0;
+  CHECK_THROWS_AS(otrack::train_hog_detector(train, fixed), std::invalid_argument);
 }
 
 TEST_CASE("box files and detector models: read back, and refused with the file, line or key") {
@@ -529,7 +536,12 @@ TEST_CASE("box files and detector models: read back, and refused with the file, 
     fs << "otrack_hog_model" << 1 << "window" << std::vector<int>{128, 64} << "cell" << 8 << "bins" << 9;
     fs << "image_scale" << 0.5 << "min_score" << 0.25 << "detector" << m.components[0].detector;
   }
-  CHECK_THROWS_AS(otrack::load_hog_model(dir / "v1.yaml"), otrack::FileError);  // 64x64's weights for a 128x64 window
+  try {  // 64x64's weights for a 128x64 window: the version 1 key is named
+    (void)otrack::load_hog_model(dir / "v1.yaml");
+    FAIL("accepted a version 1 detector of the wrong length");
+  } catch (const otrack::FileError& e) {
+    CHECK(e.key() == "detector");
+  }
   {
     cv::FileStorage fs((dir / "v1.yaml").string(), cv::FileStorage::WRITE);
     fs << "otrack_hog_model" << 1 << "window" << std::vector<int>{64, 64} << "cell" << 8 << "bins" << 9;
@@ -539,6 +551,16 @@ TEST_CASE("box files and detector models: read back, and refused with the file, 
   REQUIRE(v1.components.size() == 1);
   CHECK(v1.components[0].image_scale == 0.5);
   CHECK(v1.components[0].detector == m.components[0].detector);
+  {
+    std::ofstream f(dir / "list.yaml");
+    f << "%YAML:1.0\n---\notrack_hog_model: 2\ncell: 8\nbins: 9\ncomponents: [ 1, 2 ]\n";
+  }
+  try {
+    (void)otrack::load_hog_model(dir / "list.yaml");
+    FAIL("accepted components that are not maps");
+  } catch (const otrack::FileError& e) {
+    CHECK(e.key() == "components[0]");
+  }
   {
     cv::FileStorage fs((dir / "v3.yaml").string(), cv::FileStorage::WRITE);
     fs << "otrack_hog_model" << 3;

@@ -64,14 +64,15 @@ struct HogModel {
   }
 };
 
-// What is wrong with a model, as (key, problem); empty if nothing is.
-inline std::optional<std::pair<std::string, std::string>> hog_model_problem(const HogModel& m) {
+// What is wrong with a model, as (key, problem); empty if nothing is. `flat`: the keys of a
+// version 1 file (one component, its keys at the top level).
+inline std::optional<std::pair<std::string, std::string>> hog_model_problem(const HogModel& m, bool flat = false) {
   using P = std::pair<std::string, std::string>;
   if (m.cell < 2 || m.bins < 2) return P{"cell", "and bins must be at least 2"};
   if (m.components.empty()) return P{"components", "holds none: a model needs at least one window"};
   for (std::size_t i = 0; i < m.components.size(); ++i) {
     const HogComponent& c = m.components[i];
-    const std::string at = m.components.size() == 1 ? std::string{} : "components[" + std::to_string(i) + "].";
+    const std::string at = flat ? std::string{} : "components[" + std::to_string(i) + "].";
     if (!m.fits_window(c.window))
       return P{at + "window", "must be at least two cells (" + std::to_string(2 * m.cell) +
                                   " px) on each side and a whole number of cells"};
@@ -139,11 +140,14 @@ inline HogModel load_hog_model(const std::filesystem::path& path) {
   } else {
     const cv::FileNode list = fs["components"];
     if (!list.isSeq()) throw FileError(path, "components", "expected a list of windows");
-    for (std::size_t i = 0; i < list.size(); ++i)
-      m.components.push_back(
-          detail::read_hog_component(list[static_cast<int>(i)], path, "components[" + std::to_string(i) + "]."));
+    for (std::size_t i = 0; i < list.size(); ++i) {
+      const std::string at = "components[" + std::to_string(i) + "]";
+      const cv::FileNode n = list[static_cast<int>(i)];
+      if (!n.isMap()) throw FileError(path, at, "expected a map of window, image_scale, min_score and detector");
+      m.components.push_back(detail::read_hog_component(n, path, at + "."));
+    }
   }
-  if (const auto problem = hog_model_problem(m)) throw FileError(path, problem->first, problem->second);
+  if (const auto problem = hog_model_problem(m, version == 1)) throw FileError(path, problem->first, problem->second);
   return m;
 }
 

@@ -44,7 +44,7 @@ struct HogTrainingImage {
 
 struct HogTrainOptions {
   cv::Size window{0, 0};       // 0: from the boxes (aspect), 64 px on the short side; set, one component
-  int components = 3;          // windows, for equal shares of the boxes by aspect
+  int components = 0;          // windows, for equal shares of the boxes by aspect; 0: 3, or 1 with a fixed window
   int cell = 8;
   int negatives_per_image = 20;  // per component
   int hard_negative_rounds = 2;
@@ -209,9 +209,12 @@ inline HogComponent train_hog_component(const HogModel& mixture, cv::Size window
 
 inline HogModel train_hog_detector(std::span<const HogTrainingImage> images, HogTrainOptions options = {},
                                    HogTrainReport* report = nullptr) {
-  if (options.components < 1)
-    throw std::invalid_argument("otrack::train_hog_detector: components must be at least 1");
+  if (options.cell < 2)
+    throw std::invalid_argument("otrack::train_hog_detector: the cell must be at least 2 px (" + std::to_string(options.cell) + ")");
+  if (options.components < 0)
+    throw std::invalid_argument("otrack::train_hog_detector: components must be at least 1 (0: the default)");
   const bool fixed_window = options.window.width > 0 && options.window.height > 0;
+  if (options.components == 0) options.components = fixed_window ? 1 : 3;
   if (fixed_window && options.components > 1)
     throw std::invalid_argument("otrack::train_hog_detector: a fixed window makes one component (components is " +
                                 std::to_string(options.components) + ")");
@@ -235,7 +238,8 @@ inline HogModel train_hog_detector(std::span<const HogTrainingImage> images, Hog
                                 std::to_string(options.window.height) + ") must be at least two cells of " +
                                 std::to_string(model.cell) + " px on each side and a whole number of cells");
 
-  // Equal shares of the boxes by aspect (each of at least 5), then one component per window.
+  // Equal shares of the boxes by aspect, each of at least 5 (fewer shares than asked for if
+  // need be), then one component per window.
   std::stable_sort(positives.begin(), positives.end(),
                    [](const detail::HogPositive& a, const detail::HogPositive& b) { return a.aspect < b.aspect; });
   const std::size_t shares = std::min<std::size_t>(static_cast<std::size_t>(options.components), positives.size() / 5);
@@ -243,7 +247,7 @@ inline HogModel train_hog_detector(std::span<const HogTrainingImage> images, Hog
   std::vector<cv::Size> windows;
   for (std::size_t k = 0; k < shares; ++k) {
     const std::size_t begin = positives.size() * k / shares, end = positives.size() * (k + 1) / shares;
-    const cv::Size w = window_of(positives[begin + (end - begin) / 2].aspect);
+    const cv::Size w = window_of(positives[begin + (end - begin) / 2].aspect);  // the median (the upper of two)
     if (!windows.empty() && windows.back() == w) {
       ranges.back().second = end;
     } else {
