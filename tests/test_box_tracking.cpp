@@ -421,7 +421,9 @@ otrack::HogTrainingImage plate_image(std::mt19937& rng, bool wide) {
   cv::RNG noise(rng());  // not OpenCV's global generator: the images do not depend on who drew from it before
   noise.fill(im.image, cv::RNG::NORMAL, 110, 25);
   cv::GaussianBlur(im.image, im.image, cv::Size(5, 5), 1.5);
-  const double h = std::uniform_real_distribution<double>(50, 70)(rng), w = wide ? 3.0 * h : h;
+  // (larger than the windows, so that frames are shrunk: a test of the shapes, not of the
+  // scales, kept quick)
+  const double h = std::uniform_real_distribution<double>(80, 100)(rng), w = wide ? 3.0 * h : h;
   const otrack::Box b{std::uniform_real_distribution<double>(10, 470 - w)(rng),
                       std::uniform_real_distribution<double>(10, 350 - h)(rng), w, h};
   const cv::Rect r = otrack::box_pixels(b, im.image.size());
@@ -446,8 +448,8 @@ double found_share(otrack::HogDetector& detector, const std::vector<otrack::HogT
 TEST_CASE("learned detector: a mixture of windows finds boxes of two shapes that one window cannot") {
   std::mt19937 rng(7);
   std::vector<otrack::HogTrainingImage> train, wide, square;
-  for (int i = 0; i < 40; ++i) train.push_back(plate_image(rng, i % 2 == 0));
-  for (int i = 0; i < 30; ++i) {
+  for (int i = 0; i < 30; ++i) train.push_back(plate_image(rng, i % 2 == 0));
+  for (int i = 0; i < 20; ++i) {
     wide.push_back(plate_image(rng, true));
     square.push_back(plate_image(rng, false));
   }
@@ -476,6 +478,7 @@ TEST_CASE("learned detector: a mixture of windows finds boxes of two shapes that
   // A fixed window is one component (the default); asked for two, training says so.
   otrack::HogTrainOptions fixed;
   fixed.window = {64, 64};
+  fixed.hard_negative_rounds = 0;
   CHECK(otrack::train_hog_detector(train, fixed).components.size() == 1);
   fixed.components = 2;
   CHECK_THROWS_AS(otrack::train_hog_detector(train, fixed), std::invalid_argument);
