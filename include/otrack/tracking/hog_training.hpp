@@ -3,8 +3,8 @@
 //
 // - the boxes not cut by the image border, sorted by aspect, are split into `components`
 //   equal shares, as DPM splits its positives (Felzenszwalb et al.; PoTE's detector): each
-//   share trains one window of the model. Shares whose windows come out the same (aspects
-//   within about a cell of each other) are one component;
+//   share trains one window of the model. Shares whose windows come out a cell apart or
+//   less (aspects within about an eighth of each other) are one component;
 // - per component: positives are its boxes, cropped and resized to its window; negatives
 //   are random windows of its boxes' sizes that barely overlap any box (IoU < 0.2); a
 //   linear SVM (OpenCV's ml::SVM) on their HOG features, then rounds of hard negatives:
@@ -21,6 +21,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <cstdlib>
 #include <random>
 #include <span>
 #include <stdexcept>
@@ -245,11 +246,18 @@ inline HogModel train_hog_detector(std::span<const HogTrainingImage> images, Hog
   const std::size_t shares = std::min<std::size_t>(static_cast<std::size_t>(options.components), positives.size() / 5);
   std::vector<std::pair<std::size_t, std::size_t>> ranges;  // [begin, end) of positives
   std::vector<cv::Size> windows;
+  const auto median_window = [&](std::size_t begin, std::size_t end) {
+    return window_of(positives[begin + (end - begin) / 2].aspect);  // the median (the upper of two)
+  };
   for (std::size_t k = 0; k < shares; ++k) {
     const std::size_t begin = positives.size() * k / shares, end = positives.size() * (k + 1) / shares;
-    const cv::Size w = window_of(positives[begin + (end - begin) / 2].aspect);  // the median (the upper of two)
-    if (!windows.empty() && windows.back() == w) {
+    const cv::Size w = median_window(begin, end);
+    // Windows a cell apart or less score nearly the same shapes (aspects within about an
+    // eighth): one component, its window from the merged boxes, at half the detection cost.
+    if (!windows.empty() && std::abs(windows.back().width - w.width) <= model.cell &&
+        std::abs(windows.back().height - w.height) <= model.cell) {
       ranges.back().second = end;
+      windows.back() = median_window(ranges.back().first, end);
     } else {
       ranges.emplace_back(begin, end);
       windows.push_back(w);
