@@ -482,9 +482,9 @@ TEST_CASE("learned detector: a mixture of windows finds boxes of two shapes that
   CHECK(otrack::train_hog_detector(train, fixed).components.size() == 1);
   fixed.components = 2;
   CHECK_THROWS_AS(otrack::train_hog_detector(train, fixed), std::invalid_argument);
-  fixed.components = 1;
-  fixed.cell = 0;
-  CHECK_THROWS_AS(otrack::train_hog_detector(train, fixed), std::invalid_argument);
+  otrack::HogTrainOptions no_cell;  // (windows from the boxes: a cell of 0 would divide by 0)
+  no_cell.cell = 0;
+  CHECK_THROWS_AS(otrack::train_hog_detector(train, no_cell), std::invalid_argument);
 }
 
 TEST_CASE("box files and detector models: read back, and refused with the file, line or key") {
@@ -533,6 +533,18 @@ TEST_CASE("box files and detector models: read back, and refused with the file, 
     FAIL("accepted a detector of the wrong length");
   } catch (const otrack::FileError& e) {
     CHECK(e.key() == "components[1].detector");
+  }
+  {  // a version 2 file of one component names its keys in the list all the same
+    otrack::HogModel one;
+    one.components.resize(1);
+    one.components[0].detector.assign(one.feature_count(one.components[0]), 0.25f);  // one short
+    otrack::save_hog_model(dir / "one.yaml", one);
+  }
+  try {
+    (void)otrack::load_hog_model(dir / "one.yaml");
+    FAIL("accepted a detector of the wrong length");
+  } catch (const otrack::FileError& e) {
+    CHECK(e.key() == "components[0].detector");
   }
   {  // a version 1 file (one window, at the top level) is a one-component model
     cv::FileStorage fs((dir / "v1.yaml").string(), cv::FileStorage::WRITE);

@@ -80,6 +80,8 @@ printf '%%YAML:1.0\nwindow: [64, 64]\n' > "$work/not_a_model.yaml"
 out=$("$track_box" --input "$work/b/frames/frame_%05d.png" --detector "$work/not_a_model.yaml" --csv "$work/y.csv" 2>&1) &&
   fail "a file that is not a model was accepted"
 grep -q 'otrack_hog_model' <<<"$out" || fail "the missing key is not named: $out"
+out=$("$train" --boxes "$work/a/boxes.csv" --out "$work/w.yaml" --window 64 64 2>&1) || fail "--window alone: $out"
+grep -q '; 1 component$' <<<"$out" || fail "--window alone should give one component: $out"
 out=$("$train" --boxes "$work/a/boxes.csv" --out "$work/x.yaml" --window 64 64 --components 3 2>&1) &&
   fail "--window with --components 3 was accepted"
 grep -q 'does not go with --components' <<<"$out" || fail "--window with --components: $out"

@@ -245,7 +245,7 @@ inline HogModel train_hog_detector(std::span<const HogTrainingImage> images, Hog
                    [](const detail::HogPositive& a, const detail::HogPositive& b) { return a.aspect < b.aspect; });
   const std::size_t shares = std::min<std::size_t>(static_cast<std::size_t>(options.components), positives.size() / 5);
   std::vector<std::pair<std::size_t, std::size_t>> ranges;  // [begin, end) of positives
-  std::vector<cv::Size> windows;
+  std::vector<cv::Size> windows, firsts;  // a component's window, and that of its first share
   const auto median_window = [&](std::size_t begin, std::size_t end) {
     return window_of(positives[begin + (end - begin) / 2].aspect);  // the median (the upper of two)
   };
@@ -254,13 +254,15 @@ inline HogModel train_hog_detector(std::span<const HogTrainingImage> images, Hog
     const cv::Size w = median_window(begin, end);
     // Windows a cell apart or less score nearly the same shapes (aspects within about an
     // eighth): one component, its window from the merged boxes, at half the detection cost.
-    if (!windows.empty() && std::abs(windows.back().width - w.width) <= model.cell &&
-        std::abs(windows.back().height - w.height) <= model.cell) {
+    // (Compared with the component's first share, so that merges do not chain.)
+    if (!firsts.empty() && std::abs(firsts.back().width - w.width) <= model.cell &&
+        std::abs(firsts.back().height - w.height) <= model.cell) {
       ranges.back().second = end;
       windows.back() = median_window(ranges.back().first, end);
     } else {
       ranges.emplace_back(begin, end);
       windows.push_back(w);
+      firsts.push_back(w);
     }
   }
 
