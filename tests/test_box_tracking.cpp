@@ -526,42 +526,34 @@ TEST_CASE("box files and detector models: read back, and refused with the file, 
   CHECK(back.components[1].image_scale == 0.5);
   CHECK(back.components[1].min_score == 0.25);
   CHECK(back.components[1].detector == m.components[1].detector);
+  // The key a refused model file names ("(accepted)" if it was not refused).
+  const auto refused_key = [](const std::filesystem::path& path) -> std::string {
+    try {
+      (void)otrack::load_hog_model(path);
+    } catch (const otrack::FileError& e) {
+      return std::string(e.key());
+    }
+    return "(accepted)";
+  };
   m.components[1].detector.pop_back();
   otrack::save_hog_model(dir / "short.yaml", m);
-  try {
-    (void)otrack::load_hog_model(dir / "short.yaml");
-    FAIL("accepted a detector of the wrong length");
-  } catch (const otrack::FileError& e) {
-    CHECK(e.key() == "components[1].detector");
-  }
+  CHECK(refused_key(dir / "short.yaml") == "components[1].detector");
   {  // a version 2 file of one component names its keys in the list all the same
     otrack::HogModel one;
     one.components.resize(1);
     one.components[0].detector.assign(one.feature_count(one.components[0]), 0.25f);  // one short
     otrack::save_hog_model(dir / "one.yaml", one);
   }
-  try {
-    (void)otrack::load_hog_model(dir / "one.yaml");
-    FAIL("accepted a detector of the wrong length");
-  } catch (const otrack::FileError& e) {
-    CHECK(e.key() == "components[0].detector");
-  }
-  {  // a version 1 file (one window, at the top level) is a one-component model
+  CHECK(refused_key(dir / "one.yaml") == "components[0].detector");
+  // A version 1 file (one window, at the top level) is a one-component model.
+  const auto write_v1 = [&](cv::Size window) {
     cv::FileStorage fs((dir / "v1.yaml").string(), cv::FileStorage::WRITE);
-    fs << "otrack_hog_model" << 1 << "window" << std::vector<int>{128, 64} << "cell" << 8 << "bins" << 9;
+    fs << "otrack_hog_model" << 1 << "window" << std::vector<int>{window.width, window.height} << "cell" << 8 << "bins" << 9;
     fs << "image_scale" << 0.5 << "min_score" << 0.25 << "detector" << m.components[0].detector;
-  }
-  try {  // 64x64's weights for a 128x64 window: the version 1 key is named
-    (void)otrack::load_hog_model(dir / "v1.yaml");
-    FAIL("accepted a version 1 detector of the wrong length");
-  } catch (const otrack::FileError& e) {
-    CHECK(e.key() == "detector");
-  }
-  {
-    cv::FileStorage fs((dir / "v1.yaml").string(), cv::FileStorage::WRITE);
-    fs << "otrack_hog_model" << 1 << "window" << std::vector<int>{64, 64} << "cell" << 8 << "bins" << 9;
-    fs << "image_scale" << 0.5 << "min_score" << 0.25 << "detector" << m.components[0].detector;
-  }
+  };
+  write_v1({128, 64});  // 64x64's weights for a 128x64 window: the version 1 key is named
+  CHECK(refused_key(dir / "v1.yaml") == "detector");
+  write_v1({64, 64});
   const otrack::HogModel v1 = otrack::load_hog_model(dir / "v1.yaml");
   REQUIRE(v1.components.size() == 1);
   CHECK(v1.components[0].image_scale == 0.5);
@@ -570,22 +562,12 @@ TEST_CASE("box files and detector models: read back, and refused with the file, 
     std::ofstream f(dir / "list.yaml");
     f << "%YAML:1.0\n---\notrack_hog_model: 2\ncell: 8\nbins: 9\ncomponents: [ 1, 2 ]\n";
   }
-  try {
-    (void)otrack::load_hog_model(dir / "list.yaml");
-    FAIL("accepted components that are not maps");
-  } catch (const otrack::FileError& e) {
-    CHECK(e.key() == "components[0]");
-  }
+  CHECK(refused_key(dir / "list.yaml") == "components[0]");
   {
     cv::FileStorage fs((dir / "v3.yaml").string(), cv::FileStorage::WRITE);
     fs << "otrack_hog_model" << 3;
   }
-  try {
-    (void)otrack::load_hog_model(dir / "v3.yaml");
-    FAIL("accepted version 3");
-  } catch (const otrack::FileError& e) {
-    CHECK(e.key() == "otrack_hog_model");
-  }
+  CHECK(refused_key(dir / "v3.yaml") == "otrack_hog_model");
   CHECK_THROWS_AS(otrack::load_hog_model(dir / "missing.yaml"), otrack::FileError);
   std::filesystem::remove_all(dir);
 }

@@ -86,9 +86,6 @@ inline double percentile(std::vector<double> v, double q) {
   return v[k];
 }
 
-}  // namespace detail
-
-namespace detail {
 
 struct HogPositive {
   std::size_t image;
