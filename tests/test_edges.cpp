@@ -2,6 +2,7 @@
 // edges find a step, the pose from them, its honest status, and whole sequences of the
 // rendered instrument with motion, blur and occluders.
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <random>
@@ -293,6 +294,52 @@ TEST_CASE("hidden whole, the instrument is lost, then found again", "[edges][seq
   CHECK(back >= 12);  // found again within a few frames of the occluder's leaving
   CHECK(s.false_poses == 0);
   CHECK(s.median() <= 0.5);
+}
+
+namespace {
+
+// The wrong start of docs/results.md "Started by the learned detector" (prior x -10 deg,
+// frame 8), as an offset from the true pose in the tool's frame: 51 mm along the tool's z
+// (away from the camera, there) and turned 20 degrees. The instrument's edges fit it at
+// 1.0 px (the true pose: 0.3 px), and a fit from it comes to rest there.
+Eigen::Isometry3d wrong_start(const Eigen::Isometry3d& T_true) {
+  Eigen::Isometry3d D = Eigen::Isometry3d::Identity();
+  D.linear() = Eigen::Quaterniond(0.984208, -0.067791, 0.16292, -0.013985).normalized().toRotationMatrix();
+  D.translation() = Eigen::Vector3d(-6.267, -7.274, -50.49);
+  return T_true * D;
+}
+
+}  // namespace
+
+TEST_CASE("a start from guesses that a better-fitting guess contradicts on the next frame is not given out",
+          "[edges][detector][reliability]") {
+  otrack::InstrumentScene scene = otrack::instrument_preset("instrument_occluded");
+  scene.frame_count = 16;
+  otrack::InstrumentSource source(scene);
+  otrack::InstrumentSource truth(scene);
+  const otrack::Tool tool = scene.tool();
+  otrack::EdgeTracker tracker(tool, source.camera());
+  for (int f = 0; f < 8; ++f) source.next();
+  int given = 0;
+  for (std::uint64_t f = 8; f < scene.frame_count; ++f) {
+    const Eigen::Isometry3d T = truth.truth(f).tools[0].T_camera_tool;
+    // The guesses, as a detector's would be: the wrong pose first, then one near the truth.
+    Eigen::Isometry3d near = T;
+    near.translation() += Eigen::Vector3d(3.0, -2.0, 6.0);
+    const std::array<Eigen::Isometry3d, 2> guesses{wrong_start(T), near};
+    if (!tracker.tracking() || tracker.confirming()) tracker.set_starts(guesses);
+    const otrack::ToolPose p = tracker.process(*source.next());
+    if (f == 8) {
+      // The wrong guess passes every check of a start on its own: the case this is about.
+      REQUIRE(tracker.tracking());
+      CHECK((*tracker.last_known_pose() * tool.tip - T * tool.tip).norm() > 20.0);
+    }
+    if (!p.tracked()) continue;
+    ++given;
+    CHECK((p.tip_camera - truth.truth(f).tools[0].tip_camera).norm() < 2.0);
+  }
+  CHECK(tracker.stats().start_replaced == 1);
+  CHECK(given >= 5);  // from frame 10 on: frame 9 holds the replacing start back
 }
 
 namespace {

@@ -21,7 +21,10 @@
 // wider search: a lost track re-initialises by the same means (for half a second after a
 // loss, the last pose moved on by its velocity is tried first). The frame a (re-)start
 // succeeds in is reported lost (`uncertain`); the poses given out begin with the next frame
-// that tracks from it.
+// that tracks from it. A start from guesses (a detector's) must also survive a second
+// opinion on that next frame: the guesses are tried afresh there, and a fresh fit that
+// disagrees with the tracked one and fits the edges clearly better replaces it (held back
+// in turn); one that disagrees and fits no better leaves the frame lost.
 
 #include <algorithm>
 #include <array>
@@ -34,6 +37,7 @@
 #include <string>
 #include <string_view>
 #include <tuple>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
@@ -76,6 +80,7 @@ struct EdgeTrackerOptions {
 
 struct EdgeTrackerStats {
   std::uint64_t frames = 0, tracked = 0, klt_poses = 0, fused = 0, klt_restarts = 0, initialisations = 0;
+  std::uint64_t start_replaced = 0, start_refused = 0;  // by a second opinion (see confirm_start())
   int last_points = 0, last_inliers = 0;
   double last_rms_px = 0.0, last_tip_sigma_mm = 0.0;
 };
@@ -120,6 +125,9 @@ class EdgeTracker {
   }
   [[nodiscard]] bool initialized() const { return !starts_.empty(); }
   [[nodiscard]] bool tracking() const { return last_.has_value(); }
+  // Tracking from a start from guesses that the next frame has yet to confirm: guesses for
+  // that frame (set_starts()) give it a second opinion.
+  [[nodiscard]] bool confirming() const { return last_ && since_start_ == 1 && !starts_given_; }
   // The last pose tracked (while tracking, or before the last loss), for a prior.
   [[nodiscard]] std::optional<Eigen::Isometry3d> last_known_pose() const { return last_ ? last_ : lost_pose_; }
   [[nodiscard]] const EdgeTrackerStats& stats() const { return stats_; }
@@ -178,7 +186,7 @@ class EdgeTracker {
     if (!measurable(frame, camera_.width(), camera_.height())) return ToolPose::lost(frame.stamp, LostReason::bad_frame);
     if (starts_.empty() && !last_) return ToolPose::lost(frame.stamp, LostReason::no_markers);
     const cv::Mat image = frame.image.mat();
-    const bool cold = !last_;
+    bool cold = !last_;
     const double t = frame.stamp.timestamp;
     MovingEdgeOptions search = o_.search;
     // Wide while (re-)initialising and on the frame after: a start pose is coarse.
@@ -190,18 +198,7 @@ class EdgeTracker {
       // (Re-)initialising: the last pose moved on for a short while after a loss, then the
       // start poses (the user's, a marker method's, a detector's).
       ++stats_.initialisations;
-      tries_.clear();
-      if (lost_pose_ && t >= lost_time_ && t - lost_time_ <= o_.recover_s)
-        for (const double share : {1.0, 0.5, 0.0})  // the motion may have slowed since
-          tries_.push_back(apply_increment(lost_velocity_ * (share * (t - lost_time_)), *lost_pose_));
-      const std::size_t guesses = tries_.size();
-      tries_.insert(tries_.end(), starts_.begin(), starts_.end());
-      for (std::size_t k = 0; k < tries_.size(); ++k) {
-        start = tries_[k];
-        fit = fit_edges(image, start, search, start_sample());
-        if (fit.ok() && plausible(fit.T_camera_tool)) fit = settle(image, fit, starts_given_ && k >= guesses);
-        if (fit.ok() && plausible(fit.T_camera_tool)) break;
-      }
+      fit = start_fit(image, search, t, start);
     } else {
       start = prediction ? prediction->T_camera_tool : apply_increment(velocity_ * (t - last_time_), *last_);
       // KLT first: it brings the start pose to this frame.
@@ -232,6 +229,21 @@ class EdgeTracker {
         (!cold && (fit.T_camera_tool.translation() - start.translation()).norm() > o_.max_jump_mm)) {
       lose();
       return ToolPose::lost(frame.stamp, fit.ok() ? LostReason::implausible_pose : fit.why, fit.inliers);
+    }
+    if (!cold && since_start_ == 1 && !starts_given_) {
+      switch (confirm_start(image, search, t, fit)) {
+        case Opinion::agrees: break;
+        case Opinion::replaces:  // the fresh fit is a start of its own, held back as one
+          lose();
+          lost_pose_.reset();
+          klt.reset();
+          cold = true;
+          break;
+        case Opinion::refuses:
+          lose();
+          lost_pose_.reset();
+          return ToolPose::lost(frame.stamp, LostReason::uncertain, fit.inliers);
+      }
     }
     ToolPose pose = ToolPose::tracked_pose(frame.stamp, fit.T_camera_tool, tool_.tip, fit.inliers, fit.rms_px, fit.covariance);
     if (klt && !cold) {
@@ -275,6 +287,83 @@ class EdgeTracker {
     if (cold) return ToolPose::lost(frame.stamp, LostReason::uncertain, fit.inliers);
     ++stats_.tracked;
     return pose;
+  }
+
+  // The fits a cold frame tries, in order: from the last pose moved on, for a short while
+  // after a loss, then from the start poses (the user's, a marker method's, a detector's),
+  // each settled (settle()) once it passes its checks. `take(fit, start)` says whether to
+  // stop; the last fit tried is returned.
+  template <class Take>
+  EdgeFit try_starts(const cv::Mat& image, const MovingEdgeOptions& search, double t, Take&& take) {
+    tries_.clear();
+    if (lost_pose_ && t >= lost_time_ && t - lost_time_ <= o_.recover_s)
+      for (const double share : {1.0, 0.5, 0.0})  // the motion may have slowed since
+        tries_.push_back(apply_increment(lost_velocity_ * (share * (t - lost_time_)), *lost_pose_));
+    const std::size_t guesses = tries_.size();
+    tries_.insert(tries_.end(), starts_.begin(), starts_.end());
+    EdgeFit fit;
+    fit.why = LostReason::no_markers;
+    for (std::size_t k = 0; k < tries_.size(); ++k) {
+      fit = fit_edges(image, tries_[k], search, start_sample());
+      if (fit.ok() && plausible(fit.T_camera_tool)) fit = settle(image, fit, starts_given_ && k >= guesses);
+      if (take(fit, tries_[k])) break;
+    }
+    return fit;
+  }
+  // A cold frame's fit: the first that passes its checks and comes to rest. `start` is the
+  // pose it began from.
+  EdgeFit start_fit(const cv::Mat& image, const MovingEdgeOptions& search, double t, Eigen::Isometry3d& start) {
+    return try_starts(image, search, t, [&](const EdgeFit& fit, const Eigen::Isometry3d& from) {
+      start = from;
+      return fit.ok() && plausible(fit.T_camera_tool);
+    });
+  }
+
+  // The second opinion on a start from guesses, on the frame that tracks from it: every
+  // guess is fitted afresh, and a fit that passes its checks, comes to rest and lands
+  // elsewhere (the tip or the origin over 5 sigma of the two fits from the tracked pose) is
+  // a rival. Holding back alone did not refuse a start 48 mm too far and turned 19 degrees
+  // (an ambiguity of depth against turn, docs/results.md "Started by the learned
+  // detector"): it fitted at 1.0 px and was tracked for 30 frames as it crept to the truth,
+  // while a fresh start on the next frame fitted at 0.3 px. The better of the tracked pose
+  // and its best rival wins if clearly better (RMS under 0.7 of the other's, both sampled
+  // as starts are); if neither is, the frame gives no pose.
+  enum class Opinion { agrees, replaces, refuses };
+  Opinion confirm_start(const cv::Mat& image, const MovingEdgeOptions& search, double t, EdgeFit& tracked) {
+    const std::vector<ControlPoint> points = points_;  // the tracked fit's, for what follows it
+    const std::vector<EdgeMatch> matches = matches_;
+    const std::vector<std::uint8_t> inliers = inlier_;
+    // As a cold frame fits, without the edges' polarities learned from the start: those
+    // would favour it.
+    EdgePolarity learned = std::exchange(polarity_, EdgePolarity(tool_.model.edges.size()));
+    const EdgeFit mine = fit_edges(image, tracked.T_camera_tool, search, start_sample());
+    std::optional<EdgeFit> rival;
+    if (mine.ok())
+      try_starts(image, search, t, [&](const EdgeFit& fit, const Eigen::Isometry3d&) {
+        if (!fit.ok() || !plausible(fit.T_camera_tool)) return false;
+        const double apart_mm = std::max((fit.T_camera_tool.translation() - tracked.T_camera_tool.translation()).norm(),
+                                         (fit.T_camera_tool * tool_.tip - tracked.T_camera_tool * tool_.tip).norm());
+        if (apart_mm > 5.0 * std::hypot(fit.tip_sigma_mm, mine.tip_sigma_mm) && (!rival || fit.rms_px < rival->rms_px))
+          rival = fit;
+        return false;
+      });
+    if (rival && rival->rms_px < 0.7 * mine.rms_px) {
+      // The rival is the start now: fitted again, so that the points are its own.
+      const EdgeFit again = fit_edges(image, rival->T_camera_tool, search, start_sample());
+      if (again.ok() && plausible(again.T_camera_tool)) {
+        tracked = again;
+        ++stats_.start_replaced;
+        return Opinion::replaces;
+      }
+    } else if (!rival || mine.rms_px < 0.7 * rival->rms_px) {
+      points_ = points;
+      matches_ = matches;
+      inlier_ = inliers;
+      polarity_ = std::move(learned);
+      return Opinion::agrees;
+    }
+    ++stats_.start_refused;
+    return Opinion::refuses;
   }
 
   // A fit from a start far off is made with the edges seen from there: searched again from

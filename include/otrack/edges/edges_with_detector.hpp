@@ -60,7 +60,9 @@ class EdgesWithDetector {
   }
 
   ToolPose process(const Frame<Bgr8>& frame) {
-    if (!edges_.tracking() && !frame.stamp.bad_frame && !frame.image.empty()) restart_from_boxes(frame.image.mat());
+    // Lost, or confirming a start: this frame's boxes give the guesses (a second opinion).
+    if ((!edges_.tracking() || edges_.confirming()) && !frame.stamp.bad_frame && !frame.image.empty())
+      restart_from_boxes(frame.image.mat());
     return edges_.process(frame);
   }
 
