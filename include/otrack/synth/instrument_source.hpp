@@ -39,6 +39,7 @@
 #include <otrack/synth/detail/background.hpp>
 #include <otrack/synth/instrument.hpp>
 #include <otrack/synth/mesh_raster.hpp>
+#include <otrack/synth/render_frames.hpp>
 #include <otrack/synth/scene.hpp>
 #include <otrack/synth/trajectory.hpp>
 
@@ -374,21 +375,31 @@ inline void write_instrument_scene(const InstrumentScene& scene, const std::file
   if (!vis) throw FileError(dir / "visibility.csv", "cannot open for writing");
   boxes << "image,x,y,w,h\n";
   vis << "frame,timestamp,camera,tool,fully_visible,visible_mask,partly_visible_mask\n";
-  InstrumentSource source(scene);
   const std::uint64_t frames = max_frames ? std::min(max_frames, scene.frame_count) : scene.frame_count;
-  for (std::uint64_t i = 0; i < frames; ++i) {
-    const auto frame = source.next();
-    const std::string name = "frame_" + std::string(5 - std::min<std::size_t>(5, std::to_string(i).size()), '0') + std::to_string(i) + ".png";
-    if (!cv::imwrite((dir / "frames" / name).string(), frame->image.mat()))
-      throw FileError(dir / "frames" / name, "cannot write the frame");
-    const ToolTruth& t = source.truth().tools[0];
-    truth_file.consume(ToolPose::tracked_pose(frame->stamp, t.T_camera_tool, tool.tip, 0));
+  const auto name_of = [](std::uint64_t i) {
+    char name[32];
+    std::snprintf(name, sizeof name, "frame_%05llu.png", static_cast<unsigned long long>(i));
+    return std::string(name);
+  };
+  const std::vector<FrameTruth> truths = render_frames(
+      frames, [&] { return InstrumentSource(scene); },
+      [&](std::uint64_t i, const cv::Mat& image) {
+        const fs::path file = dir / "frames" / name_of(i);
+        if (!cv::imwrite(file.string(), image)) throw FileError(file, "cannot write the frame");
+      });
+  for (const FrameTruth& truth : truths) {
+    const ToolTruth& t = truth.tools[0];
+    Stamp stamp;
+    stamp.timestamp = truth.timestamp;
+    stamp.sequence = truth.sequence;
+    truth_file.consume(ToolPose::tracked_pose(stamp, t.T_camera_tool, tool.tip, 0));
     if (t.box) {
       char row[128];
-      std::snprintf(row, sizeof row, "frames/%s,%.2f,%.2f,%.2f,%.2f\n", name.c_str(), t.box->x, t.box->y, t.box->w, t.box->h);
+      std::snprintf(row, sizeof row, "frames/%s,%.2f,%.2f,%.2f,%.2f\n", name_of(truth.sequence).c_str(), t.box->x, t.box->y,
+                    t.box->w, t.box->h);
       boxes << row;
     }
-    vis << i << ',' << std::to_string(frame->stamp.timestamp) << ",0,0," << (t.fully_visible ? 1 : 0) << ",0,0\n";
+    vis << truth.sequence << ',' << std::to_string(truth.timestamp) << ",0,0," << (t.fully_visible ? 1 : 0) << ",0,0\n";
   }
   truth_file.close();
   if (!boxes.flush()) throw FileError(dir / "boxes.csv", "write error");

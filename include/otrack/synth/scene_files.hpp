@@ -30,6 +30,7 @@
 #include <otrack/io/tool_yaml.hpp>
 #include <otrack/io/tum_writer.hpp>
 #include <otrack/synth/imu_simulation.hpp>
+#include <otrack/synth/render_frames.hpp>
 #include <otrack/synth/scene.hpp>
 #include <otrack/synth/synthetic_source.hpp>
 
@@ -85,25 +86,34 @@ inline void write_scene(const SceneConfig& scene, const std::filesystem::path& d
       truth.emplace_back(c == 0 && k == 0 ? dir / "groundtruth.tum"
                                           : dir / ("groundtruth_cam" + std::to_string(c) + "_tool" + std::to_string(k) + ".tum"));
     const fs::path frame_dir = dir / (c == 0 ? std::string("frames") : "frames_" + std::to_string(c));
-    cv::VideoWriter video;
-    if (!options.video) fs::create_directories(frame_dir);
-    SyntheticSource source(scene, static_cast<int>(c));
-    for (std::uint64_t i = 0; i < frames; ++i) {
-      const auto frame = source.next();
-      if (!frame) break;
-      const cv::Mat image = frame->image.mat();
-      if (options.video) {
+    // PNG frames render in parallel (synth/render_frames.hpp); a video's, in order.
+    std::vector<FrameTruth> truths;
+    if (options.video) {
+      cv::VideoWriter video;
+      SyntheticSource source(scene, static_cast<int>(c));
+      for (std::uint64_t i = 0; i < frames; ++i) {
+        const auto frame = source.next();
+        if (!frame) break;
+        const cv::Mat image = frame->image.mat();
         if (!video.isOpened()) {
           const fs::path file = frame_dir.string() + ".avi";
           if (!video.open(file.string(), cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), scene.fps, image.size()))
             throw FileError(file, "OpenCV cannot write an MJPG video here");
         }
         video.write(image);
-      } else {
-        const std::string name = detail::name_of(i);
-        if (!cv::imwrite((frame_dir / name).string(), image)) throw FileError(frame_dir / name, "cannot write the frame");
+        truths.push_back(source.truth());
       }
-      const FrameTruth& t = source.truth();
+    } else {
+      fs::create_directories(frame_dir);
+      truths = render_frames(
+          frames, [&] { return SyntheticSource(scene, static_cast<int>(c)); },
+          [&](std::uint64_t i, const cv::Mat& image) {
+            const fs::path file = frame_dir / detail::name_of(i);
+            if (!cv::imwrite(file.string(), image)) throw FileError(file, "cannot write the frame");
+          });
+    }
+    for (std::uint64_t i = 0; i < truths.size(); ++i) {
+      const FrameTruth& t = truths[i];
       if (c == 0 && !t.tools.empty() && t.tools[0].box) {
         const Box& b = *t.tools[0].box;
         const std::string file = options.video ? "frames.avi#" + std::to_string(i) : "frames/" + detail::name_of(i);
