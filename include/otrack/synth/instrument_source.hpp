@@ -104,26 +104,37 @@ namespace detail {
 
 // Smooth value noise in [0, 1] on a 3D lattice (cell in mm), two octaves.
 inline float surface_texture(const Eigen::Vector3d& p, double cell, std::uint64_t seed) {
-  const auto lattice = [seed](long x, long y, long z) {
-    std::uint64_t h = seed * 0x9E3779B97F4A7C15ull ^ static_cast<std::uint64_t>(x) * 0xBF58476D1CE4E5B9ull ^
-                      static_cast<std::uint64_t>(y) * 0x94D049BB133111EBull ^ static_cast<std::uint64_t>(z) * 0x2545F4914F6CDD1Dull;
+  // A lattice value per integer corner: a hash of seed, x, y and z (their products are
+  // xor-ed, so each axis' term is taken once per octave for its two corners).
+  const std::uint64_t s = seed * 0x9E3779B97F4A7C15ull;
+  const auto mix = [](std::uint64_t h) {
     h ^= h >> 31;
     h *= 0xD6E8FEB86659FD93ull;
     h ^= h >> 32;
     return static_cast<float>(h & 0xffffff) / static_cast<float>(0xffffff);
   };
+  // floor() for the lattice coordinates (well inside a long's range), without a libm call.
+  const auto floor_long = [](double x) {
+    const long i = static_cast<long>(x);
+    return static_cast<double>(i) > x ? i - 1 : i;
+  };
   float out = 0.0f, amp = 0.65f;
   for (int octave = 0; octave < 2; ++octave) {
     const Eigen::Vector3d q = p / (cell / (1 << octave));
-    const long ix = static_cast<long>(std::floor(q.x())), iy = static_cast<long>(std::floor(q.y())),
-               iz = static_cast<long>(std::floor(q.z()));
+    const long ix = floor_long(q.x()), iy = floor_long(q.y()), iz = floor_long(q.z());
     const auto smooth = [](double f) { return static_cast<float>(f * f * (3.0 - 2.0 * f)); };
     const float fx = smooth(q.x() - static_cast<double>(ix)), fy = smooth(q.y() - static_cast<double>(iy)),
                 fz = smooth(q.z() - static_cast<double>(iz));
+    const std::uint64_t hx[2] = {static_cast<std::uint64_t>(ix) * 0xBF58476D1CE4E5B9ull,
+                                 static_cast<std::uint64_t>(ix + 1) * 0xBF58476D1CE4E5B9ull};
+    const std::uint64_t hy[2] = {static_cast<std::uint64_t>(iy) * 0x94D049BB133111EBull,
+                                 static_cast<std::uint64_t>(iy + 1) * 0x94D049BB133111EBull};
+    const std::uint64_t hz[2] = {static_cast<std::uint64_t>(iz) * 0x2545F4914F6CDD1Dull,
+                                 static_cast<std::uint64_t>(iz + 1) * 0x2545F4914F6CDD1Dull};
     float v = 0.0f;
     for (int c = 0; c < 8; ++c) {
       const float w = ((c & 1) ? fx : 1 - fx) * ((c & 2) ? fy : 1 - fy) * ((c & 4) ? fz : 1 - fz);
-      v += w * lattice(ix + (c & 1), iy + ((c >> 1) & 1), iz + ((c >> 2) & 1));
+      v += w * mix(s ^ hx[c & 1] ^ hy[(c >> 1) & 1] ^ hz[(c >> 2) & 1]);
     }
     out += amp * v;
     amp = 0.35f;
@@ -137,6 +148,7 @@ class InstrumentSource {
  public:
   explicit InstrumentSource(InstrumentScene scene)
       : scene_(std::move(scene)), mesh_(instrument_mesh(scene_.shape)), trajectory_(scene_.trajectory()) {
+    for (std::size_t f = 0; f < mesh_.model.triangles.size(); ++f) normals_.push_back(mesh_.model.normal(static_cast<int>(f)));
     if (scene_.camera.width() < 2 || scene_.camera.height() < 2)
       throw std::invalid_argument("otrack::InstrumentSource: the camera has no image size");
     if (!(scene_.fps > 0.0)) throw std::invalid_argument("otrack::InstrumentSource: fps must be positive");
@@ -263,7 +275,7 @@ class InstrumentSource {
       const InstrumentPart part = mesh_.part[static_cast<std::size_t>(tri.id)];
       const Eigen::Vector3d p_tool = T_inv * h.point;
       Eigen::Vector3d n_tool = part == InstrumentPart::shaft ? Eigen::Vector3d(0.0, p_tool.y(), p_tool.z()).normalized()
-                                                             : mesh_.model.normal(tri.id);
+                                                             : normals_[static_cast<std::size_t>(tri.id)];
       const double lambert = std::abs((R * n_tool).dot(-h.point.normalized()));
       Eigen::Vector3f albedo = Eigen::Vector3f::Zero();
       double cell = 1.2;
@@ -294,6 +306,7 @@ class InstrumentSource {
   Trajectory trajectory_;
   Tool tool_;
   cv::Mat background_, accum_, noise_, image_;
+  std::vector<Eigen::Vector3d> normals_;  // the mesh's faces', tool frame
   std::vector<RasterTriangle> triangles_;
   RasterScratch scratch_;
   detail::ArucoTexture marker_texture_;
