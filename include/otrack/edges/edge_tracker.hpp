@@ -336,17 +336,22 @@ class EdgeTracker {
     // As a cold frame fits, without the edges' polarities learned from the start: those
     // would favour it.
     EdgePolarity learned = std::exchange(polarity_, EdgePolarity(tool_.model.edges.size()));
-    const EdgeFit mine = fit_edges(image, tracked.T_camera_tool, search, start_sample());
+    // The tracked pose refitted as a start is; should that fail its checks, the tracked fit
+    // itself stands in (a weak start is no reason to skip the check).
+    const EdgeFit refit = fit_edges(image, tracked.T_camera_tool, search, start_sample());
+    const EdgeFit mine = refit.ok() ? refit : tracked;
+    const auto apart_mm = [&](const EdgeFit& a, const EdgeFit& b) {
+      return std::max((a.T_camera_tool.translation() - b.T_camera_tool.translation()).norm(),
+                      (a.T_camera_tool * tool_.tip - b.T_camera_tool * tool_.tip).norm());
+    };
     std::optional<EdgeFit> rival;
-    if (mine.ok())
-      try_starts(image, search, t, [&](const EdgeFit& fit, const Eigen::Isometry3d&) {
-        if (!fit.ok() || !plausible(fit.T_camera_tool)) return false;
-        const double apart_mm = std::max((fit.T_camera_tool.translation() - tracked.T_camera_tool.translation()).norm(),
-                                         (fit.T_camera_tool * tool_.tip - tracked.T_camera_tool * tool_.tip).norm());
-        if (apart_mm > 5.0 * std::hypot(fit.tip_sigma_mm, mine.tip_sigma_mm) && (!rival || fit.rms_px < rival->rms_px))
-          rival = fit;
-        return false;
-      });
+    try_starts(image, search, t, [&](const EdgeFit& fit, const Eigen::Isometry3d&) {
+      if (!fit.ok() || !plausible(fit.T_camera_tool)) return false;
+      const double apart = std::min(apart_mm(fit, tracked), apart_mm(fit, mine));  // far from both
+      if (apart > 5.0 * std::hypot(fit.tip_sigma_mm, mine.tip_sigma_mm) && (!rival || fit.rms_px < rival->rms_px))
+        rival = fit;
+      return false;
+    });
     if (rival && rival->rms_px < 0.7 * mine.rms_px) {
       // The rival is the start now: fitted again, so that the points are its own.
       const EdgeFit again = fit_edges(image, rival->T_camera_tool, search, start_sample());

@@ -20,6 +20,7 @@
 #include <tbb/blocked_range.h>
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
 
 #include <otrack/core/frame.hpp>
 #include <otrack/core/truth.hpp>
@@ -34,16 +35,24 @@ template <class MakeSource, class Save>
   requires std::invocable<Save&, std::uint64_t, const cv::Mat&>
 std::vector<FrameTruth> render_frames(std::uint64_t frames, MakeSource&& make_source, Save&& save) {
   using Source = std::remove_cvref_t<std::invoke_result_t<MakeSource&>>;
+  if (frames == 0) {
+    (void)make_source();  // a scene a source refuses is refused with no frame to render, too
+    return {};
+  }
   std::vector<FrameTruth> truths(frames);
   tbb::enumerable_thread_specific<std::optional<Source>> sources;
   tbb::parallel_for(tbb::blocked_range<std::uint64_t>(0, frames, 1), [&](const tbb::blocked_range<std::uint64_t>& range) {
-    std::optional<Source>& source = sources.local();
-    if (!source) source.emplace(make_source());
-    for (std::uint64_t i = range.begin(); i != range.end(); ++i) {
-      const Frame<Bgr8> frame = source->render(i);
-      save(i, frame.image.mat());
-      truths[i] = source->truth();
-    }
+    // Isolated: OpenCV runs its own parallel loops on oneTBB too (a background's resize), and
+    // a thread waiting in one must not take up another range with this thread's source.
+    tbb::this_task_arena::isolate([&] {
+      std::optional<Source>& source = sources.local();
+      if (!source) source.emplace(make_source());
+      for (std::uint64_t i = range.begin(); i != range.end(); ++i) {
+        const Frame<Bgr8> frame = source->render(i);
+        save(i, frame.image.mat());
+        truths[i] = source->truth();
+      }
+    });
   });
   return truths;
 }
