@@ -14,16 +14,23 @@
 
 #include <otrack/edges.hpp>
 #include <otrack/synth/instrument_source.hpp>
+#include <otrack/synth/mesh_raster.hpp>
 
 namespace {
 
-// A 40 mm cube centred on the tool origin, as a mesh (12 triangles, outward normals).
+// A 40 mm cube centred on the tool origin: corner i, and its faces (outward, the x pair,
+// the y pair, the z pair).
+Eigen::Vector3d cube_corner(int i) {
+  return {(i & 1) ? 20.0 : -20.0, (i & 2) ? 20.0 : -20.0, (i & 4) ? 20.0 : -20.0};
+}
+constexpr int kCubeFaces[6][4] = {{0, 4, 6, 2}, {1, 3, 7, 5}, {0, 1, 5, 4}, {2, 6, 7, 3}, {0, 2, 3, 1}, {4, 5, 7, 6}};
+
+// The cube as a mesh (12 triangles, outward normals).
 otrack::EdgeModel cube() {
   std::vector<Eigen::Vector3d> v;
-  for (int i = 0; i < 8; ++i) v.emplace_back((i & 1) ? 20.0 : -20.0, (i & 2) ? 20.0 : -20.0, (i & 4) ? 20.0 : -20.0);
-  const int q[6][4] = {{0, 4, 6, 2}, {1, 3, 7, 5}, {0, 1, 5, 4}, {2, 6, 7, 3}, {0, 2, 3, 1}, {4, 5, 7, 6}};
+  for (int i = 0; i < 8; ++i) v.push_back(cube_corner(i));
   std::vector<std::array<int, 3>> t;
-  for (const auto& f : q) {
+  for (const auto& f : kCubeFaces) {
     t.push_back({f[0], f[1], f[2]});
     t.push_back({f[0], f[2], f[3]});
   }
@@ -340,6 +347,80 @@ TEST_CASE("a start from guesses that a better-fitting guess contradicts on the n
   }
   CHECK(tracker.stats().start_replaced == 1);
   CHECK(given >= 5);  // from frame 10 on: frame 9 holds the replacing start back
+}
+
+namespace {
+
+// The cube() at T as a camera would see it (synth/mesh_raster.hpp, 3x3 rays a pixel): each
+// axis' pair of faces a grey of its own, over a dark background.
+cv::Mat draw_cube(const Eigen::Isometry3d& T) {
+  const auto corner = [&](int i) { return T * cube_corner(i); };
+  std::vector<otrack::RasterTriangle> triangles;
+  for (int f = 0; f < 6; ++f) {
+    const int* q = kCubeFaces[f];
+    triangles.push_back({corner(q[0]), corner(q[1]), corner(q[2]), f / 2});
+    triangles.push_back({corner(q[0]), corner(q[2]), corner(q[3]), f / 2});
+  }
+  const cv::Mat background(kCamera.height(), kCamera.width(), CV_32FC3, cv::Scalar::all(30.0));
+  cv::Mat accum(background.size(), CV_32FC3, cv::Scalar::all(0.0)), image;
+  otrack::RasterScratch scratch;
+  otrack::raster_triangles(accum, background, kCamera, triangles, 3, 1.0f, scratch, [&](const otrack::RasterHit& h) {
+    return Eigen::Vector3f::Constant(std::array{200.0f, 140.0f, 90.0f}[static_cast<std::size_t>(triangles[static_cast<std::size_t>(h.triangle)].id)]);
+  });
+  accum.convertTo(image, CV_8UC3);
+  return image;
+}
+
+}  // namespace
+
+// Seen along its diagonal, a cube looks the same turned by 120 degrees about it: two poses
+// fit its image equally well, with the tip 42 mm apart. Nothing in the image tells them
+// apart, so no pose is the honest answer.
+TEST_CASE("a start from guesses that an equally good guess contradicts gives no pose", "[edges][detector][reliability]") {
+  otrack::Tool tool;
+  tool.name = "cube";
+  tool.model = cube();
+  tool.tip = Eigen::Vector3d(30.0, 0.0, 0.0);
+  Eigen::Isometry3d A = Eigen::Isometry3d::Identity();
+  A.linear() = Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d(1.0, 1.0, 1.0).normalized(), -Eigen::Vector3d::UnitZ())
+                   .toRotationMatrix();
+  A.translation() = Eigen::Vector3d(10.0, -5.0, 200.0);
+  Eigen::Isometry3d B = A;
+  B.linear() = A.linear() * Eigen::AngleAxisd(2.0 * M_PI / 3.0, Eigen::Vector3d(1.0, 1.0, 1.0).normalized()).toRotationMatrix();
+  REQUIRE((A * tool.tip - B * tool.tip).norm() > 40.0);
+  // The same corners in the camera (so the same edges; only which face is which grey differs).
+  for (int i = 0; i < 8; ++i) {
+    double nearest = 1e9;
+    for (int j = 0; j < 8; ++j) nearest = std::min(nearest, (A * cube_corner(i) - B * cube_corner(j)).norm());
+    REQUIRE(nearest < 1e-9);
+  }
+  cv::Mat image = draw_cube(A);
+  const auto run = [&](std::span<const Eigen::Isometry3d> guesses, otrack::EdgeTracker& tracker) {
+    int given = 0;
+    for (int i = 0; i < 6; ++i) {
+      if (!tracker.tracking() || tracker.confirming()) tracker.set_starts(guesses);
+      otrack::Frame<otrack::Bgr8> frame{otrack::ImageView<otrack::Bgr8>::from(image), {}};
+      frame.stamp.timestamp = i / 30.0;
+      frame.stamp.sequence = static_cast<std::uint64_t>(i);
+      const otrack::ToolPose p = tracker.process(frame);
+      if (!p.tracked()) continue;
+      ++given;
+      CHECK((p.tip_camera - A * tool.tip).norm() < 1.0);
+    }
+    return given;
+  };
+  SECTION("one guess: the start is confirmed and tracked") {
+    otrack::EdgeTracker tracker(tool, kCamera);
+    const std::array<Eigen::Isometry3d, 1> guesses{A};
+    CHECK(run(guesses, tracker) == 5);  // from frame 1 on
+  }
+  SECTION("two guesses that fit alike: refused on every frame that would confirm") {
+    otrack::EdgeTracker tracker(tool, kCamera);
+    const std::array<Eigen::Isometry3d, 2> guesses{A, B};
+    CHECK(run(guesses, tracker) == 0);
+    CHECK(tracker.stats().start_refused == 3);
+    CHECK(tracker.stats().start_replaced == 0);
+  }
 }
 
 namespace {
