@@ -230,7 +230,7 @@ class EdgeTracker {
       lose();
       return ToolPose::lost(frame.stamp, fit.ok() ? LostReason::implausible_pose : fit.why, fit.inliers);
     }
-    if (!cold && since_start_ == 1 && !starts_given_) {
+    if (!cold && confirming()) {
       switch (confirm_start(image, search, t, fit)) {
         case Opinion::agrees: break;
         case Opinion::replaces:  // the fresh fit is a start of its own, held back as one
@@ -321,8 +321,8 @@ class EdgeTracker {
 
   // The second opinion on a start from guesses, on the frame that tracks from it: every
   // guess is fitted afresh, and a fit that passes its checks, comes to rest and lands
-  // elsewhere (the tip or the origin over 5 sigma of the two fits from the tracked pose) is
-  // a rival. Holding back alone did not refuse a start 48 mm too far and turned 19 degrees
+  // elsewhere (the tip or the origin over 5 sigma of the two fits from both the tracked pose
+  // and its refit) is a rival. Holding back alone did not refuse a start 48 mm too far and turned 19 degrees
   // (an ambiguity of depth against turn, docs/results.md "Started by the learned
   // detector"): it fitted at 1.0 px and was tracked for 30 frames as it crept to the truth,
   // while a fresh start on the next frame fitted at 0.3 px. The better of the tracked pose
