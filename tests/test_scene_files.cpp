@@ -6,6 +6,7 @@
 #include <otrack/io/tum_writer.hpp>
 #include <otrack/sources/video_source.hpp>
 #include <otrack/synth.hpp>
+#include <otrack/synth/instrument_source.hpp>
 #include <otrack/synth/scene_files.hpp>
 
 TEST_CASE("write_scene round-trips frames, cameras, tools and ground truth") {
@@ -48,6 +49,31 @@ TEST_CASE("write_scene round-trips frames, cameras, tools and ground truth") {
   }
   REQUIRE(frames == 45);
   REQUIRE(hidden > 0);  // the occlusion made it to disk
+  fs::remove_all(dir);
+}
+
+// The instrument's frames are rendered on several threads (synth/render_frames.hpp): on
+// disk they are the frames one source renders in order, and the truth files follow them.
+TEST_CASE("write_instrument_scene writes the frames one source renders, and their truth") {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / "otrack_test_instrument_files";
+  fs::remove_all(dir);
+  otrack::InstrumentScene scene = otrack::instrument_preset("instrument_occluded");
+  otrack::write_instrument_scene(scene, dir, 8);
+  otrack::VideoSource from_disk(dir / "frames" / "frame_%05d.png", scene.fps);
+  otrack::InstrumentSource rendered(scene);
+  const auto truth = otrack::read_tum(dir / "groundtruth.tum");
+  REQUIRE(truth.size() == 8);
+  std::size_t frames = 0;
+  while (auto a = from_disk.next()) {
+    auto b = rendered.next();
+    REQUIRE(b);
+    REQUIRE(cv::norm(a->image.mat(), b->image.mat(), cv::NORM_INF) == 0.0);
+    REQUIRE(truth[frames].timestamp == Approx(b->stamp.timestamp).margin(1e-6));
+    REQUIRE((truth[frames].T.translation() - rendered.truth().tools[0].T_camera_tool.translation()).norm() < 1e-5);
+    ++frames;
+  }
+  REQUIRE(frames == 8);
   fs::remove_all(dir);
 }
 

@@ -389,15 +389,10 @@ inline void write_instrument_scene(const InstrumentScene& scene, const std::file
   boxes << "image,x,y,w,h\n";
   vis << "frame,timestamp,camera,tool,fully_visible,visible_mask,partly_visible_mask\n";
   const std::uint64_t frames = max_frames ? std::min(max_frames, scene.frame_count) : scene.frame_count;
-  const auto name_of = [](std::uint64_t i) {
-    char name[32];
-    std::snprintf(name, sizeof name, "frame_%05llu.png", static_cast<unsigned long long>(i));
-    return std::string(name);
-  };
   const std::vector<FrameTruth> truths = render_frames(
       frames, [&] { return InstrumentSource(scene); },
       [&](std::uint64_t i, const cv::Mat& image) {
-        const fs::path file = dir / "frames" / name_of(i);
+        const fs::path file = dir / "frames" / detail::frame_file_name(i);
         if (!cv::imwrite(file.string(), image)) throw FileError(file, "cannot write the frame");
       });
   for (const FrameTruth& truth : truths) {
@@ -408,7 +403,7 @@ inline void write_instrument_scene(const InstrumentScene& scene, const std::file
     truth_file.consume(ToolPose::tracked_pose(stamp, t.T_camera_tool, tool.tip, 0));
     if (t.box) {
       char row[128];
-      std::snprintf(row, sizeof row, "frames/%s,%.2f,%.2f,%.2f,%.2f\n", name_of(truth.sequence).c_str(), t.box->x, t.box->y,
+      std::snprintf(row, sizeof row, "frames/%s,%.2f,%.2f,%.2f,%.2f\n", detail::frame_file_name(truth.sequence).c_str(), t.box->x, t.box->y,
                     t.box->w, t.box->h);
       boxes << row;
     }

@@ -12,7 +12,9 @@
 
 #include <concepts>
 #include <cstdint>
+#include <cstdio>
 #include <optional>
+#include <string>
 #include <type_traits>
 #include <vector>
 
@@ -26,6 +28,15 @@
 #include <otrack/core/truth.hpp>
 
 namespace otrack {
+
+namespace detail {
+// A frame's file name in a scene folder (formats.md, "Recorded input"): frame_00042.png.
+inline std::string frame_file_name(std::uint64_t i) {
+  char name[32];
+  std::snprintf(name, sizeof name, "frame_%05llu.png", static_cast<unsigned long long>(i));
+  return name;
+}
+}  // namespace detail
 
 // Renders frames 0 .. frames-1; save(i, image) is called from the rendering threads, for the
 // frames in any order (the image is the thread's buffer, valid during the call). Returns

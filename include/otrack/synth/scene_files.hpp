@@ -45,11 +45,6 @@ namespace detail {
 inline std::string numbered(const char* stem, std::size_t i, const char* ext) {
   return std::string(stem) + "_" + std::to_string(i) + ext;
 }
-inline std::string name_of(std::uint64_t i) {
-  char name[32];
-  std::snprintf(name, sizeof name, "frame_%05llu.png", static_cast<unsigned long long>(i));
-  return name;
-}
 }  // namespace detail
 
 // Renders the scene and writes it under `dir` (created). Throws FileError on a write failure.
@@ -108,7 +103,7 @@ inline void write_scene(const SceneConfig& scene, const std::filesystem::path& d
       truths = render_frames(
           frames, [&] { return SyntheticSource(scene, static_cast<int>(c)); },
           [&](std::uint64_t i, const cv::Mat& image) {
-            const fs::path file = frame_dir / detail::name_of(i);
+            const fs::path file = frame_dir / detail::frame_file_name(i);
             if (!cv::imwrite(file.string(), image)) throw FileError(file, "cannot write the frame");
           });
     }
@@ -116,7 +111,7 @@ inline void write_scene(const SceneConfig& scene, const std::filesystem::path& d
       const FrameTruth& t = truths[i];
       if (c == 0 && !t.tools.empty() && t.tools[0].box) {
         const Box& b = *t.tools[0].box;
-        const std::string file = options.video ? "frames.avi#" + std::to_string(i) : "frames/" + detail::name_of(i);
+        const std::string file = options.video ? "frames.avi#" + std::to_string(i) : "frames/" + detail::frame_file_name(i);
         char row[96];
         std::snprintf(row, sizeof row, ",%.2f,%.2f,%.2f,%.2f\n", b.x, b.y, b.w, b.h);
         boxes << file << row;
